@@ -1,0 +1,56 @@
+// divitor: the operator's command line. Verbs register themselves (command.h).
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "cli/command.h"
+#include "core/error/error.h"
+
+namespace divitor::cli {
+
+namespace {
+std::vector<Command>& registry() {
+  static std::vector<Command> all;
+  return all;
+}
+
+void usage(std::FILE* to) {
+  std::fprintf(to, "usage: divitor VERB [ARGS...]\n\nverbs:\n");
+  for (const auto& c : commands()) std::fprintf(to, "  %-12s %s\n", c.name.c_str(), c.summary.c_str());
+  std::fprintf(to, "\n'divitor VERB --help' describes a verb.\n");
+}
+}  // namespace
+
+Registration::Registration(std::string name, std::string summary, CommandFn run) {
+  registry().push_back({std::move(name), std::move(summary), std::move(run)});
+}
+
+const std::vector<Command>& commands() { return registry(); }
+
+}  // namespace divitor::cli
+
+int main(int argc, char** argv) {
+  using namespace divitor::cli;
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    usage(argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string verb = argv[1];
+  const std::vector<std::string> args(argv + 2, argv + argc);
+  for (const auto& c : commands()) {
+    if (c.name != verb) continue;
+    try {
+      return c.run(args);
+    } catch (const divitor::Error& e) {
+      std::fprintf(stderr, "divitor %s: %s: %s\n", verb.c_str(), divitor::kindName(e.kind()), e.what());
+      return divitor::exitCode(e.kind());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "divitor %s: internal error: %s\n", verb.c_str(), e.what());
+      return 3;
+    }
+  }
+  std::fprintf(stderr, "divitor: unknown verb '%s'\n", verb.c_str());
+  usage(stderr);
+  return 2;
+}

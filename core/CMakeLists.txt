@@ -1,0 +1,20 @@
+# One static library per concept (see cmake/DivitorModule.cmake); divitor_core links them all.
+divitor_module(error DEPS spdlog::spdlog)
+divitor_module(geometry DEPS divitor_error)
+divitor_module(image DEPS divitor_geometry ZLIB::ZLIB PNG::PNG)
+divitor_module(dicom DEPS divitor_image DCMTK::debian PkgConfig::OPENJPEG pugixml::pugixml)
+divitor_module(phantom DEPS divitor_dicom)
+divitor_module(config DEPS divitor_error pugixml::pugixml)
+divitor_module(batch DEPS divitor_error pugixml::pugixml)
+divitor_module(archive DEPS divitor_dicom divitor_batch SQLite::SQLite3)
+divitor_module(contour DEPS divitor_image opencv_core opencv_imgproc)
+divitor_module(mesh DEPS divitor_geometry)
+divitor_module(surface DEPS divitor_contour divitor_mesh)
+divitor_module(ortho DEPS divitor_surface divitor_dicom)
+divitor_module(protocol DEPS divitor_archive pugixml::pugixml)
+
+add_library(divitor_core INTERFACE)
+target_link_libraries(divitor_core INTERFACE
+  divitor_error divitor_geometry divitor_image divitor_dicom divitor_phantom divitor_config
+  divitor_batch divitor_archive divitor_contour divitor_mesh divitor_surface divitor_ortho
+  divitor_protocol)
