@@ -1,0 +1,43 @@
+#pragma once
+// Decoding one frame of an instance to int16 HU: native pixel data read straight
+// from the (possibly deferred) element, DCMTK codecs for JPEG / JPEG-LS / RLE, and
+// OpenJPEG for JPEG 2000. Keeps what makes repeated decodes of one file cheap: an
+// open file handle and where each frame's fragments start.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <dcmtk/dcmdata/dcfcache.h>
+#include <dcmtk/dcmdata/dcfilefo.h>
+
+#include "core/dicom/generic_header.h"
+#include "core/dicom/transfer_syntax.h"
+
+namespace divitor::dicom {
+
+class FrameDecoder {
+ public:
+  // file must outlive the decoder. Not thread-safe: the caller serialises decodes.
+  FrameDecoder(DcmFileFormat& file, TransferSyntax syntax, size_t frameCount, std::string where);
+
+  // Precondition: out.size() == rows * columns of `frame`'s header.
+  void decodeHu(size_t frame, const InstanceHeader& header, std::span<int16_t> out);
+
+ private:
+  void decodeNativeOrDcmtk(size_t frame, const InstanceHeader& header, std::span<int16_t> out);
+  void decodeJpeg2000Frame(size_t frame, const InstanceHeader& header, std::span<int16_t> out);
+  uint32_t startFragment(size_t frame, const InstanceHeader& header);
+  void decodeRaw(size_t frame, uint32_t& start, const InstanceHeader& header);
+
+  DcmFileFormat& file_;
+  TransferSyntax syntax_;
+  size_t frameCount_;
+  std::string where_;
+  DcmFileCache cache_;
+  std::vector<uint32_t> startFragments_;  // per frame, 0 = not known yet
+  std::vector<uint8_t> buffer_;           // one raw frame
+};
+
+}  // namespace divitor::dicom
