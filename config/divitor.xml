@@ -1,0 +1,79 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- DIVITOR configuration, shared by divitor-scp and divitor-renderd (schema: divitor.xsd).
+     Every key is shown with its default. Unknown elements or attributes are an error.
+     Relative paths are relative to the folder of this file.
+     Durations: 500ms, 30s, 90m, 1h, 2d (a bare number is seconds).
+     Sizes: 65536, 64KiB, 512MiB, 4GiB (a bare number is bytes). -->
+<divitor>
+  <!-- root: the archive folder (incoming/, dicom/, exams/, spool/pending/, index.sqlite).
+       sync: normal (SQLite commits survive a process crash; the DICOM files are always
+       fsynced and the index is reconciled with them at start) or full (fsync every commit). -->
+  <archive root="archive" sync="normal"/>
+
+  <!-- The DICOM Storage SCP.
+       aet: our AE title (called AE checked); bind/port: numeric listen address;
+       max-associations: at once, beyond that a transient rejection;
+       stable-seconds: a series is complete when nothing arrived for this long;
+       duplicate-policy: same SOP Instance UID with other content: reject | keep-newer;
+       network-timeout: ACSE/DIMSE timeout; stop-timeout: bound for in-flight associations
+       at SIGTERM; max-pdu: largest PDU we receive (4096..131072). -->
+  <scp aet="DIVITOR" bind="127.0.0.1" port="11112" max-associations="16" stable-seconds="30"
+       duplicate-policy="reject" network-timeout="30s" stop-timeout="10s" max-pdu="116794">
+    <!-- <allow calling-aet="CT01" host="192.0.2.10"/>: an association must match one entry
+         (every attribute given); with no entry any calling AE from any host is accepted. -->
+    <!-- The storage SOP classes accepted (this list is the default). -->
+    <sop-classes>
+      <sop-class uid="1.2.840.10008.5.1.4.1.1.2"/>      <!-- CT Image Storage -->
+      <sop-class uid="1.2.840.10008.5.1.4.1.1.2.1"/>    <!-- Enhanced CT Image Storage -->
+      <sop-class uid="1.2.840.10008.5.1.4.1.1.2.2"/>    <!-- Legacy Converted Enhanced CT -->
+      <sop-class uid="1.2.840.10008.5.1.4.1.1.7"/>      <!-- Secondary Capture -->
+      <sop-class uid="1.2.840.10008.5.1.4.1.1.7.2"/>    <!-- Multi-frame Grayscale Byte SC -->
+      <sop-class uid="1.2.840.10008.5.1.4.1.1.7.3"/>    <!-- Multi-frame Grayscale Word SC -->
+      <sop-class uid="1.2.840.10008.5.1.4.1.11.1"/>     <!-- Grayscale Softcopy Presentation State -->
+      <sop-class uid="1.2.840.10008.5.1.4.1.1.88.67"/>  <!-- X-Ray Radiation Dose SR -->
+      <sop-class uid="1.2.840.10008.5.1.4.1.1.104.1"/>  <!-- Encapsulated PDF -->
+      <sop-class uid="1.2.840.10008.5.1.4.1.1.66"/>     <!-- Raw Data -->
+    </sop-classes>
+  </scp>
+
+  <!-- Which arch a series shows, from SeriesDescription / ProtocolName / BodyPartExamined.
+       Rules are tried in order, the first match wins; giving <arch-rules> replaces this list.
+       field: any | series-description | protocol-name | body-part;
+       contains: case-insensitive substring, or regex: ECMAScript, case-insensitive, searched;
+       arch: maxillary | mandible | both. -->
+  <arch-rules>
+    <rule field="any" regex="maxill.*mandib|mandib.*maxill" arch="both"/>
+    <rule field="any" contains="both" arch="both"/>
+    <rule field="any" contains="jaws" arch="both"/>
+    <rule field="any" contains="maxill" arch="maxillary"/>
+    <rule field="any" contains="upper" arch="maxillary"/>
+    <rule field="any" contains="superior" arch="maxillary"/>
+    <rule field="any" regex="\bmax\b" arch="maxillary"/>
+    <rule field="any" contains="mandib" arch="mandible"/>
+    <rule field="any" contains="lower" arch="mandible"/>
+    <rule field="any" contains="inferior" arch="mandible"/>
+  </arch-rules>
+
+  <!-- The HTTP(S) XML query endpoint of divitor-scp.
+       enabled: false turns it off; tls-cert + tls-key (PEM files, both or neither) turn on HTTPS,
+       e.g. tls-cert="tls/cert.pem" tls-key="tls/key.pem";
+       threads: I/O threads; max-body, max-headers, max-header-bytes, request-timeout: limits
+       against hostile clients; max-connections: at once; page-size: default page of a query,
+       max-page-size: the largest a client may ask for. -->
+  <query enabled="true" bind="127.0.0.1" port="8080" threads="2" max-body="1MiB" max-headers="64"
+         max-header-bytes="16KiB" request-timeout="10s" max-connections="256" page-size="100"
+         max-page-size="1000"/>
+
+  <!-- The render daemon.
+       workers: worker processes at once (auto: the number of cores);
+       window: when jobs may start, local time: always, or HH:MM-HH:MM[,...] (e.g. 22:00-06:00);
+       job-timeout, memory-limit: per worker; retries: after the first attempt, the first retry
+       waits retry-backoff, each further one twice as long; lease: how long a claimed job stays
+       ours without renewal (renewed while it runs); poll: how often the spool and index are scanned. -->
+  <renderd workers="auto" window="always" job-timeout="1h" retries="2" retry-backoff="60s"
+           memory-limit="4GiB" lease="60s" poll="5s"/>
+
+  <!-- level: trace | debug | info | warn | error | critical | off (patient names never at info);
+       file: also log to this file (e.g. file="log/divitor.log"); absent: console only. -->
+  <log level="info"/>
+</divitor>
