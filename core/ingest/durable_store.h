@@ -1,0 +1,80 @@
+#pragma once
+// The durable store behind C-STORE: a received file in archive/incoming/ is fsynced,
+// renamed to archive/dicom/<StudyUID>/<SeriesUID>/<SOPInstanceUID>.dcm, its directory
+// fsynced and its index row inserted, all before the outcome is returned (and so before
+// the C-STORE response goes out). Nothing half-written is ever visible under dicom/.
+// Thread-safe: one store serves every association.
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <mutex>
+#include <string>
+
+#include "core/archive/archive_index.h"
+#include "core/config/config.h"
+#include "core/ingest/fault_injection.h"
+#include "core/ingest/received_instance.h"
+#include "core/ingest/store_outcome.h"
+
+namespace divitor::ingest {
+
+struct StoreRequest {
+  std::filesystem::path receivedFile;       // in incoming/; always consumed (moved or removed)
+  std::string sopClassUid, sopInstanceUid;  // as the C-STORE request announced them
+  std::string callingAe;
+};
+
+struct StoreResult {
+  StoreOutcome outcome = StoreOutcome::CannotUnderstand;
+  std::string message;              // why, for the log (names the file or UID); no patient data
+  std::string studyUid, seriesUid;  // when the dataset could be read
+  std::filesystem::path path;       // the archived file, relative to the archive root (acknowledged outcomes)
+};
+
+struct RecoveryReport {
+  int incomingRemoved = 0;  // leftovers of transfers that never completed
+  int rowsRemoved = 0;      // index rows whose file is missing
+  int filesIndexed = 0;     // archived files that had no row (e.g. index commit lost in a power cut)
+  int filesRefused = 0;     // unreadable or misnamed files under dicom/ (left in place, logged)
+};
+
+class DurableStore {
+ public:
+  // Preconditions: archive.root exists; index outlives the store.
+  DurableStore(const config::ArchiveConfig& archive, archive::ArchiveIndex& index, config::DuplicatePolicy policy,
+               FaultPlan faults = {});
+
+  // A fresh, unique file name in incoming/ for the network layer to receive into.
+  std::filesystem::path newIncomingPath();
+
+  // Never throws: every failure is an outcome with a message.
+  StoreResult store(const StoreRequest& request);
+
+  // At start, before any association: removes incoming/ leftovers, drops index rows whose
+  // file is missing, indexes archived files that have no row. Creates the folders.
+  RecoveryReport recover();
+
+  // Log lines from recover() and store() that the daemon should print (warnings).
+  using Logger = std::function<void(const std::string&)>;
+  void setWarningLogger(Logger logger) { warn_ = std::move(logger); }
+
+ private:
+  StoreResult commit(const StoreRequest& request);
+  StoreResult placeNew(const StoreRequest& request, const ReceivedInstance& instance,
+                       const std::string& sha256);
+  std::mutex& lockFor(const std::string& sopInstanceUid);
+  void warn(const std::string& line) const;
+  void indexOrphanFile(const std::filesystem::path& file, RecoveryReport& report);
+
+  config::ArchiveConfig archive_;
+  archive::ArchiveIndex& index_;
+  config::DuplicatePolicy policy_;
+  FaultInjector faults_;
+  Logger warn_;
+  std::atomic<std::uint64_t> incomingCounter_{0};
+  std::array<std::mutex, 64> sopLocks_;  // one SOP UID is committed by one thread at a time
+};
+
+}  // namespace divitor::ingest

@@ -1,0 +1,95 @@
+#include "core/ingest/received_instance.h"
+
+#include <dcmtk/dcmdata/dcdeftag.h>
+#include <dcmtk/dcmdata/dcfilefo.h>
+#include <dcmtk/dcmdata/dcmetinf.h>
+#include <dcmtk/dcmdata/dcxfer.h>
+
+#include <array>
+#include <fstream>
+#include <vector>
+
+#include "core/archive/sha256.h"
+#include "core/dicom/character_set.h"
+#include "core/error/error.h"
+
+namespace divitor::ingest {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string text(DcmItem& item, const DcmTagKey& tag) {
+  OFString value;
+  if (item.findAndGetOFStringArray(tag, value).bad()) return {};
+  return value.c_str();
+}
+
+// Preamble (128) + "DICM" + the meta group, whose length (0002,0000) DCMTK always writes.
+std::uint64_t metaHeaderEnd(DcmMetaInfo& meta, const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::array<char, 132> head{};
+  if (!in.read(head.data(), head.size()) || std::string_view(head.data() + 128, 4) != "DICM") return 0;
+  Uint32 groupLength = 0;
+  if (meta.findAndGetUint32(DCM_FileMetaInformationGroupLength, groupLength).bad()) {
+    throwBadInput(file.string(), "(0002,0000) FileMetaInformationGroupLength: missing in the meta header");
+  }
+  return 132 + 12 + std::uint64_t{groupLength};  // the group length element itself: explicit VR UL, 12 bytes
+}
+
+}  // namespace
+
+ReceivedInstance readReceivedInstance(const fs::path& file) {
+  DcmFileFormat format;
+  const OFCondition cond = format.loadFileUntilTag(file.c_str(), EXS_Unknown, EGL_noChange, DCM_MaxReadLength,
+                                                   ERM_autoDetect, DCM_PixelData);
+  if (cond.bad()) throwBadInput(file.string(), std::string("not a readable DICOM dataset: ") + cond.text());
+  DcmDataset& ds = *format.getDataset();
+  DcmMetaInfo& meta = *format.getMetaInfo();
+
+  ReceivedInstance r;
+  r.sopClassUid = text(ds, DCM_SOPClassUID);
+  r.sopInstanceUid = text(ds, DCM_SOPInstanceUID);
+  r.studyUid = text(ds, DCM_StudyInstanceUID);
+  r.seriesUid = text(ds, DCM_SeriesInstanceUID);
+  r.transferSyntaxUid = text(meta, DCM_TransferSyntaxUID);
+  if (r.transferSyntaxUid.empty()) r.transferSyntaxUid = DcmXfer(ds.getOriginalXfer()).getXferID();
+  if (r.sopInstanceUid.empty()) throwBadInput(file.string(), "(0008,0018) SOPInstanceUID: missing");
+  if (r.studyUid.empty()) throwBadInput(file.string(), "(0020,000D) StudyInstanceUID: missing");
+  if (r.seriesUid.empty()) throwBadInput(file.string(), "(0020,000E) SeriesInstanceUID: missing");
+
+  std::vector<std::string> warnings;
+  dicom::TextDecoder decoder(text(ds, DCM_SpecificCharacterSet), warnings);
+  r.patientId = decoder.toUtf8(text(ds, DCM_PatientID));
+  r.patientName = decoder.toUtf8(text(ds, DCM_PatientName), "\\^=");
+  r.patientBirthDate = text(ds, DCM_PatientBirthDate);
+  r.patientSex = text(ds, DCM_PatientSex);
+  r.studyDate = text(ds, DCM_StudyDate);
+  r.studyTime = text(ds, DCM_StudyTime);
+  r.accessionNumber = decoder.toUtf8(text(ds, DCM_AccessionNumber));
+  r.studyDescription = decoder.toUtf8(text(ds, DCM_StudyDescription));
+  r.modality = text(ds, DCM_Modality);
+  r.seriesDescription = decoder.toUtf8(text(ds, DCM_SeriesDescription));
+  r.protocolName = decoder.toUtf8(text(ds, DCM_ProtocolName));
+  r.bodyPartExamined = text(ds, DCM_BodyPartExamined);
+  Sint32 number = 0;
+  if (ds.findAndGetSint32(DCM_SeriesNumber, number).good()) r.seriesNumber = static_cast<int>(number);
+  r.datasetOffset = metaHeaderEnd(meta, file);
+  return r;
+}
+
+std::string datasetSha256(const fs::path& file, std::uint64_t datasetOffset) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throwIo(file.string(), "cannot open");
+  in.seekg(static_cast<std::streamoff>(datasetOffset));
+  archive::Sha256 hash;
+  std::vector<char> buffer(1 << 16);
+  while (in) {
+    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    if (in.gcount() > 0) hash.update(buffer.data(), static_cast<std::size_t>(in.gcount()));
+  }
+  if (in.bad()) throwIo(file.string(), "read failed");
+  return hash.hexDigest();
+}
+
+}  // namespace divitor::ingest

@@ -1,0 +1,30 @@
+#pragma once
+// What the store needs to know about a received file before it is placed in the archive:
+// its UIDs (which become path parts) and the patient/study/series fields the index keeps.
+// Read with DCMTK up to the pixel data only, so that it costs little per instance.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace divitor::ingest {
+
+struct ReceivedInstance {
+  std::string sopClassUid, sopInstanceUid, studyUid, seriesUid, transferSyntaxUid;
+  std::string patientId, patientName, patientBirthDate, patientSex;  // name in UTF-8
+  std::string studyDate, studyTime, accessionNumber, studyDescription;
+  std::string modality, seriesDescription, protocolName, bodyPartExamined;
+  std::optional<int> seriesNumber;
+  // Byte offset of the dataset after the Part 10 preamble and meta header (0 for a bare
+  // dataset): duplicates are compared on the dataset only, whatever AE sent them.
+  std::uint64_t datasetOffset = 0;
+};
+
+// Throws BadInput "FILE: ..." when the file is not a parsable DICOM dataset or lacks
+// SOP Instance, Study or Series Instance UID; the UIDs are not validated here.
+ReceivedInstance readReceivedInstance(const std::filesystem::path& file);
+
+// SHA-256 (hex) of the file's bytes from datasetOffset to the end. Throws Io.
+std::string datasetSha256(const std::filesystem::path& file, std::uint64_t datasetOffset);
+
+}  // namespace divitor::ingest

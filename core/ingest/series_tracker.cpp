@@ -1,0 +1,156 @@
+#include "core/ingest/series_tracker.h"
+
+#include <ctime>
+
+#include "core/batch/render_batch.h"
+#include "core/dicom/series.h"
+#include "core/dicom/series_xml.h"
+#include "core/error/error.h"
+#include "core/ingest/exam_code.h"
+
+namespace divitor::ingest {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string isoTime(archive::Timestamp t) {
+  const std::time_t seconds = static_cast<std::time_t>(t / 1000);
+  std::tm tm{};
+  gmtime_r(&seconds, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+// Rules first; a series the rules call "both", or that no rule names, is split at its air gap.
+void assignArch(const archive::SeriesRecord& series, const Volume& volume, const SeriesTrackerOptions& options,
+                SeriesCompletion& out) {
+  out.arch = config::classifyArch(options.archRules,
+                                  {series.description, series.protocolName, series.bodyPartExamined});
+  if (out.arch && *out.arch != batch::Arch::Both) return;
+  const std::optional<AirGap> gap = findAirGap(volume, options.airGap);
+  if (gap) {
+    out.arch = batch::Arch::Both;
+    out.splitSlice = gap->splitSlice;
+    out.warnings.push_back("air-gap-split: slice " + std::to_string(gap->splitSlice) + " (slices " +
+                           std::to_string(gap->firstEmpty) + "-" + std::to_string(gap->lastEmpty) + " hold no plaster; " +
+                           (gap->lowSideIsMandible ? "mandible below, maxillary above" : "maxillary below, mandible above") +
+                           ")");
+  } else if (out.arch) {
+    out.warnings.push_back("no-air-gap: the series is named as holding both jaws but no empty slab separates two casts");
+    out.arch.reset();
+  }
+}
+
+batch::BatchSeries batchSeriesOf(const archive::SeriesRecord& s) {
+  batch::BatchSeries b;
+  b.role = *s.arch;
+  b.seriesUid = s.seriesUid;
+  b.studyUid = s.studyUid;
+  b.directory = s.directory;
+  b.header = s.headerPath;
+  if (s.instanceCount > 0) b.instances = static_cast<int>(s.instanceCount);
+  return b;
+}
+
+}  // namespace
+
+SeriesTracker::SeriesTracker(archive::ArchiveIndex& index, SeriesTrackerOptions options)
+    : index_(index), options_(std::move(options)) {}
+
+std::vector<SeriesCompletion> SeriesTracker::poll(archive::Timestamp now) {
+  std::vector<SeriesCompletion> done;
+  for (const archive::SeriesRecord& series : index_.listStableSeries(now - options_.stable.count())) {
+    done.push_back(complete(series, now));
+  }
+  return done;
+}
+
+SeriesCompletion SeriesTracker::complete(const archive::SeriesRecord& series, archive::Timestamp now) {
+  SeriesCompletion out;
+  out.seriesUid = series.seriesUid;
+  try {
+    std::vector<fs::path> files;
+    std::string callingAe;
+    for (const archive::InstanceRecord& row : index_.listSeriesInstances(series.seriesUid)) {
+      files.push_back(options_.archive.root / row.path);
+      if (callingAe.empty()) callingAe = row.callingAe;
+    }
+    dicom::AssembleOptions assemble;
+    assemble.seriesInstanceUid = series.seriesUid;
+    dicom::AssembledSeries assembled = dicom::assembleSeries(files, assemble);
+    for (const dicom::SeriesIssue& issue : assembled.issues) out.warnings.push_back(issue.code + ": " + issue.message);
+    if (!assembled.ok()) throwBadInput(series.directory, assembled.errorSummary());
+    const Volume volume = dicom::loadVolume(assembled, options_.loadThreads);
+    assignArch(series, volume, options_, out);
+
+    const std::optional<archive::StudyRecord> study = index_.findStudy(series.studyUid);
+    const std::optional<archive::PatientRecord> patient = index_.findPatient(series.patientId);
+    if (!study) throwBadInput(series.directory, "study " + series.studyUid + " is not in the index");
+    const archive::ExamRecord exam =
+        index_.upsertExamForStudy(examMatchFor(series, *study, patient.value_or(archive::PatientRecord{})), now);
+    out.examCode = exam.code;
+
+    dicom::GenericHeader& header = assembled.header;
+    header.management.examCode = exam.code;
+    header.management.clinic = exam.clinic.value_or("");
+    header.management.receivedTime = isoTime(series.lastArrival);
+    header.management.callingAe = callingAe;
+    header.management.arch = out.arch ? batch::archName(*out.arch) : "";
+    for (const std::string& w : out.warnings) {
+      if (w.rfind("air-gap-split", 0) == 0 || w.rfind("no-air-gap", 0) == 0) header.warnings.push_back(w);
+    }
+    const fs::path headerRelative = fs::path(series.directory) / "series.xml";
+    dicom::writeSeriesXml(header, options_.archive.root / headerRelative);
+
+    index_.setSeriesArch(series.seriesUid, out.arch);
+    index_.attachSeriesToExam(series.seriesUid, exam.code);
+    index_.markSeriesComplete(series.seriesUid, headerRelative.string());
+    out.batchFile = writeBatchIfReady(exam.code, now);
+    out.ok = true;
+  } catch (const std::exception& e) {
+    out.ok = false;
+    out.error = e.what();
+    try {
+      index_.markSeriesFailed(series.seriesUid, out.error);
+    } catch (const std::exception& inner) {
+      out.error += std::string("; and marking it failed: ") + inner.what();
+    }
+  }
+  return out;
+}
+
+// The batch format has no split-slice attribute yet: a both-jaws series' split is recorded
+// in its series.xml warnings ("air-gap-split: slice N ...").
+std::optional<fs::path> SeriesTracker::writeBatchIfReady(const std::string& examCode, archive::Timestamp now) {
+  const archive::SeriesRecord* both = nullptr;
+  const archive::SeriesRecord* maxillary = nullptr;
+  const archive::SeriesRecord* mandible = nullptr;
+  const std::vector<archive::SeriesRecord> series = index_.listExamSeries(examCode);
+  for (const archive::SeriesRecord& s : series) {
+    if (s.state != archive::SeriesState::Complete || !s.arch) continue;
+    // The latest series of each role wins: a rescan replaces the earlier one.
+    const auto later = [&](const archive::SeriesRecord* current) { return !current || s.lastArrival >= current->lastArrival; };
+    if (*s.arch == batch::Arch::Both && later(both)) both = &s;
+    if (*s.arch == batch::Arch::Maxillary && later(maxillary)) maxillary = &s;
+    if (*s.arch == batch::Arch::Mandible && later(mandible)) mandible = &s;
+  }
+  batch::RenderBatch render;
+  render.examCode = examCode;
+  if (maxillary && mandible) {
+    render.series = {batchSeriesOf(*maxillary), batchSeriesOf(*mandible)};
+  } else if (both) {
+    render.series = {batchSeriesOf(*both)};
+  } else {
+    return std::nullopt;
+  }
+  if (const std::optional<archive::ExamRecord> exam = index_.findExam(examCode)) render.clinic = exam->clinic.value_or("");
+  const fs::path file = options_.archive.spoolPendingDir() / (examCode + ".render.xml");
+  fs::create_directories(file.parent_path());
+  batch::writeRenderBatchFile(render, file);
+  index_.addRenderJob(examCode, file.string(), now);
+  return file;
+}
+
+}  // namespace divitor::ingest

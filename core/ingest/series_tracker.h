@@ -1,0 +1,55 @@
+#pragma once
+// Series completion: a series is complete when no instance has arrived for stable-seconds.
+// Its last arrival lives in the index, so a series whose last instance came just before a
+// crash or restart still completes afterwards. On completion the headers are normalised
+// (assembleSeries), series.xml is written beside the instances, the volume is checked, the
+// arch assigned, the exam created or updated, and when the exam has both arches the render
+// batch file spool/pending/<exam>.render.xml is written and a render job added.
+#include <chrono>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/archive/archive_index.h"
+#include "core/config/config.h"
+#include "core/ingest/air_gap.h"
+
+namespace divitor::ingest {
+
+struct SeriesTrackerOptions {
+  std::chrono::milliseconds stable{30000};
+  config::ArchiveConfig archive;
+  std::vector<config::ArchRule> archRules = config::defaultArchRules();
+  AirGapOptions airGap;
+  int loadThreads = 2;
+};
+
+struct SeriesCompletion {
+  std::string seriesUid;
+  bool ok = false;
+  std::string error;                     // why it failed (the series is marked failed)
+  std::vector<std::string> warnings;     // named issues of assembly (uneven-spacing, ...)
+  std::string examCode;
+  std::optional<batch::Arch> arch;       // nullopt: no rule matched and no air gap found
+  std::optional<int> splitSlice;         // a both-jaws series: first slice of the high-k cast
+  std::optional<std::filesystem::path> batchFile;  // written now (the exam has both arches)
+};
+
+class SeriesTracker {
+ public:
+  // Precondition: index outlives the tracker.
+  SeriesTracker(archive::ArchiveIndex& index, SeriesTrackerOptions options);
+
+  // Completes every series whose last arrival is at least `stable` before now.
+  std::vector<SeriesCompletion> poll(archive::Timestamp now);
+  SeriesCompletion complete(const archive::SeriesRecord& series, archive::Timestamp now);
+
+ private:
+  std::optional<std::filesystem::path> writeBatchIfReady(const std::string& examCode, archive::Timestamp now);
+
+  archive::ArchiveIndex& index_;
+  SeriesTrackerOptions options_;
+};
+
+}  // namespace divitor::ingest
