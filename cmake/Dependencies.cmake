@@ -18,6 +18,7 @@ foreach(m core imgproc imgcodecs)
   target_link_libraries(opencv_${m} INTERFACE ${OPENCV_${m}_LIB})
 endforeach()
 find_package(GTest REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # ground-truth.json of the phantom
 pkg_check_modules(OPENJPEG REQUIRED IMPORTED_TARGET libopenjp2)
 
 # Debian's DCMTK CMake config lists targets that are not all installed; link its
