@@ -1,0 +1,896 @@
+#include "core/archive/sqlite_index.h"
+
+#include <algorithm>
+#include <limits>
+#include <mutex>
+
+#include "core/archive/sqlite_connection.h"
+#include "core/archive/sqlite_schema.h"
+#include "core/batch/exam_code.h"
+#include "core/error/error.h"
+
+namespace divitor::archive {
+
+namespace {
+
+constexpr std::size_t kMaxErrorText = 4000;
+
+const char* kSeriesColumns =
+    "SELECT s.id, s.study_id, s.exam_id, s.series_uid, st.study_uid, p.patient_id, s.modality, s.description, "
+    "s.protocol_name, s.body_part, s.number, s.state, s.arch, s.directory, s.header_path, s.error, "
+    "s.instance_count, s.first_arrival, s.last_arrival "
+    "FROM series s JOIN studies st ON st.id = s.study_id JOIN patients p ON p.id = st.patient_id ";
+
+const char* kInstanceColumns =
+    "SELECT i.id, i.series_id, s.series_uid, i.sop_uid, i.sop_class, i.transfer_syntax, i.path, i.sha256, "
+    "i.calling_ae, i.size, i.received_at FROM instances i JOIN series s ON s.id = i.series_id ";
+
+const char* kExamColumns =
+    "SELECT e.id, e.code, e.accession, e.patient_id, e.patient_name, e.study_date, e.study_uid, e.state, e.clinic, "
+    "e.receipt_at, e.receipt_patient_id, e.receipt_patient_name, e.receipt_received_date, e.receipt_due_date, "
+    "e.receipt_notes, e.created_at, e.updated_at FROM exams e ";
+
+const char* kJobColumns =
+    "SELECT j.id, e.code, j.batch_path, j.state, j.attempts, j.lease_owner, j.lease_expiry, j.not_before, "
+    "j.last_error, j.created_at, j.updated_at, j.started_at, j.finished_at "
+    "FROM render_jobs j JOIN exams e ON e.id = j.exam_id ";
+
+const char* kClinicColumns = "SELECT id, name, role, revoked, created_at, revoked_at FROM clinics ";
+
+std::string sql(const char* columns, const char* rest) { return std::string(columns) + rest; }
+
+SeriesRecord readSeries(const Statement& q) {
+  SeriesRecord r;
+  r.id = q.int64(0);
+  r.studyId = q.int64(1);
+  r.examId = q.optionalInt64(2);
+  r.seriesUid = q.text(3);
+  r.studyUid = q.text(4);
+  r.patientId = q.text(5);
+  r.modality = q.text(6);
+  r.description = q.text(7);
+  r.protocolName = q.text(8);
+  r.bodyPartExamined = q.text(9);
+  if (auto n = q.optionalInt64(10)) r.number = static_cast<int>(*n);
+  r.state = seriesStateFromName(q.text(11)).value_or(SeriesState::Failed);
+  if (auto arch = q.optionalText(12)) r.arch = batch::archFromName(*arch);
+  r.directory = q.text(13);
+  r.headerPath = q.text(14);
+  r.error = q.text(15);
+  r.instanceCount = q.int64(16);
+  r.firstArrival = q.int64(17);
+  r.lastArrival = q.int64(18);
+  return r;
+}
+
+InstanceRecord readInstance(const Statement& q) {
+  InstanceRecord r;
+  r.id = q.int64(0);
+  r.seriesId = q.int64(1);
+  r.seriesUid = q.text(2);
+  r.sopInstanceUid = q.text(3);
+  r.sopClassUid = q.text(4);
+  r.transferSyntaxUid = q.text(5);
+  r.path = q.text(6);
+  r.sha256 = q.text(7);
+  r.callingAe = q.text(8);
+  r.size = q.int64(9);
+  r.receivedAt = q.int64(10);
+  return r;
+}
+
+ExamRecord readExam(const Statement& q) {
+  ExamRecord r;
+  r.id = q.int64(0);
+  r.code = q.text(1);
+  r.accessionNumber = q.text(2);
+  r.patientId = q.text(3);
+  r.patientName = q.text(4);
+  r.studyDate = q.text(5);
+  r.studyUid = q.text(6);
+  r.state = examStateFromName(q.text(7)).value_or(ExamState::Failed);
+  r.clinic = q.optionalText(8);
+  r.receiptAt = q.int64(9);
+  if (r.receiptAt != 0)
+    r.receipt = Receipt{r.clinic.value_or(""), q.text(10), q.text(11), q.text(12), q.text(13), q.text(14)};
+  r.createdAt = q.int64(15);
+  r.updatedAt = q.int64(16);
+  return r;
+}
+
+RenderJob readJob(const Statement& q) {
+  RenderJob r;
+  r.id = q.int64(0);
+  r.examCode = q.text(1);
+  r.batchPath = q.text(2);
+  r.state = jobStateFromName(q.text(3)).value_or(JobState::Failed);
+  r.attempts = q.int32(4);
+  r.leaseOwner = q.text(5);
+  r.leaseExpiry = q.int64(6);
+  r.notBefore = q.int64(7);
+  r.lastError = q.text(8);
+  r.createdAt = q.int64(9);
+  r.updatedAt = q.int64(10);
+  r.startedAt = q.int64(11);
+  r.finishedAt = q.int64(12);
+  return r;
+}
+
+ClinicRecord readClinic(const Statement& q) {
+  ClinicRecord r;
+  r.id = q.int64(0);
+  r.name = q.text(1);
+  r.role = clinicRoleFromName(q.text(2)).value_or(ClinicRole::Clinic);
+  r.revoked = q.int64(3) != 0;
+  r.createdAt = q.int64(4);
+  r.revokedAt = q.int64(5);
+  return r;
+}
+
+bool isPlainText(std::string_view text, std::size_t maxSize) {
+  return !text.empty() && text.size() <= maxSize &&
+         std::none_of(text.begin(), text.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20; });
+}
+
+bool isHexDigest(std::string_view text) {
+  return text.size() == 64 &&
+         std::all_of(text.begin(), text.end(), [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
+}
+
+void requireExamCode(const std::string& code) {
+  if (!batch::isValidExamCode(code)) throwBadInput("exam " + code, "not a valid exam code");
+}
+
+std::int64_t leaseEnd(Timestamp now, std::chrono::milliseconds lease) { return now + lease.count(); }
+
+// now + backoff * 2^(attempts-1), saturating instead of overflowing.
+Timestamp backoffUntil(Timestamp now, std::chrono::milliseconds backoff, int attempts) {
+  const int doublings = std::clamp(attempts - 1, 0, 40);
+  const long double delay = static_cast<long double>(backoff.count()) * static_cast<long double>(1ull << doublings);
+  const long double limit = static_cast<long double>(std::numeric_limits<Timestamp>::max() - now);
+  return delay >= limit ? std::numeric_limits<Timestamp>::max() : now + static_cast<Timestamp>(delay);
+}
+
+std::string clip(const std::string& text) { return text.size() <= kMaxErrorText ? text : text.substr(0, kMaxErrorText); }
+
+}  // namespace
+
+struct SqliteIndex::Impl {
+  std::mutex mutex;
+  SqliteConnection db;
+  Impl(const std::filesystem::path& path, const SqliteOptions& options)
+      : db(path, static_cast<int>(options.busyTimeout.count())) {}
+
+  // ---- helpers; the caller holds the mutex ----
+
+  std::optional<SeriesRecord> series(const std::string& uid) {
+    Statement q = db.prepare(sql(kSeriesColumns, "WHERE s.series_uid = ?"));
+    q.bind(1, uid);
+    if (!q.step()) return std::nullopt;
+    return readSeries(q);
+  }
+
+  std::optional<InstanceRecord> instance(const std::string& sopUid) {
+    Statement q = db.prepare(sql(kInstanceColumns, "WHERE i.sop_uid = ?"));
+    q.bind(1, sopUid);
+    if (!q.step()) return std::nullopt;
+    return readInstance(q);
+  }
+
+  std::optional<RowId> examId(const std::string& code) {
+    Statement q = db.prepare("SELECT id FROM exams WHERE code = ?");
+    q.bind(1, code);
+    if (!q.step()) return std::nullopt;
+    return q.int64(0);
+  }
+
+  RowId requireExamId(const std::string& code) {
+    auto id = examId(code);
+    if (!id) throwBadInput("exam " + code, "no such exam in the index");
+    return *id;
+  }
+
+  std::map<std::string, std::string> examFields(RowId id) {
+    std::map<std::string, std::string> fields;
+    Statement q = db.prepare("SELECT name, value FROM exam_fields WHERE exam_id = ?");
+    q.bind(1, id);
+    while (q.step()) fields.emplace(q.text(0), q.text(1));
+    return fields;
+  }
+
+  std::optional<ExamRecord> exam(const char* where, const auto& key) {
+    Statement q = db.prepare(sql(kExamColumns, where));
+    q.bind(1, key);
+    if (!q.step()) return std::nullopt;
+    ExamRecord r = readExam(q);
+    r.supplementary = examFields(r.id);
+    return r;
+  }
+
+  std::optional<RenderJob> job(RowId id) {
+    Statement q = db.prepare(sql(kJobColumns, "WHERE j.id = ?"));
+    q.bind(1, id);
+    if (!q.step()) return std::nullopt;
+    return readJob(q);
+  }
+
+  void setExamStateById(RowId id, ExamState state, Timestamp now) {
+    db.prepare("UPDATE exams SET state = ?, updated_at = ? WHERE id = ?")
+        .bind(1, examStateName(state))
+        .bind(2, now)
+        .bind(3, id)
+        .run();
+  }
+
+  void updateSeriesCount(RowId seriesId) {
+    db.prepare("UPDATE series SET instance_count = (SELECT count(*) FROM instances WHERE series_id = ?1) WHERE id = ?1")
+        .bind(1, seriesId)
+        .run();
+  }
+
+  RowId upsertPatient(const InstanceArrival& a) {
+    Statement q = db.prepare(
+        "INSERT INTO patients (patient_id, name, birth_date, sex) VALUES (?, ?, ?, ?) "
+        "ON CONFLICT (patient_id) DO UPDATE SET "
+        "name = CASE WHEN name = '' THEN excluded.name ELSE name END, "
+        "birth_date = CASE WHEN birth_date = '' THEN excluded.birth_date ELSE birth_date END, "
+        "sex = CASE WHEN sex = '' THEN excluded.sex ELSE sex END RETURNING id");
+    q.bind(1, a.patientId).bind(2, a.patientName).bind(3, a.patientBirthDate).bind(4, a.patientSex);
+    if (!q.step()) db.fail("patient upsert returned no row");
+    return q.int64(0);
+  }
+
+  RowId upsertStudy(const InstanceArrival& a, RowId patient) {
+    Statement q = db.prepare(
+        "INSERT INTO studies (patient_id, study_uid, date, time, accession, description) VALUES (?, ?, ?, ?, ?, ?) "
+        "ON CONFLICT (study_uid) DO UPDATE SET "
+        "date = CASE WHEN date = '' THEN excluded.date ELSE date END, "
+        "time = CASE WHEN time = '' THEN excluded.time ELSE time END, "
+        "accession = CASE WHEN accession = '' THEN excluded.accession ELSE accession END, "
+        "description = CASE WHEN description = '' THEN excluded.description ELSE description END RETURNING id");
+    q.bind(1, patient).bind(2, a.studyUid).bind(3, a.studyDate).bind(4, a.studyTime);
+    q.bind(5, a.accessionNumber).bind(6, a.studyDescription);
+    if (!q.step()) db.fail("study upsert returned no row");
+    return q.int64(0);
+  }
+
+  // The series row; created (receiving, no instances) when absent.
+  std::pair<RowId, bool> ensureSeries(const InstanceArrival& a, RowId study) {
+    {
+      Statement q = db.prepare("SELECT id FROM series WHERE series_uid = ?");
+      q.bind(1, a.seriesUid);
+      if (q.step()) return {q.int64(0), false};
+    }
+    db.prepare(
+          "INSERT INTO series (study_id, series_uid, modality, description, protocol_name, body_part, number, state, "
+          "directory, first_arrival, last_arrival) VALUES (?, ?, ?, ?, ?, ?, ?, 'receiving', ?, ?, ?)")
+        .bind(1, study)
+        .bind(2, a.seriesUid)
+        .bind(3, a.modality)
+        .bind(4, a.seriesDescription)
+        .bind(5, a.protocolName)
+        .bind(6, a.bodyPartExamined)
+        .bind(7, a.seriesNumber)
+        .bind(8, a.seriesDirectory)
+        .bind(9, a.receivedAt)
+        .bind(10, a.receivedAt)
+        .run();
+    return {db.lastInsertRowId(), true};
+  }
+
+  void touch(RowId seriesId, Timestamp at) {
+    db.prepare(
+          "UPDATE series SET last_arrival = max(last_arrival, ?), state = 'receiving', error = '' WHERE id = ?")
+        .bind(1, at)
+        .bind(2, seriesId)
+        .run();
+  }
+
+  void bindInstance(Statement& q, const InstanceArrival& a, RowId seriesId) {
+    q.bind(1, seriesId).bind(2, a.sopInstanceUid).bind(3, a.sopClassUid).bind(4, a.transferSyntaxUid);
+    q.bind(5, a.path).bind(6, a.size).bind(7, a.sha256).bind(8, a.callingAe).bind(9, a.receivedAt);
+  }
+
+  // Pending again: the lease is dropped and the interrupted attempt does not count.
+  int requeue(const char* condition, const auto& key, Timestamp now) {
+    Transaction tx(db);
+    db.prepare(std::string("UPDATE exams SET state = 'queued', updated_at = ?2 WHERE id IN "
+                           "(SELECT exam_id FROM render_jobs WHERE state = 'running' AND ") +
+               condition + ")")
+        .bind(1, key)
+        .bind(2, now)
+        .run();
+    Statement q = db.prepare(std::string("UPDATE render_jobs SET state = 'pending', lease_owner = '', lease_expiry = 0, "
+                                         "attempts = max(attempts - 1, 0), updated_at = ?2 WHERE state = 'running' AND ") +
+                             condition);
+    q.bind(1, key).bind(2, now).run();
+    const int n = q.changes();
+    tx.commit();
+    return n;
+  }
+};
+
+SqliteIndex::SqliteIndex(const std::filesystem::path& path, const SqliteOptions& options)
+    : impl_(std::make_unique<Impl>(path, options)) {
+  if (options.migrateTo < 1 || options.migrateTo > kSchemaVersion)
+    throwUsage("SqliteIndex: migrateTo must be 1.." + std::to_string(kSchemaVersion));
+  static_assert(kSchemaVersion >= 1);
+  SqliteConnection& db = impl_->db;
+  // WAL lets readers run beside the one writer; foreign keys are per connection.
+  Statement wal = db.prepare("PRAGMA journal_mode = WAL");
+  if (!wal.step() || wal.text(0) != "wal") db.fail("cannot switch to WAL mode");
+  db.execute(options.fullSync ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL");
+  db.execute("PRAGMA foreign_keys = ON");
+  if (latestSchemaVersion() != kSchemaVersion) throwBadInput(path.string(), "schema steps and kSchemaVersion disagree");
+  migrateSchema(db, options.migrateTo);
+}
+
+SqliteIndex::~SqliteIndex() = default;
+
+int SqliteIndex::schemaVersion() {
+  std::lock_guard lock(impl_->mutex);
+  return readSchemaVersion(impl_->db);
+}
+
+// ---------------------------------------------------------------- instances, series
+
+ArrivalResult SqliteIndex::recordArrival(const InstanceArrival& a, DuplicateAction onDuplicate) {
+  if (a.sopInstanceUid.empty() || a.seriesUid.empty() || a.studyUid.empty())
+    throwBadInput("instance " + a.sopInstanceUid, "SOP Instance, Series and Study UIDs are required");
+  std::lock_guard lock(impl_->mutex);
+  Impl& m = *impl_;
+  Transaction tx(m.db);
+  ArrivalResult result;
+  const RowId patient = m.upsertPatient(a);
+  const RowId study = m.upsertStudy(a, patient);
+  const auto [seriesId, created] = m.ensureSeries(a, study);
+  result.seriesCreated = created;
+  if (auto existing = m.instance(a.sopInstanceUid)) {
+    if (onDuplicate == DuplicateAction::Keep) {
+      result.outcome = ArrivalResult::Duplicate;
+      result.instance = *existing;
+      result.series = *m.series(existing->seriesUid);
+      tx.commit();  // a series created just now for the duplicate stays: it is harmless and empty
+      return result;
+    }
+    Statement q = m.db.prepare(
+        "UPDATE instances SET series_id = ?1, sop_class = ?3, transfer_syntax = ?4, path = ?5, size = ?6, "
+        "sha256 = ?7, calling_ae = ?8, received_at = ?9 WHERE sop_uid = ?2");
+    m.bindInstance(q, a, seriesId);
+    q.run();
+    if (existing->seriesId != seriesId) m.updateSeriesCount(existing->seriesId);
+    result.outcome = ArrivalResult::Replaced;
+  } else {
+    Statement q = m.db.prepare(
+        "INSERT INTO instances (series_id, sop_uid, sop_class, transfer_syntax, path, size, sha256, calling_ae, "
+        "received_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    m.bindInstance(q, a, seriesId);
+    q.run();
+    result.outcome = ArrivalResult::Inserted;
+  }
+  m.updateSeriesCount(seriesId);
+  m.touch(seriesId, a.receivedAt);
+  result.instance = *m.instance(a.sopInstanceUid);
+  result.series = *m.series(a.seriesUid);
+  tx.commit();
+  return result;
+}
+
+std::optional<InstanceRecord> SqliteIndex::findInstance(const std::string& sopInstanceUid) {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->instance(sopInstanceUid);
+}
+
+std::vector<InstanceRecord> SqliteIndex::listSeriesInstances(const std::string& seriesUid) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare(sql(kInstanceColumns, "WHERE s.series_uid = ? ORDER BY i.id"));
+  q.bind(1, seriesUid);
+  std::vector<InstanceRecord> out;
+  while (q.step()) out.push_back(readInstance(q));
+  return out;
+}
+
+std::vector<InstanceRecord> SqliteIndex::listInstances(RowId afterId, int limit) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare(sql(kInstanceColumns, "WHERE i.id > ? ORDER BY i.id LIMIT ?"));
+  q.bind(1, afterId).bind(2, std::max(limit, 0));
+  std::vector<InstanceRecord> out;
+  while (q.step()) out.push_back(readInstance(q));
+  return out;
+}
+
+bool SqliteIndex::removeInstance(const std::string& sopInstanceUid) {
+  std::lock_guard lock(impl_->mutex);
+  Impl& m = *impl_;
+  Transaction tx(m.db);
+  const auto existing = m.instance(sopInstanceUid);
+  if (!existing) return false;
+  m.db.prepare("DELETE FROM instances WHERE sop_uid = ?").bind(1, sopInstanceUid).run();
+  m.updateSeriesCount(existing->seriesId);
+  tx.commit();
+  return true;
+}
+
+std::optional<SeriesRecord> SqliteIndex::findSeries(const std::string& seriesUid) {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->series(seriesUid);
+}
+
+std::optional<StudyRecord> SqliteIndex::findStudy(const std::string& studyUid) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare(
+      "SELECT id, patient_id, study_uid, date, time, accession, description FROM studies WHERE study_uid = ?");
+  q.bind(1, studyUid);
+  if (!q.step()) return std::nullopt;
+  return StudyRecord{q.int64(0), q.int64(1), q.text(2), q.text(3), q.text(4), q.text(5), q.text(6)};
+}
+
+std::optional<PatientRecord> SqliteIndex::findPatient(const std::string& patientId) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare("SELECT id, patient_id, name, birth_date, sex FROM patients WHERE patient_id = ?");
+  q.bind(1, patientId);
+  if (!q.step()) return std::nullopt;
+  return PatientRecord{q.int64(0), q.text(1), q.text(2), q.text(3), q.text(4)};
+}
+
+bool SqliteIndex::touchSeries(const std::string& seriesUid, Timestamp at) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare("UPDATE series SET last_arrival = max(last_arrival, ?) WHERE series_uid = ?");
+  q.bind(1, at).bind(2, seriesUid).run();
+  return q.changes() == 1;
+}
+
+std::vector<SeriesRecord> SqliteIndex::listStableSeries(Timestamp cutoff) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare(
+      sql(kSeriesColumns, "WHERE s.state = 'receiving' AND s.last_arrival <= ? ORDER BY s.last_arrival, s.id"));
+  q.bind(1, cutoff);
+  std::vector<SeriesRecord> out;
+  while (q.step()) out.push_back(readSeries(q));
+  return out;
+}
+
+void SqliteIndex::markSeriesComplete(const std::string& seriesUid, const std::string& headerPath) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q =
+      impl_->db.prepare("UPDATE series SET state = 'complete', header_path = ?, error = '' WHERE series_uid = ?");
+  q.bind(1, headerPath).bind(2, seriesUid).run();
+  if (q.changes() != 1) throwBadInput("series " + seriesUid, "no such series in the index");
+}
+
+void SqliteIndex::markSeriesFailed(const std::string& seriesUid, const std::string& reason) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare("UPDATE series SET state = 'failed', error = ? WHERE series_uid = ?");
+  q.bind(1, clip(reason)).bind(2, seriesUid).run();
+  if (q.changes() != 1) throwBadInput("series " + seriesUid, "no such series in the index");
+}
+
+void SqliteIndex::setSeriesArch(const std::string& seriesUid, std::optional<batch::Arch> arch) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare("UPDATE series SET arch = ? WHERE series_uid = ?");
+  if (arch)
+    q.bind(1, batch::archName(*arch));
+  else
+    q.bind(1, std::nullopt);
+  q.bind(2, seriesUid).run();
+  if (q.changes() != 1) throwBadInput("series " + seriesUid, "no such series in the index");
+}
+
+void SqliteIndex::attachSeriesToExam(const std::string& seriesUid, const std::string& examCode) {
+  std::lock_guard lock(impl_->mutex);
+  Impl& m = *impl_;
+  Transaction tx(m.db);
+  const RowId exam = m.requireExamId(examCode);
+  Statement q = m.db.prepare("UPDATE series SET exam_id = ? WHERE series_uid = ?");
+  q.bind(1, exam).bind(2, seriesUid).run();
+  if (q.changes() != 1) throwBadInput("series " + seriesUid, "no such series in the index");
+  tx.commit();
+}
+
+std::vector<SeriesRecord> SqliteIndex::listExamSeries(const std::string& examCode) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare(
+      sql(kSeriesColumns, "WHERE s.exam_id = (SELECT id FROM exams WHERE code = ?) ORDER BY s.first_arrival, s.id"));
+  q.bind(1, examCode);
+  std::vector<SeriesRecord> out;
+  while (q.step()) out.push_back(readSeries(q));
+  return out;
+}
+
+// ---------------------------------------------------------------- exams
+
+ExamRecord SqliteIndex::upsertExamForStudy(const ExamMatch& match, Timestamp now) {
+  requireExamCode(match.code);
+  std::lock_guard lock(impl_->mutex);
+  Impl& m = *impl_;
+  Transaction tx(m.db);
+  std::optional<RowId> found;
+  auto first = [&](const std::string& query, auto&&... keys) {
+    Statement q = m.db.prepare(query);
+    int i = 0;
+    (q.bind(++i, keys), ...);
+    if (q.step()) found = q.int64(0);
+  };
+  if (!match.accessionNumber.empty()) {
+    first("SELECT id FROM exams WHERE accession = ? ORDER BY id LIMIT 1", match.accessionNumber);
+    if (!found) first("SELECT id FROM exams WHERE code = ? AND accession = ''", match.code);
+  } else {
+    first("SELECT id FROM exams WHERE accession = '' AND patient_id = ? AND study_date = ? AND study_uid <> '' "
+          "ORDER BY id DESC LIMIT 1",
+          match.patientId, match.studyDate);
+  }
+  if (found) {
+    m.db.prepare(
+          "UPDATE exams SET "
+          "accession = CASE WHEN accession = '' THEN ?2 ELSE accession END, "
+          "patient_id = CASE WHEN patient_id = '' THEN ?3 ELSE patient_id END, "
+          "patient_name = CASE WHEN patient_name = '' THEN ?4 ELSE patient_name END, "
+          "study_date = CASE WHEN study_date = '' THEN ?5 ELSE study_date END, "
+          "study_uid = CASE WHEN study_uid = '' THEN ?6 ELSE study_uid END, "
+          "state = CASE WHEN state = 'registered' THEN 'receiving' ELSE state END, "
+          "updated_at = ?7 WHERE id = ?1")
+        .bind(1, *found)
+        .bind(2, match.accessionNumber)
+        .bind(3, match.patientId)
+        .bind(4, match.patientName)
+        .bind(5, match.studyDate)
+        .bind(6, match.studyUid)
+        .bind(7, now)
+        .run();
+  } else {
+    if (m.examId(match.code))
+      throwBadInput("exam " + match.code, "the exam code is already used by another study");
+    m.db.prepare(
+          "INSERT INTO exams (code, accession, patient_id, patient_name, study_date, study_uid, state, created_at, "
+          "updated_at) VALUES (?, ?, ?, ?, ?, ?, 'receiving', ?, ?)")
+        .bind(1, match.code)
+        .bind(2, match.accessionNumber)
+        .bind(3, match.patientId)
+        .bind(4, match.patientName)
+        .bind(5, match.studyDate)
+        .bind(6, match.studyUid)
+        .bind(7, now)
+        .bind(8, now)
+        .run();
+    found = m.db.lastInsertRowId();
+  }
+  ExamRecord result = *m.exam("WHERE e.id = ?", *found);
+  tx.commit();
+  return result;
+}
+
+std::optional<ExamRecord> SqliteIndex::findExam(const std::string& code) {
+  std::lock_guard lock(impl_->mutex);
+  Transaction tx(impl_->db, false);  // one snapshot for the exam and its fields
+  auto result = impl_->exam("WHERE e.code = ?", code);
+  tx.commit();
+  return result;
+}
+
+void SqliteIndex::setExamState(const std::string& code, ExamState state, Timestamp now) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare("UPDATE exams SET state = ?, updated_at = ? WHERE code = ?");
+  q.bind(1, examStateName(state)).bind(2, now).bind(3, code).run();
+  if (q.changes() != 1) throwBadInput("exam " + code, "no such exam in the index");
+}
+
+ExamRecord SqliteIndex::registerReceipt(const std::string& code, const Receipt& r, Timestamp now) {
+  requireExamCode(code);
+  std::lock_guard lock(impl_->mutex);
+  Impl& m = *impl_;
+  Transaction tx(m.db);
+  m.db.prepare(
+        "INSERT INTO exams (code, state, created_at, updated_at) VALUES (?1, 'registered', ?2, ?2) "
+        "ON CONFLICT (code) DO NOTHING")
+      .bind(1, code)
+      .bind(2, now)
+      .run();
+  Statement q = m.db.prepare(
+      "UPDATE exams SET clinic = ?2, receipt_at = ?3, receipt_patient_id = ?4, receipt_patient_name = ?5, "
+      "receipt_received_date = ?6, receipt_due_date = ?7, receipt_notes = ?8, "
+      "patient_id = CASE WHEN patient_id = '' THEN ?4 ELSE patient_id END, "
+      "patient_name = CASE WHEN patient_name = '' THEN ?5 ELSE patient_name END, updated_at = ?3 WHERE code = ?1");
+  q.bind(1, code);
+  if (r.clinic.empty())
+    q.bind(2, std::nullopt);
+  else
+    q.bind(2, r.clinic);
+  q.bind(3, now).bind(4, r.patientId).bind(5, r.patientName).bind(6, r.receivedDate).bind(7, r.dueDate);
+  q.bind(8, r.notes).run();
+  ExamRecord result = *m.exam("WHERE e.code = ?", code);
+  tx.commit();
+  return result;
+}
+
+void SqliteIndex::setExamFields(const std::string& code, const std::map<std::string, std::string>& fields,
+                                Timestamp now) {
+  std::lock_guard lock(impl_->mutex);
+  Impl& m = *impl_;
+  Transaction tx(m.db);
+  const RowId exam = m.requireExamId(code);
+  for (const auto& [name, value] : fields) {
+    if (!isPlainText(name, 128)) throwBadInput("exam " + code, "field name must be 1..128 characters without controls");
+    if (value.empty()) {
+      m.db.prepare("DELETE FROM exam_fields WHERE exam_id = ? AND name = ?").bind(1, exam).bind(2, name).run();
+    } else {
+      m.db.prepare(
+            "INSERT INTO exam_fields (exam_id, name, value) VALUES (?, ?, ?) "
+            "ON CONFLICT (exam_id, name) DO UPDATE SET value = excluded.value")
+          .bind(1, exam)
+          .bind(2, name)
+          .bind(3, value)
+          .run();
+    }
+  }
+  m.db.prepare("UPDATE exams SET updated_at = ? WHERE id = ?").bind(1, now).bind(2, exam).run();
+  tx.commit();
+}
+
+ExamPage SqliteIndex::queryExams(const ExamQuery& query) {
+  if (query.offset < 0) throwBadInput("exam query", "offset must be >= 0");
+  if (query.limit < 1 || query.limit > 100000) throwBadInput("exam query", "limit must be 1..100000");
+  // The WHERE clause is assembled from fixed fragments (one per filter present); values
+  // only travel through binds, and each shape is prepared once and cached.
+  std::string where = "WHERE 1 = 1";
+  std::vector<std::string> values;
+  auto filter = [&](const std::optional<std::string>& value, const char* fragment) {
+    if (!value) return;
+    where += fragment;
+    values.push_back(*value);
+  };
+  filter(query.code, " AND e.code = ?");
+  filter(query.patientId, " AND e.patient_id = ?");
+  if (query.patientName) {
+    std::string pattern = "%";
+    for (char c : *query.patientName) {
+      if (c == '%' || c == '_' || c == '\\') pattern += '\\';
+      pattern += c;
+    }
+    filter(pattern + "%", " AND e.patient_name LIKE ? ESCAPE '\\'");
+  }
+  filter(query.dateFrom, " AND e.study_date >= ?");
+  if (query.dateTo) filter(query.dateTo, " AND e.study_date <> '' AND e.study_date <= ?");
+  if (query.state) filter(std::string(examStateName(*query.state)), " AND e.state = ?");
+  filter(query.clinic, " AND e.clinic = ?");
+
+  std::lock_guard lock(impl_->mutex);
+  Impl& m = *impl_;
+  Transaction tx(m.db, false);  // the count and the page from one snapshot
+  ExamPage page;
+  {
+    Statement count = m.db.prepare("SELECT count(*) FROM exams e " + where);
+    for (std::size_t i = 0; i < values.size(); ++i) count.bind(static_cast<int>(i + 1), values[i]);
+    count.step();
+    page.total = count.int64(0);
+  }
+  {
+    Statement q = m.db.prepare(std::string(kExamColumns) + where + " ORDER BY e.study_date DESC, e.code ASC LIMIT ? OFFSET ?");
+    int i = 0;
+    for (const std::string& v : values) q.bind(++i, v);
+    q.bind(i + 1, query.limit).bind(i + 2, query.offset);
+    while (q.step()) page.exams.push_back(readExam(q));
+  }
+  for (ExamRecord& e : page.exams) e.supplementary = m.examFields(e.id);
+  tx.commit();
+  return page;
+}
+
+// ---------------------------------------------------------------- render jobs
+
+RowId SqliteIndex::addRenderJob(const std::string& examCode, const std::string& batchPath, Timestamp now) {
+  std::lock_guard lock(impl_->mutex);
+  Impl& m = *impl_;
+  Transaction tx(m.db);
+  const RowId exam = m.requireExamId(examCode);
+  RowId job = 0;
+  {
+    Statement q = m.db.prepare("SELECT id FROM render_jobs WHERE exam_id = ? AND state = 'pending' ORDER BY id LIMIT 1");
+    q.bind(1, exam);
+    if (q.step()) job = q.int64(0);
+  }
+  if (job != 0) {
+    m.db.prepare("UPDATE render_jobs SET batch_path = ?, updated_at = ? WHERE id = ?")
+        .bind(1, batchPath)
+        .bind(2, now)
+        .bind(3, job)
+        .run();
+  } else {
+    m.db.prepare(
+          "INSERT INTO render_jobs (exam_id, batch_path, state, created_at, updated_at) VALUES (?, ?, 'pending', ?, ?)")
+        .bind(1, exam)
+        .bind(2, batchPath)
+        .bind(3, now)
+        .bind(4, now)
+        .run();
+    job = m.db.lastInsertRowId();
+  }
+  m.setExamStateById(exam, ExamState::Queued, now);
+  tx.commit();
+  return job;
+}
+
+std::optional<RenderJob> SqliteIndex::claimRenderJob(const std::string& owner, Timestamp now,
+                                                     std::chrono::milliseconds lease) {
+  if (owner.empty()) throwBadInput("render job", "a claim needs an owner name");
+  std::lock_guard lock(impl_->mutex);
+  Impl& m = *impl_;
+  // BEGIN IMMEDIATE holds the write lock from the SELECT to the UPDATE: another process
+  // claiming at the same moment waits, then sees the job running.
+  Transaction tx(m.db);
+  RowId job = 0;
+  RowId exam = 0;
+  {
+    Statement q = m.db.prepare(
+        "SELECT j.id, j.exam_id FROM render_jobs j WHERE j.state = 'pending' AND j.not_before <= ? "
+        "AND NOT EXISTS (SELECT 1 FROM render_jobs r WHERE r.exam_id = j.exam_id AND r.state = 'running') "
+        "ORDER BY j.id LIMIT 1");
+    q.bind(1, now);
+    if (!q.step()) return std::nullopt;
+    job = q.int64(0);
+    exam = q.int64(1);
+  }
+  m.db.prepare(
+        "UPDATE render_jobs SET state = 'running', lease_owner = ?, lease_expiry = ?, attempts = attempts + 1, "
+        "started_at = ?3, updated_at = ?3 WHERE id = ? AND state = 'pending'")
+      .bind(1, owner)
+      .bind(2, leaseEnd(now, lease))
+      .bind(3, now)
+      .bind(4, job)
+      .run();
+  m.setExamStateById(exam, ExamState::Rendering, now);
+  auto result = m.job(job);
+  tx.commit();
+  return result;
+}
+
+bool SqliteIndex::renewLease(RowId job, const std::string& owner, Timestamp now, std::chrono::milliseconds lease) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare(
+      "UPDATE render_jobs SET lease_expiry = ?, updated_at = ? WHERE id = ? AND state = 'running' AND lease_owner = ?");
+  q.bind(1, leaseEnd(now, lease)).bind(2, now).bind(3, job).bind(4, owner).run();
+  return q.changes() == 1;
+}
+
+bool SqliteIndex::finishRenderJob(RowId job, const std::string& owner, Timestamp now) {
+  std::lock_guard lock(impl_->mutex);
+  Impl& m = *impl_;
+  Transaction tx(m.db);
+  Statement q = m.db.prepare(
+      "UPDATE render_jobs SET state = 'finished', lease_owner = '', lease_expiry = 0, last_error = '', "
+      "finished_at = ?1, updated_at = ?1 WHERE id = ?2 AND state = 'running' AND lease_owner = ?3 RETURNING exam_id");
+  q.bind(1, now).bind(2, job).bind(3, owner);
+  if (!q.step()) return false;
+  const RowId exam = q.int64(0);
+  q.run();
+  m.setExamStateById(exam, ExamState::Finished, now);
+  tx.commit();
+  return true;
+}
+
+std::optional<JobState> SqliteIndex::failRenderJob(RowId job, const std::string& owner, const std::string& error,
+                                                   Timestamp now, const RetryPolicy& policy) {
+  std::lock_guard lock(impl_->mutex);
+  Impl& m = *impl_;
+  Transaction tx(m.db);
+  int attempts = 0;
+  RowId exam = 0;
+  {
+    Statement q = m.db.prepare(
+        "SELECT attempts, exam_id FROM render_jobs WHERE id = ? AND state = 'running' AND lease_owner = ?");
+    q.bind(1, job).bind(2, owner);
+    if (!q.step()) return std::nullopt;
+    attempts = q.int32(0);
+    exam = q.int64(1);
+  }
+  const bool retry = attempts <= policy.retries;
+  const JobState next = retry ? JobState::Pending : JobState::Failed;
+  m.db.prepare(
+        "UPDATE render_jobs SET state = ?, lease_owner = '', lease_expiry = 0, last_error = ?, not_before = ?, "
+        "finished_at = ?, updated_at = ? WHERE id = ?")
+      .bind(1, jobStateName(next))
+      .bind(2, clip(error))
+      .bind(3, retry ? backoffUntil(now, policy.backoff, attempts) : 0)
+      .bind(4, retry ? 0 : now)
+      .bind(5, now)
+      .bind(6, job)
+      .run();
+  m.setExamStateById(exam, retry ? ExamState::Queued : ExamState::Failed, now);
+  tx.commit();
+  return next;
+}
+
+int SqliteIndex::requeueExpiredJobs(Timestamp now) {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->requeue("lease_expiry < ?1", now, now);
+}
+
+int SqliteIndex::requeueJobsOf(const std::string& owner, Timestamp now) {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->requeue("lease_owner = ?1", owner, now);
+}
+
+bool SqliteIndex::retryExam(const std::string& examCode, Timestamp now) {
+  std::lock_guard lock(impl_->mutex);
+  Impl& m = *impl_;
+  Transaction tx(m.db);
+  const auto exam = m.examId(examCode);
+  if (!exam) return false;
+  RowId job = 0;
+  {
+    Statement q = m.db.prepare("SELECT id, state FROM render_jobs WHERE exam_id = ? ORDER BY id DESC LIMIT 1");
+    q.bind(1, *exam);
+    if (!q.step()) return false;
+    const std::string state = q.text(1);
+    if (state != "failed" && state != "finished") return false;
+    job = q.int64(0);
+  }
+  m.db.prepare(
+        "UPDATE render_jobs SET state = 'pending', attempts = 0, not_before = 0, finished_at = 0, updated_at = ? "
+        "WHERE id = ?")
+      .bind(1, now)
+      .bind(2, job)
+      .run();
+  m.setExamStateById(*exam, ExamState::Queued, now);
+  tx.commit();
+  return true;
+}
+
+std::optional<RenderJob> SqliteIndex::findRenderJob(RowId job) {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->job(job);
+}
+
+std::vector<RenderJob> SqliteIndex::listRenderJobs(std::optional<JobState> state) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare(sql(kJobColumns, "WHERE ?1 IS NULL OR j.state = ?1 ORDER BY j.id"));
+  if (state)
+    q.bind(1, jobStateName(*state));
+  else
+    q.bind(1, std::nullopt);
+  std::vector<RenderJob> out;
+  while (q.step()) out.push_back(readJob(q));
+  return out;
+}
+
+// ---------------------------------------------------------------- clinics
+
+ClinicRecord SqliteIndex::addClinic(const std::string& name, ClinicRole role, const std::string& keyHash,
+                                    Timestamp now) {
+  if (!isPlainText(name, 128)) throwBadInput("clinic " + name, "a clinic name is 1..128 characters without controls");
+  if (!isHexDigest(keyHash)) throwBadInput("clinic " + name, "the key hash must be 64 lower-case hex digits");
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare(
+      "INSERT INTO clinics (name, role, key_hash, created_at) VALUES (?, ?, ?, ?) "
+      "ON CONFLICT (name) DO UPDATE SET role = excluded.role, key_hash = excluded.key_hash, revoked = 0, "
+      "revoked_at = 0 RETURNING id, name, role, revoked, created_at, revoked_at");
+  q.bind(1, name).bind(2, clinicRoleName(role)).bind(3, keyHash).bind(4, now);
+  if (!q.step()) impl_->db.fail("clinic upsert returned no row");
+  ClinicRecord r = readClinic(q);
+  q.run();
+  return r;
+}
+
+bool SqliteIndex::revokeClinic(const std::string& name, Timestamp now) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare("UPDATE clinics SET revoked = 1, revoked_at = ? WHERE name = ? AND revoked = 0");
+  q.bind(1, now).bind(2, name).run();
+  return q.changes() == 1;
+}
+
+std::optional<ClinicRecord> SqliteIndex::findClinicByKeyHash(const std::string& keyHash) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare(sql(kClinicColumns, "WHERE key_hash = ? AND revoked = 0"));
+  q.bind(1, keyHash);
+  if (!q.step()) return std::nullopt;
+  return readClinic(q);
+}
+
+std::vector<ClinicRecord> SqliteIndex::listClinics() {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare(sql(kClinicColumns, "ORDER BY name"));
+  std::vector<ClinicRecord> out;
+  while (q.step()) out.push_back(readClinic(q));
+  return out;
+}
+
+}  // namespace divitor::archive
