@@ -1,0 +1,355 @@
+#include "core/surface/contour_stack_surface.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <optional>
+#include <set>
+#include <thread>
+
+#include "core/contour/adaptive_resampling.h"
+#include "core/contour/marching_squares.h"
+#include "core/contour/polygon_overlap.h"
+#include "core/error/error.h"
+#include "core/surface/adaptive_triangulation.h"
+#include "core/surface/capping.h"
+#include "core/surface/complex_division.h"
+#include "core/surface/layer_correspondence.h"
+#include "core/surface/simple_division.h"
+
+namespace divitor::surface {
+
+using contour::Container;
+using contour::Contour;
+using contour::Layer;
+
+StackSurfaceStats& StackSurfaceStats::operator+=(const StackSurfaceStats& o) {
+  oneToOne += o.oneToOne;
+  simpleDivisions += o.simpleDivisions;
+  complexDivisions += o.complexDivisions;
+  simpleMerges += o.simpleMerges;
+  complexMerges += o.complexMerges;
+  manyToMany += o.manyToMany;
+  births += o.births;
+  deaths += o.deaths;
+  fallbacks += o.fallbacks;
+  unresolved += o.unresolved;
+  capFailures += o.capFailures;
+  return *this;
+}
+
+std::string StackSurfaceStats::summary() const {
+  return "layers " + std::to_string(layers) + ", contours " + std::to_string(contours) + ", one-to-one " +
+         std::to_string(oneToOne) + ", divisions " + std::to_string(simpleDivisions) + " simple + " +
+         std::to_string(complexDivisions) + " complex, merges " + std::to_string(simpleMerges) + " simple + " +
+         std::to_string(complexMerges) + " complex, many-to-many " + std::to_string(manyToMany) + ", births " +
+         std::to_string(births) + ", deaths " + std::to_string(deaths) + ", fallbacks " + std::to_string(fallbacks) +
+         ", unresolved " + std::to_string(unresolved) + ", cap failures " + std::to_string(capFailures);
+}
+
+namespace {
+
+constexpr uint32_t kExtra = 0x80000000u;  // slab-local new vertex (chord, fallback contour)
+using IdLoop = std::vector<uint32_t>;
+
+struct SlabOutput {
+  std::vector<Vec3> extra;
+  std::vector<Triangle> triangles;
+  StackSurfaceStats stats;
+};
+
+// The union of the regions bounded by `loops`, as one contour (raster at `cell`, then
+// sub-pixel marching squares on the mask): the fallback's intermediate contour.
+std::optional<std::vector<Vec2>> unionContour(const std::vector<const std::vector<Vec2>*>& loops, double cell) {
+  contour::Box2 box;
+  for (const auto* l : loops)
+    for (const Vec2 p : *l) box.add(p);
+  const Vec2 origin = box.lo - Vec2{2 * cell, 2 * cell};
+  const int w = static_cast<int>(std::ceil((box.hi.x - box.lo.x) / cell)) + 5;
+  const int h = static_cast<int>(std::ceil((box.hi.y - box.lo.y) / cell)) + 5;
+  if (static_cast<double>(w) * h > 4e7) return std::nullopt;
+  std::vector<float> mask(static_cast<size_t>(w) * static_cast<size_t>(h), 0.0f);
+  for (const auto* l : loops) {
+    for (int y = 0; y < h; ++y) {
+      const double py = origin.y + y * cell;
+      std::vector<double> xs;
+      const size_t n = l->size();
+      for (size_t i = 0; i < n; ++i) {
+        const Vec2 a = (*l)[i], b = (*l)[(i + 1) % n];
+        if ((a.y > py) != (b.y > py)) xs.push_back(a.x + (py - a.y) * (b.x - a.x) / (b.y - a.y));
+      }
+      std::sort(xs.begin(), xs.end());
+      for (size_t k = 0; k + 1 < xs.size(); k += 2) {
+        const int x0 = std::max(0, static_cast<int>(std::ceil((xs[k] - origin.x) / cell)));
+        const int x1 = std::min(w - 1, static_cast<int>(std::floor((xs[k + 1] - origin.x) / cell)));
+        for (int x = x0; x <= x1; ++x) mask[static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x)] = 1.0f;
+      }
+    }
+  }
+  std::vector<std::vector<Vec2>> found = contour::isoContours(contour::GreyImage{mask.data(), w, h}, 0.5);
+  std::optional<std::vector<Vec2>> outer;
+  for (auto& f : found) {
+    if (contour::orientedArea(f) <= 0) continue;  // holes of the union are not needed
+    if (outer) return std::nullopt;                // the union is not one piece at this resolution
+    for (Vec2& p : f) p = origin + p * cell;
+    outer = std::move(f);
+  }
+  if (!outer) return std::nullopt;
+  contour::ResamplingOptions r{0.3 * cell, cell, 4 * cell, 1.5 * cell, 6};
+  return contour::resampleAdaptive(*outer, r);
+}
+
+class SlabBuilder {
+ public:
+  SlabBuilder(const Layer& lower, const std::vector<IdLoop>& lowerIds, const Layer& upper,
+              const std::vector<IdLoop>& upperIds, const StackSurfaceOptions& options)
+      : lo_(lower), hi_(upper), loIds_(lowerIds), hiIds_(upperIds), o_(options) {}
+
+  SlabOutput build() {
+    const double line = o_.division.lineSpacing;
+    std::vector<Overlap> overlaps = contourOverlaps(lo_, hi_, line);
+    // A hole follows a hole only inside material that continues: their parents overlap.
+    std::set<std::pair<int, int>> pairs;
+    for (const auto& ov : overlaps) pairs.insert({ov.lower, ov.upper});
+    std::erase_if(overlaps, [&](const Overlap& ov) {
+      const Contour& a = lo_.contours[static_cast<size_t>(ov.lower)];
+      const Contour& b = hi_.contours[static_cast<size_t>(ov.upper)];
+      return a.hole && !pairs.count({a.parent, b.parent});
+    });
+    const std::vector<LayerEvent> events = classifyEvents(lo_, hi_, overlaps);
+    for (const auto& e : events)
+      if (e.kind == EventKind::Birth) born_.insert(e.upper[0]);
+      else if (e.kind == EventKind::Death) dead_.insert(e.lower[0]);
+    for (const auto& e : events) handle(e);
+    return std::move(out_);
+  }
+
+ private:
+  uint32_t addExtra(Vec2 p, double z) {
+    out_.extra.push_back({p.x, p.y, z});
+    return kExtra | static_cast<uint32_t>(out_.extra.size() - 1);
+  }
+
+  void band(const std::vector<Vec2>& p, const IdLoop& pid, const std::vector<Vec2>& q, const IdLoop& qid) {
+    const int m = static_cast<int>(p.size());
+    for (const auto& t : tileAdaptive(p, q)) {
+      Triangle tri;
+      for (int k = 0; k < 3; ++k)
+        tri[static_cast<size_t>(k)] = t[static_cast<size_t>(k)] < m ? pid[static_cast<size_t>(t[static_cast<size_t>(k)])]
+                                                                     : qid[static_cast<size_t>(t[static_cast<size_t>(k)] - m)];
+      out_.triangles.push_back(tri);
+    }
+  }
+
+  static std::vector<const std::vector<Vec2>*> holesOf(const Layer& layer, int index) {
+    std::vector<const std::vector<Vec2>*> out;
+    for (const int c : contour::childrenOf(layer, index)) out.push_back(&layer.contours[static_cast<size_t>(c)].points);
+    return out;
+  }
+
+  static contour::Region regionOf(const Layer& layer, int index) {
+    contour::Region r{&layer.contours[static_cast<size_t>(index)].points};
+    for (const auto* h : holesOf(layer, index)) r.push_back(h);
+    return r;
+  }
+
+  // Cuts the father ring into one part per child and bands each part to its child.
+  bool divide(const std::vector<Vec2>& father, const IdLoop& fatherIds, double fatherZ,
+              const std::vector<const std::vector<Vec2>*>& obstacles, const Layer& childLayer,
+              const std::vector<IdLoop>& childIds, const std::vector<int>& children, bool fatherBelow) {
+    std::vector<contour::Region> regions;
+    for (const int c : children) regions.push_back(regionOf(childLayer, c));
+    std::optional<Division> d;
+    if (children.size() == 2) d = simpleDivision(father, obstacles, regions, o_.division);
+    if (!d) d = complexDivision(father, obstacles, regions, o_.division);
+    if (!d) return false;
+    std::vector<uint32_t> ids(d->points.size());
+    for (size_t i = 0; i < d->points.size(); ++i) ids[i] = i < father.size() ? fatherIds[i] : addExtra(d->points[i], fatherZ);
+    for (size_t k = 0; k < d->parts.size(); ++k) {
+      const std::vector<Vec2> pts = pointsOf(d->parts[k], d->points);
+      IdLoop pid;
+      for (const int i : d->parts[k]) pid.push_back(ids[static_cast<size_t>(i)]);
+      const int child = children[static_cast<size_t>(d->childOfPart[k])];
+      const auto& cp = childLayer.contours[static_cast<size_t>(child)].points;
+      const auto& cid = childIds[static_cast<size_t>(child)];
+      if (fatherBelow) band(pts, pid, cp, cid);
+      else band(cp, cid, pts, pid);
+    }
+    return true;
+  }
+
+  void cap(const Layer& layer, const std::vector<IdLoop>& ids, int index, bool top, bool withHoles) {
+    std::vector<CapLoop> loops{{&layer.contours[static_cast<size_t>(index)].points, &ids[static_cast<size_t>(index)]}};
+    if (withHoles)
+      for (const int c : contour::childrenOf(layer, index))
+        loops.push_back({&layer.contours[static_cast<size_t>(c)].points, &ids[static_cast<size_t>(c)]});
+    try {
+      const auto tris = capTriangles(loops, top);
+      out_.triangles.insert(out_.triangles.end(), tris.begin(), tris.end());
+    } catch (const Error&) {
+      ++out_.stats.capFailures;
+    }
+  }
+
+  // The fallback: the union of the event's regions as an intermediate contour at mid-height.
+  bool intermediateContour(const LayerEvent& e) {
+    std::vector<const std::vector<Vec2>*> loops;
+    for (const int a : e.lower) loops.push_back(&lo_.contours[static_cast<size_t>(a)].points);
+    for (const int b : e.upper) loops.push_back(&hi_.contours[static_cast<size_t>(b)].points);
+    const bool hole = lo_.contours[static_cast<size_t>(e.lower[0])].hole;
+    std::optional<std::vector<Vec2>> u = unionContour(loops, o_.division.chordSpacing / 2);
+    if (!u) return false;
+    if ((contour::orientedArea(*u) > 0) == hole) std::reverse(u->begin(), u->end());
+    const size_t extraBefore = out_.extra.size(), trianglesBefore = out_.triangles.size();
+    const double zm = 0.5 * (lo_.z + hi_.z);
+    IdLoop uid;
+    for (const Vec2 p : *u) uid.push_back(addExtra(p, zm));
+    const auto& a0 = lo_.contours[static_cast<size_t>(e.lower[0])];
+    const auto& b0 = hi_.contours[static_cast<size_t>(e.upper[0])];
+    bool ok = true;
+    if (e.lower.size() == 1) band(a0.points, loIds_[static_cast<size_t>(e.lower[0])], *u, uid);
+    else ok = divide(*u, uid, zm, {}, lo_, loIds_, e.lower, false);
+    if (ok && e.upper.size() == 1) band(*u, uid, b0.points, hiIds_[static_cast<size_t>(e.upper[0])]);
+    else if (ok) ok = divide(*u, uid, zm, {}, hi_, hiIds_, e.upper, true);
+    if (!ok) {
+      out_.extra.resize(extraBefore);
+      out_.triangles.resize(trianglesBefore);
+    }
+    return ok;
+  }
+
+  void unresolvable(const LayerEvent& e) {
+    // Last resort: close both sides flat; the surface stays closed, the slab is lost there.
+    ++out_.stats.unresolved;
+    for (const int a : e.lower) cap(lo_, loIds_, a, true, false);
+    for (const int b : e.upper) cap(hi_, hiIds_, b, false, false);
+  }
+
+  void branching(const LayerEvent& e) {
+    bool ok = false;
+    if (e.lower.size() == 1 && e.upper.size() > 1) {
+      const int f = e.lower[0];
+      ok = divide(lo_.contours[static_cast<size_t>(f)].points, loIds_[static_cast<size_t>(f)], lo_.z, holesOf(lo_, f), hi_, hiIds_,
+                  e.upper, true);
+    } else if (e.upper.size() == 1 && e.lower.size() > 1) {
+      const int f = e.upper[0];
+      ok = divide(hi_.contours[static_cast<size_t>(f)].points, hiIds_[static_cast<size_t>(f)], hi_.z, holesOf(hi_, f), lo_, loIds_,
+                  e.lower, false);
+    }
+    if (ok) return;
+    if (intermediateContour(e)) ++out_.stats.fallbacks;
+    else unresolvable(e);
+  }
+
+  void handle(const LayerEvent& e) {
+    StackSurfaceStats& s = out_.stats;
+    switch (e.kind) {
+      case EventKind::OneToOne: {
+        ++s.oneToOne;
+        const size_t a = static_cast<size_t>(e.lower[0]), b = static_cast<size_t>(e.upper[0]);
+        band(lo_.contours[a].points, loIds_[a], hi_.contours[b].points, hiIds_[b]);
+        return;
+      }
+      case EventKind::Birth: {
+        ++s.births;
+        const Contour& c = hi_.contours[static_cast<size_t>(e.upper[0])];
+        if (c.hole && c.parent >= 0 && born_.count(c.parent)) return;  // inside its parent's cap
+        cap(hi_, hiIds_, e.upper[0], false, !c.hole);
+        return;
+      }
+      case EventKind::Death: {
+        ++s.deaths;
+        const Contour& c = lo_.contours[static_cast<size_t>(e.lower[0])];
+        if (c.hole && c.parent >= 0 && dead_.count(c.parent)) return;
+        cap(lo_, loIds_, e.lower[0], true, !c.hole);
+        return;
+      }
+      case EventKind::SimpleDivision: ++s.simpleDivisions; break;
+      case EventKind::ComplexDivision: ++s.complexDivisions; break;
+      case EventKind::SimpleMerge: ++s.simpleMerges; break;
+      case EventKind::ComplexMerge: ++s.complexMerges; break;
+      case EventKind::ManyToMany: ++s.manyToMany; break;
+    }
+    branching(e);
+  }
+
+  const Layer& lo_;
+  const Layer& hi_;
+  const std::vector<IdLoop>& loIds_;
+  const std::vector<IdLoop>& hiIds_;
+  const StackSurfaceOptions& o_;
+  std::set<int> born_, dead_;
+  SlabOutput out_;
+};
+
+}  // namespace
+
+StackSurface surfaceFromContours(const Container& container, const StackSurfaceOptions& options) {
+  StackSurface result;
+  const size_t L = container.layers.size();
+  result.stats.layers = L;
+  // Every contour point is one mesh vertex, shared by the slab below and the slab above.
+  std::vector<std::vector<IdLoop>> ids(L);
+  for (size_t l = 0; l < L; ++l) {
+    const Layer& layer = container.layers[l];
+    result.stats.contours += layer.contours.size();
+    for (const Contour& c : layer.contours) {
+      if (c.points.size() < 3) throwBadInput("layer " + std::to_string(l), "a contour with fewer than 3 points");
+      IdLoop loop;
+      for (const Vec2 p : c.points) {
+        loop.push_back(static_cast<uint32_t>(result.mesh.vertices.size()));
+        result.mesh.vertices.push_back({p.x, p.y, layer.z});
+      }
+      ids[l].push_back(std::move(loop));
+    }
+  }
+  if (result.mesh.vertices.size() >= kExtra) throwUnsupported("contour stack", "too many points for one mesh");
+  // Slab s lies between layer s-1 and layer s; the first and last are against nothing.
+  const size_t slabs = L + 1;
+  std::vector<SlabOutput> outputs(slabs);
+  const std::vector<IdLoop> none;
+  auto buildSlab = [&](size_t s) {
+    const Layer below = s == 0 ? Layer{container.layers[0].z, {}} : Layer{};
+    const Layer above = s == L ? Layer{container.layers[L - 1].z, {}} : Layer{};
+    const Layer& lo = s == 0 ? below : container.layers[s - 1];
+    const Layer& hi = s == L ? above : container.layers[s];
+    const std::vector<IdLoop>& loIds = s == 0 ? none : ids[s - 1];
+    const std::vector<IdLoop>& hiIds = s == L ? none : ids[s];
+    outputs[s] = SlabBuilder(lo, loIds, hi, hiIds, options).build();
+  };
+  if (L > 0) {
+    const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+    const unsigned threads = std::min<unsigned>(options.threads > 0 ? static_cast<unsigned>(options.threads) : hw,
+                                                static_cast<unsigned>(slabs));
+    std::atomic<size_t> next{0};
+    std::exception_ptr failure;
+    std::atomic<bool> failed{false};
+    auto work = [&] {
+      for (size_t s = next++; s < slabs; s = next++) {
+        try {
+          buildSlab(s);
+        } catch (...) {
+          if (!failed.exchange(true)) failure = std::current_exception();
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
+    work();
+    for (auto& t : pool) t.join();
+    if (failure) std::rethrow_exception(failure);
+  }
+  for (auto& out : outputs) {
+    const uint32_t base = static_cast<uint32_t>(result.mesh.vertices.size());
+    result.mesh.vertices.insert(result.mesh.vertices.end(), out.extra.begin(), out.extra.end());
+    for (Triangle t : out.triangles) {
+      for (uint32_t& v : t)
+        if (v & kExtra) v = base + (v & ~kExtra);
+      result.mesh.triangles.push_back(t);
+    }
+    result.stats += out.stats;
+  }
+  return result;
+}
+
+}  // namespace divitor::surface

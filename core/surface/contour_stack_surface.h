@@ -1,0 +1,44 @@
+#pragma once
+// The surface of a contour stack: for each pair of consecutive layers, the contours are
+// put in correspondence by overlap and every event is triangulated — one-to-one by the
+// adaptive band, divisions and merges by cutting the father (simple or complex
+// division) and banding each part to its child, births and deaths by caps. A branching
+// the method cannot resolve (M → N, or no separating cut) falls back, for that slab
+// only, to an intermediate contour from the union of the regions of both layers at
+// mid-height, which turns it into an N → 1 merge below and a 1 → M division above;
+// how often that happens is counted.
+#include <cstddef>
+#include <string>
+
+#include "core/contour/contour.h"
+#include "core/mesh/mesh.h"
+#include "core/surface/simple_division.h"
+
+namespace divitor::surface {
+
+struct StackSurfaceOptions {
+  DivisionOptions division;
+  int threads = 0;  // 0 = hardware concurrency; slabs are independent
+};
+
+struct StackSurfaceStats {
+  size_t layers = 0, contours = 0;
+  size_t oneToOne = 0, simpleDivisions = 0, complexDivisions = 0, simpleMerges = 0, complexMerges = 0;
+  size_t manyToMany = 0, births = 0, deaths = 0;
+  size_t fallbacks = 0;       // events resolved by the intermediate-contour fallback
+  size_t unresolved = 0;      // events even the fallback could not resolve: capped on both sides
+  size_t capFailures = 0;     // caps the triangulation refused (the mesh is then open there)
+  StackSurfaceStats& operator+=(const StackSurfaceStats& o);
+  std::string summary() const;
+};
+
+struct StackSurface {
+  Mesh mesh;  // in the container's frame: (x, y) of the contours, z of the layers
+  StackSurfaceStats stats;
+};
+
+// @pre layers sorted by increasing z; contours closed, oriented (outer CCW, holes CW),
+//      at least 3 points, no two consecutive points equal, with a valid parent hierarchy.
+StackSurface surfaceFromContours(const contour::Container& container, const StackSurfaceOptions& options = {});
+
+}  // namespace divitor::surface

@@ -1,0 +1,118 @@
+#include "core/surface/loop_cut.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/contour/polygon_overlap.h"
+
+namespace divitor::surface {
+
+namespace {
+
+double orient(Vec2 a, Vec2 b, Vec2 c) { return cross(b - a, c - a); }
+
+bool segmentsCross(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+  const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
+  return ((o1 > 0) != (o2 > 0)) && ((o3 > 0) != (o4 > 0)) && o1 != 0 && o2 != 0 && o3 != 0 && o4 != 0;
+}
+
+bool crossesLoop(const std::vector<Vec2>& loop, Vec2 a, Vec2 b, int skipA, int skipB) {
+  const int n = static_cast<int>(loop.size());
+  for (int k = 0; k < n; ++k) {
+    const int k1 = (k + 1) % n;
+    if (k == skipA || k1 == skipA || k == skipB || k1 == skipB) continue;
+    if (segmentsCross(a, b, loop[static_cast<size_t>(k)], loop[static_cast<size_t>(k1)])) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+bool chordInside(const std::vector<Vec2>& loop, int i, int j, const std::vector<const std::vector<Vec2>*>& obstacles) {
+  const Vec2 a = loop[static_cast<size_t>(i)], b = loop[static_cast<size_t>(j)];
+  if (crossesLoop(loop, a, b, i, j)) return false;
+  for (const auto* o : obstacles)
+    if (crossesLoop(*o, a, b, -1, -1)) return false;
+  const Vec2 mid = (a + b) * 0.5;
+  if (!contour::insideLoop(loop, mid)) return false;
+  for (const auto* o : obstacles)
+    if (contour::insideLoop(*o, mid)) return false;
+  return true;
+}
+
+std::pair<IndexLoop, IndexLoop> cutLoop(const IndexLoop& loop, int a, int b, std::vector<Vec2>& points, double spacing) {
+  const int n = static_cast<int>(loop.size());
+  const Vec2 pa = points[static_cast<size_t>(loop[static_cast<size_t>(a)])];
+  const Vec2 pb = points[static_cast<size_t>(loop[static_cast<size_t>(b)])];
+  const int steps = std::max(1, static_cast<int>(std::lround(norm(pb - pa) / spacing)));
+  std::vector<int> chord;  // interior chord points from a to b
+  for (int s = 1; s < steps; ++s) {
+    chord.push_back(static_cast<int>(points.size()));
+    points.push_back(pa + (pb - pa) * (static_cast<double>(s) / steps));
+  }
+  IndexLoop first, second;
+  for (int k = a;; k = (k + 1) % n) {
+    first.push_back(loop[static_cast<size_t>(k)]);
+    if (k == b) break;
+  }
+  first.insert(first.end(), chord.rbegin(), chord.rend());  // back from b to a
+  for (int k = b;; k = (k + 1) % n) {
+    second.push_back(loop[static_cast<size_t>(k)]);
+    if (k == a) break;
+  }
+  second.insert(second.end(), chord.begin(), chord.end());  // from a to b
+  return {first, second};
+}
+
+std::vector<Vec2> pointsOf(const IndexLoop& loop, const std::vector<Vec2>& points) {
+  std::vector<Vec2> out;
+  out.reserve(loop.size());
+  for (const int i : loop) out.push_back(points[static_cast<size_t>(i)]);
+  return out;
+}
+
+std::vector<int> partOfChildren(const std::vector<std::vector<Vec2>>& parts, const std::vector<contour::Region>& children,
+                                double lineSpacing) {
+  std::vector<int> out(children.size(), -1);
+  for (size_t c = 0; c < children.size(); ++c) {
+    double best = 0;
+    for (size_t p = 0; p < parts.size(); ++p) {
+      const double a = contour::overlapArea(contour::Region{&parts[p]}, children[c], lineSpacing);
+      if (a > best) {
+        best = a;
+        out[c] = static_cast<int>(p);
+      }
+    }
+  }
+  return out;
+}
+
+std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int b, std::vector<Vec2>& points,
+                                              const std::vector<const std::vector<Vec2>*>& obstacles,
+                                              const std::vector<int>& children, const std::vector<contour::Region>& regions,
+                                              double chordSpacing, double lineSpacing) {
+  const int n = static_cast<int>(piece.size());
+  const int gap = std::abs(a - b);
+  if (a == b || std::min(gap, n - gap) < 2) return std::nullopt;
+  const std::vector<Vec2> poly = pointsOf(piece, points);
+  if (!chordInside(poly, a, b, obstacles)) return std::nullopt;
+  const size_t before = points.size();
+  auto [first, second] = cutLoop(piece, a, b, points, chordSpacing);
+  const std::vector<std::vector<Vec2>> parts{pointsOf(first, points), pointsOf(second, points)};
+  std::vector<contour::Region> childRegions;
+  for (const int c : children) childRegions.push_back(regions[static_cast<size_t>(c)]);
+  const std::vector<int> side = partOfChildren(parts, childRegions, lineSpacing);
+  SeparatingCut cut{std::move(first), std::move(second), {}, {}};
+  for (size_t c = 0; c < children.size(); ++c) {
+    if (side[c] == 0) cut.firstChildren.push_back(children[c]);
+    else if (side[c] == 1) cut.secondChildren.push_back(children[c]);
+  }
+  if (cut.firstChildren.empty() || cut.secondChildren.empty() ||
+      cut.firstChildren.size() + cut.secondChildren.size() != children.size()) {
+    points.resize(before);
+    return std::nullopt;
+  }
+  return cut;
+}
+
+}  // namespace divitor::surface

@@ -1,0 +1,53 @@
+#pragma once
+// Cutting a contour along a chord between two of its points: the operation both branching
+// cases (simple and complex division) are made of. The chord is subdivided and shared by
+// the two parts, in opposite directions, so the surface built on them stays closed.
+#include <optional>
+#include <vector>
+
+#include "core/contour/contour.h"
+#include "core/contour/polygon_overlap.h"
+
+namespace divitor::surface {
+
+// A contour made of indices into a shared point array.
+using IndexLoop = std::vector<int>;
+
+// True when the segment between loop points i and j lies inside the loop: it crosses no
+// edge of the loop (other than at its ends) nor of any obstacle loop, and its midpoint is
+// inside. @pre i != j, loop closed with at least 4 points.
+bool chordInside(const std::vector<Vec2>& loop, int i, int j, const std::vector<const std::vector<Vec2>*>& obstacles);
+
+// Splits `loop` (indices into `points`) at its positions a and b (cyclic distance >= 2)
+// into [a..b] + chord(b→a) and [b..a] + chord(a→b); chord points at about `spacing` are
+// appended to `points`. Both parts keep the loop's orientation.
+std::pair<IndexLoop, IndexLoop> cutLoop(const IndexLoop& loop, int a, int b, std::vector<Vec2>& points, double spacing);
+
+std::vector<Vec2> pointsOf(const IndexLoop& loop, const std::vector<Vec2>& points);
+
+// For each child region the part it overlaps most (-1 if none); children are regions
+// (an outer loop with its holes, even-odd).
+std::vector<int> partOfChildren(const std::vector<std::vector<Vec2>>& parts,
+                                const std::vector<contour::Region>& children, double lineSpacing);
+
+// A cut of `piece` at its positions a, b that leaves at least one of `children` on each
+// side (children given by index into `regions`); nullopt (and `points` unchanged) when
+// the chord leaves the piece, crosses an obstacle, or does not separate the children.
+struct SeparatingCut {
+  IndexLoop first, second;
+  std::vector<int> firstChildren, secondChildren;
+};
+std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int b, std::vector<Vec2>& points,
+                                              const std::vector<const std::vector<Vec2>*>& obstacles,
+                                              const std::vector<int>& children, const std::vector<contour::Region>& regions,
+                                              double chordSpacing, double lineSpacing);
+
+// The result of a division: the father split into one part per child.
+struct Division {
+  std::vector<Vec2> points;        // the father's points, then the new chord points
+  std::vector<IndexLoop> parts;    // index loops into points
+  std::vector<int> childOfPart;    // which child each part is tiled to
+  int cuts = 0;
+};
+
+}  // namespace divitor::surface

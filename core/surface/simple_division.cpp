@@ -1,0 +1,60 @@
+#include "core/surface/simple_division.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace divitor::surface {
+
+namespace {
+
+std::pair<Vec2, Vec2> closestPoints(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+  double best = 1e300;
+  std::pair<Vec2, Vec2> out;
+  for (const Vec2 p : a)
+    for (const Vec2 q : b)
+      if (const double d = dot(p - q, p - q); d < best) {
+        best = d;
+        out = {p, q};
+      }
+  return out;
+}
+
+}  // namespace
+
+std::optional<Division> simpleDivision(const std::vector<Vec2>& father, const std::vector<const std::vector<Vec2>*>& obstacles,
+                                       const std::vector<contour::Region>& children, const DivisionOptions& o) {
+  if (children.size() != 2 || father.size() < 4) return std::nullopt;
+  const auto [qa, qb] = closestPoints(*children[0][0], *children[1][0]);
+  const Vec2 mid = (qa + qb) * 0.5;
+  double radius = std::max(o.roiFactor * norm(qa - qb), 2 * o.chordSpacing);
+  Division d;
+  d.points = father;
+  IndexLoop whole(father.size());
+  std::iota(whole.begin(), whole.end(), 0);
+  const std::vector<int> both{0, 1};
+  for (int growth = 0; growth <= o.roiGrowthSteps; ++growth, radius *= 2) {
+    std::vector<int> inRoi;
+    for (size_t i = 0; i < father.size(); ++i)
+      if (norm(father[i] - mid) <= radius) inRoi.push_back(static_cast<int>(i));
+    // Father points inside the region, paired; shortest chords first.
+    std::vector<std::pair<double, std::pair<int, int>>> chords;
+    for (size_t x = 0; x < inRoi.size(); ++x)
+      for (size_t y = x + 1; y < inRoi.size(); ++y) {
+        const int a = inRoi[x], b = inRoi[y];
+        chords.push_back({norm(father[static_cast<size_t>(a)] - father[static_cast<size_t>(b)]), {a, b}});
+      }
+    std::sort(chords.begin(), chords.end());
+    for (const auto& [len, ab] : chords) {
+      auto cut = trySeparatingCut(whole, ab.first, ab.second, d.points, obstacles, both, children, o.chordSpacing, o.lineSpacing);
+      if (!cut) continue;
+      d.parts = {std::move(cut->first), std::move(cut->second)};
+      d.childOfPart = {cut->firstChildren[0], cut->secondChildren[0]};
+      d.cuts = 1;
+      return d;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace divitor::surface

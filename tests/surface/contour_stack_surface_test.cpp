@@ -1,0 +1,166 @@
+// The shape library of known answers: every stack becomes a closed, outward, 2-manifold
+// surface without self-intersections whose volume matches the layers' areas.
+#include "core/surface/contour_stack_surface.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "core/mesh/validation.h"
+#include "tests/surface/shape_stacks.h"
+
+namespace divitor::surface {
+namespace {
+
+using testshapes::disc;
+using testshapes::stackOf;
+constexpr double pi = std::numbers::pi;
+
+double layerArea(const contour::Layer& layer) {
+  double a = 0;
+  for (const auto& c : layer.contours) a += contour::orientedArea(c.points);
+  return a;
+}
+
+// Trapezoid rule over the given layers' polygon areas: the volume the contours imply.
+double stackVolume(const contour::Container& c) {
+  double v = 0;
+  for (size_t k = 0; k + 1 < c.layers.size(); ++k)
+    v += 0.5 * (c.layers[k + 1].z - c.layers[k].z) * (layerArea(c.layers[k]) + layerArea(c.layers[k + 1]));
+  return v;
+}
+
+MeshReport checkClosed(const StackSurface& s, size_t components) {
+  const MeshReport r = validateMesh(s.mesh);
+  EXPECT_TRUE(r.valid()) << r.describe() << "\n" << s.stats.summary();
+  EXPECT_EQ(r.components, components) << s.stats.summary();
+  EXPECT_EQ(s.stats.unresolved, 0u) << s.stats.summary();
+  EXPECT_EQ(s.stats.capFailures, 0u);
+  return r;
+}
+
+TEST(ContourStackSurface, CylinderIsClosedWithItsVolume) {
+  const auto c = stackOf([](Vec2 p, double) { return disc(p, {1, 2}, 10); }, 10);
+  const StackSurface s = surfaceFromContours(c);
+  const MeshReport r = checkClosed(s, 1);
+  EXPECT_NEAR(r.volume, pi * 100 * 9, 0.01 * pi * 100 * 9);
+  EXPECT_EQ(s.stats.oneToOne, 9u);
+  EXPECT_EQ(s.stats.births, 1u);
+  EXPECT_EQ(s.stats.deaths, 1u);
+  EXPECT_EQ(r.genus(), 0);
+}
+
+TEST(ContourStackSurface, ConeHasTheFrustumVolume) {
+  const auto c = stackOf([](Vec2 p, double z) { return disc(p, {0, 0}, 12 - z); }, 10);
+  const MeshReport r = checkClosed(surfaceFromContours(c), 1);
+  const double frustum = pi * 9 / 3 * (144 + 12 * 3 + 9);
+  EXPECT_NEAR(r.volume, frustum, 0.01 * frustum);
+}
+
+TEST(ContourStackSurface, AnnulusTubeHasGenusOne) {
+  const auto c = stackOf([](Vec2 p, double) { return std::min(disc(p, {0, 0}, 15), -disc(p, {0.5, 0}, 7)); }, 8);
+  const MeshReport r = checkClosed(surfaceFromContours(c), 1);
+  EXPECT_EQ(r.genus(), 1);
+  EXPECT_NEAR(r.volume, pi * (225 - 49) * 7, 0.01 * pi * (225 - 49) * 7);
+}
+
+TEST(ContourStackSurface, TorusSlicesCloseIntoATorus) {
+  const double R = 20, rr = 8;
+  auto field = [&](Vec2 p, double z) { return rr - std::hypot(norm(p) - R, z); };
+  const auto c = stackOf(field, 16, -7.5, 1.0);
+  const MeshReport r = checkClosed(surfaceFromContours(c), 1);
+  EXPECT_EQ(r.genus(), 1);
+  const double expected = testshapes::trapezoidVolume([&](double z) { return 4 * pi * R * std::sqrt(rr * rr - z * z); }, 16, -7.5, 1.0);
+  EXPECT_NEAR(r.volume, expected, 0.02 * expected);
+}
+
+// A base that splits into `m` lobes (teeth) above layer 4.5, the lobes along an arc.
+std::function<double(Vec2, double)> splitting(int m, double arcRadius) {
+  return [=](Vec2 p, double z) {
+    double f = -1e9;
+    for (int k = 0; k < m; ++k) {
+      const double a = pi * (0.15 + 0.7 * k / std::max(1, m - 1));
+      const Vec2 c{arcRadius * std::cos(a), arcRadius * std::sin(a) - 10};
+      f = std::max(f, z < 4.5 ? disc(p, c, 7.5) : disc(p, c, 4.5));
+    }
+    return f;
+  };
+}
+
+void expectSplit(int m, double arcRadius, bool merge) {
+  auto f = splitting(m, arcRadius);
+  const auto c = merge ? stackOf([&](Vec2 p, double z) { return f(p, 9 - z); }, 10) : stackOf(f, 10);
+  ASSERT_EQ(c.layers[merge ? 9 : 0].contours.size(), 1u);
+  ASSERT_EQ(c.layers[merge ? 0 : 9].contours.size(), static_cast<size_t>(m));
+  const StackSurface s = surfaceFromContours(c);
+  const MeshReport r = checkClosed(s, 1);
+  const size_t simple = m == 2 ? 1 : 0, complex = m > 2 ? 1 : 0;
+  EXPECT_EQ(merge ? s.stats.simpleMerges : s.stats.simpleDivisions, simple) << s.stats.summary();
+  EXPECT_EQ(merge ? s.stats.complexMerges : s.stats.complexDivisions, complex) << s.stats.summary();
+  EXPECT_EQ(s.stats.fallbacks, 0u) << s.stats.summary();
+  EXPECT_NEAR(r.volume, stackVolume(c), 0.03 * stackVolume(c));
+}
+
+TEST(ContourStackSurface, SplitOneToTwo) { expectSplit(2, 7, false); }
+TEST(ContourStackSurface, SplitOneToThree) { expectSplit(3, 12, false); }
+TEST(ContourStackSurface, SplitOneToFiveAlongAHorseshoe) { expectSplit(5, 25, false); }
+TEST(ContourStackSurface, MergeTwoToOne) { expectSplit(2, 7, true); }
+TEST(ContourStackSurface, MergeFiveToOne) { expectSplit(5, 25, true); }
+
+TEST(ContourStackSurface, BirthAndDeathMidStackGiveASecondClosedComponent) {
+  const auto c = stackOf(
+      [](Vec2 p, double z) {
+        double f = disc(p, {-12, 0}, 8);
+        if (z > 2.5 && z < 6.5) f = std::max(f, disc(p, {14, 3}, 6));
+        return f;
+      },
+      10);
+  const StackSurface s = surfaceFromContours(c);
+  const MeshReport r = checkClosed(s, 2);
+  EXPECT_EQ(s.stats.births, 2u);
+  EXPECT_EQ(s.stats.deaths, 2u);
+  // Caps at layers 0 and 9 for the first body, 3 and 6 for the second.
+  const double expected = pi * 64 * 9 + pi * 36 * 3;
+  EXPECT_NEAR(r.volume, expected, 0.01 * expected);
+}
+
+TEST(ContourStackSurface, CupWithAHoleStartingMidStack) {
+  const auto c = stackOf(
+      [](Vec2 p, double z) {
+        const double outer = disc(p, {0, 0}, 12);
+        return z > 2.5 ? std::min(outer, -disc(p, {1, 0}, 6)) : outer;
+      },
+      9);
+  const StackSurface s = surfaceFromContours(c);
+  const MeshReport r = checkClosed(s, 1);
+  EXPECT_EQ(r.genus(), 0);
+  EXPECT_NEAR(r.volume, stackVolume(c), 0.02 * stackVolume(c));
+}
+
+TEST(ContourStackSurface, ManyToManyFallsBackAndStaysClosed) {
+  // Two bars crossing between layers: 2 → 2 with every pair overlapping.
+  const auto c = stackOf(
+      [](Vec2 p, double z) {
+        auto bar = [&](Vec2 c0, Vec2 c1) {
+          const Vec2 d = c1 - c0;
+          const double t = std::clamp(dot(p - c0, d) / dot(d, d), 0.0, 1.0);
+          return 3 - norm(p - (c0 + d * t));
+        };
+        if (z < 1.5) return std::max(bar({-15, -8}, {15, -8}), bar({-15, 8}, {15, 8}));
+        return std::max(bar({-8, -15}, {-8, 15}), bar({8, -15}, {8, 15}));
+      },
+      4);
+  const StackSurface s = surfaceFromContours(c);
+  checkClosed(s, 1);
+  EXPECT_EQ(s.stats.manyToMany, 1u);
+  EXPECT_EQ(s.stats.fallbacks, 1u);
+}
+
+TEST(ContourStackSurface, EmptyContainerGivesEmptyMesh) {
+  const StackSurface s = surfaceFromContours({});
+  EXPECT_TRUE(s.mesh.triangles.empty());
+}
+
+}  // namespace
+}  // namespace divitor::surface
