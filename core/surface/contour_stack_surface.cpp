@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <map>
 #include <optional>
 #include <set>
 #include <thread>
@@ -116,6 +117,7 @@ class SlabBuilder {
       const Contour& b = hi_.contours[static_cast<size_t>(ov.upper)];
       return a.hole && !pairs.count({a.parent, b.parent});
     });
+    for (const auto& ov : overlaps) pairs_.push_back({ov.lower, ov.upper});
     const std::vector<LayerEvent> events = classifyEvents(lo_, hi_, overlaps);
     for (const auto& e : events)
       if (e.kind == EventKind::Birth) born_.insert(e.upper[0]);
@@ -153,28 +155,85 @@ class SlabBuilder {
     return r;
   }
 
-  // Cuts the father ring into one part per child and bands each part to its child.
-  bool divide(const std::vector<Vec2>& father, const IdLoop& fatherIds, double fatherZ,
-              const std::vector<const std::vector<Vec2>*>& obstacles, const Layer& childLayer,
-              const std::vector<IdLoop>& childIds, const std::vector<int>& children, bool fatherBelow) {
+  struct Ring {
+    std::vector<Vec2> points;
+    IdLoop ids;
+  };
+
+  // Cuts the father ring into one part per child (in the order of `children`).
+  std::optional<std::vector<Ring>> divideInto(const std::vector<Vec2>& father, const IdLoop& fatherIds, double fatherZ,
+                                              const std::vector<const std::vector<Vec2>*>& obstacles, const Layer& childLayer,
+                                              const std::vector<int>& children) {
     std::vector<contour::Region> regions;
     for (const int c : children) regions.push_back(regionOf(childLayer, c));
     std::optional<Division> d;
     if (children.size() == 2) d = simpleDivision(father, obstacles, regions, o_.division);
     if (!d) d = complexDivision(father, obstacles, regions, o_.division);
-    if (!d) return false;
+    if (!d) return std::nullopt;
     std::vector<uint32_t> ids(d->points.size());
     for (size_t i = 0; i < d->points.size(); ++i) ids[i] = i < father.size() ? fatherIds[i] : addExtra(d->points[i], fatherZ);
+    std::vector<Ring> rings(children.size());
     for (size_t k = 0; k < d->parts.size(); ++k) {
-      const std::vector<Vec2> pts = pointsOf(d->parts[k], d->points);
-      IdLoop pid;
-      for (const int i : d->parts[k]) pid.push_back(ids[static_cast<size_t>(i)]);
-      const int child = children[static_cast<size_t>(d->childOfPart[k])];
+      Ring& r = rings[static_cast<size_t>(d->childOfPart[k])];
+      r.points = pointsOf(d->parts[k], d->points);
+      for (const int i : d->parts[k]) r.ids.push_back(ids[static_cast<size_t>(i)]);
+    }
+    return rings;
+  }
+
+  // Cuts the father ring into one part per child and bands each part to its child.
+  bool divide(const std::vector<Vec2>& father, const IdLoop& fatherIds, double fatherZ,
+              const std::vector<const std::vector<Vec2>*>& obstacles, const Layer& childLayer,
+              const std::vector<IdLoop>& childIds, const std::vector<int>& children, bool fatherBelow) {
+    const auto rings = divideInto(father, fatherIds, fatherZ, obstacles, childLayer, children);
+    if (!rings) return false;
+    for (size_t k = 0; k < children.size(); ++k) {
+      const Ring& part = (*rings)[k];
+      const int child = children[k];
       const auto& cp = childLayer.contours[static_cast<size_t>(child)].points;
       const auto& cid = childIds[static_cast<size_t>(child)];
-      if (fatherBelow) band(pts, pid, cp, cid);
-      else band(cp, cid, pts, pid);
+      if (fatherBelow) band(part.points, part.ids, cp, cid);
+      else band(cp, cid, part.points, part.ids);
     }
+    return true;
+  }
+
+  // M → N: every contour is divided among the contours it overlaps on the other layer,
+  // and each overlapping pair is banded part to part. The chords stay shared inside each
+  // contour, so the surface is closed whatever the overlap graph.
+  bool pairwiseParts(const LayerEvent& e) {
+    const size_t extraBefore = out_.extra.size(), trianglesBefore = out_.triangles.size();
+    auto partsOf = [&](const Layer& layer, const std::vector<IdLoop>& ids, int c, const Layer& other,
+                       const std::vector<int>& partners) -> std::optional<std::vector<Ring>> {
+      const auto& pts = layer.contours[static_cast<size_t>(c)].points;
+      if (partners.size() == 1) return std::vector<Ring>{{pts, ids[static_cast<size_t>(c)]}};
+      return divideInto(pts, ids[static_cast<size_t>(c)], layer.z, holesOf(layer, c), other, partners);
+    };
+    std::map<std::pair<int, int>, std::pair<Ring, Ring>> bands;
+    bool ok = true;
+    for (const int a : e.lower) {
+      std::vector<int> partners;
+      for (const auto& [lo, hi] : pairs_)
+        if (lo == a && std::find(e.upper.begin(), e.upper.end(), hi) != e.upper.end()) partners.push_back(hi);
+      const auto rings = partsOf(lo_, loIds_, a, hi_, partners);
+      if (!rings) { ok = false; break; }
+      for (size_t k = 0; k < partners.size(); ++k) bands[{a, partners[k]}].first = (*rings)[k];
+    }
+    for (size_t u = 0; ok && u < e.upper.size(); ++u) {
+      const int b = e.upper[u];
+      std::vector<int> partners;
+      for (const auto& [lo, hi] : pairs_)
+        if (hi == b && std::find(e.lower.begin(), e.lower.end(), lo) != e.lower.end()) partners.push_back(lo);
+      const auto rings = partsOf(hi_, hiIds_, b, lo_, partners);
+      if (!rings) { ok = false; break; }
+      for (size_t k = 0; k < partners.size(); ++k) bands[{partners[k], b}].second = (*rings)[k];
+    }
+    if (!ok) {
+      out_.extra.resize(extraBefore);
+      out_.triangles.resize(trianglesBefore);
+      return false;
+    }
+    for (const auto& [key, rings] : bands) band(rings.first.points, rings.first.ids, rings.second.points, rings.second.ids);
     return true;
   }
 
@@ -227,7 +286,8 @@ class SlabBuilder {
 
   void branching(const LayerEvent& e) {
     bool ok = false;
-    if (e.lower.size() == 1 && e.upper.size() > 1) {
+    if (o_.forceFallback) {
+    } else if (e.lower.size() == 1 && e.upper.size() > 1) {
       const int f = e.lower[0];
       ok = divide(lo_.contours[static_cast<size_t>(f)].points, loIds_[static_cast<size_t>(f)], lo_.z, holesOf(lo_, f), hi_, hiIds_,
                   e.upper, true);
@@ -236,6 +296,7 @@ class SlabBuilder {
       ok = divide(hi_.contours[static_cast<size_t>(f)].points, hiIds_[static_cast<size_t>(f)], hi_.z, holesOf(hi_, f), lo_, loIds_,
                   e.lower, false);
     }
+    else ok = pairwiseParts(e);
     if (ok) return;
     if (intermediateContour(e)) ++out_.stats.fallbacks;
     else unresolvable(e);
@@ -279,6 +340,7 @@ class SlabBuilder {
   const std::vector<IdLoop>& hiIds_;
   const StackSurfaceOptions& o_;
   std::set<int> born_, dead_;
+  std::vector<std::pair<int, int>> pairs_;  // kept overlaps (lower, upper)
   SlabOutput out_;
 };
 

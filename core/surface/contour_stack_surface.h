@@ -19,6 +19,7 @@ namespace divitor::surface {
 struct StackSurfaceOptions {
   DivisionOptions division;
   int threads = 0;  // 0 = hardware concurrency; slabs are independent
+  bool forceFallback = false;  // fault flag for tests: send every branching to the fallback
 };
 
 struct StackSurfaceStats {

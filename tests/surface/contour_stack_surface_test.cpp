@@ -138,7 +138,7 @@ TEST(ContourStackSurface, CupWithAHoleStartingMidStack) {
   EXPECT_NEAR(r.volume, stackVolume(c), 0.02 * stackVolume(c));
 }
 
-TEST(ContourStackSurface, ManyToManyFallsBackAndStaysClosed) {
+TEST(ContourStackSurface, ManyToManyIsResolvedPartToPart) {
   // Two bars crossing between layers: 2 → 2 with every pair overlapping.
   const auto c = stackOf(
       [](Vec2 p, double z) {
@@ -152,9 +152,22 @@ TEST(ContourStackSurface, ManyToManyFallsBackAndStaysClosed) {
       },
       4);
   const StackSurface s = surfaceFromContours(c);
-  checkClosed(s, 1);
+  const MeshReport r = checkClosed(s, 1);
   EXPECT_EQ(s.stats.manyToMany, 1u);
-  EXPECT_EQ(s.stats.fallbacks, 1u);
+  EXPECT_EQ(s.stats.fallbacks, 0u);
+  EXPECT_EQ(r.genus(), 1);  // the four crossings enclose a window
+}
+
+TEST(ContourStackSurface, FallbackIntermediateContourKeepsTheSurfaceClosed) {
+  StackSurfaceOptions o;
+  o.forceFallback = true;
+  for (const int m : {2, 5}) {
+    const auto c = stackOf(splitting(m, m == 2 ? 7 : 25), 10);
+    const StackSurface s = surfaceFromContours(c, o);
+    const MeshReport r = checkClosed(s, 1);
+    EXPECT_EQ(s.stats.fallbacks, 1u) << s.stats.summary();
+    EXPECT_NEAR(r.volume, stackVolume(c), 0.04 * stackVolume(c));
+  }
 }
 
 TEST(ContourStackSurface, EmptyContainerGivesEmptyMesh) {
