@@ -97,12 +97,9 @@ Statement SqliteConnection::prepare(const std::string& sql) {
 }
 
 void SqliteConnection::execute(const char* sql) {
-  char* message = nullptr;
-  if (sqlite3_exec(db_, sql, nullptr, nullptr, &message) != SQLITE_OK) {
-    const std::string text = message ? message : "";
-    sqlite3_free(message);
-    fail(text.empty() ? std::string("cannot execute: ") + sql : text);
-  }
+  // The message of a failure is the connection's, which fail() appends.
+  if (sqlite3_exec(db_, sql, nullptr, nullptr, nullptr) != SQLITE_OK)
+    fail(std::string("cannot execute ") + std::string(sql).substr(0, 40));
 }
 
 std::int64_t SqliteConnection::lastInsertRowId() const { return sqlite3_last_insert_rowid(db_); }

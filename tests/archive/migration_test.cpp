@@ -1,0 +1,169 @@
+#include <gtest/gtest.h>
+
+#include <sqlite3.h>
+
+#include <atomic>
+#include <thread>
+
+#include "core/error/error.h"
+#include "tests/archive/archive_fixture.h"
+
+namespace divitor::archive {
+namespace {
+
+void sqlExec(const std::filesystem::path& path, const char* statement) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  EXPECT_EQ(sqlite3_exec(db, statement, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+  sqlite3_close(db);
+}
+
+std::string pragmaText(const std::filesystem::path& path, const char* pragma) {
+  sqlite3* db = nullptr;
+  sqlite3_open(path.c_str(), &db);
+  sqlite3_stmt* stmt = nullptr;
+  sqlite3_prepare_v2(db, pragma, -1, &stmt, nullptr);
+  std::string out;
+  if (sqlite3_step(stmt) == SQLITE_ROW) out = reinterpret_cast<const char*>(sqlite3_column_text(stmt, 0));
+  sqlite3_finalize(stmt);
+  sqlite3_close(db);
+  return out;
+}
+
+TEST(Migration, FromVersion1KeepsTheData) {
+  testing::TempDir dir;
+  const auto path = dir / "index.sqlite";
+  {
+    SqliteIndex v1(path, {.migrateTo = 1});
+    EXPECT_EQ(v1.schemaVersion(), 1);
+    v1.recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.1", 1000), DuplicateAction::Keep);
+  }
+  // Rows written the way v1 code did (v1's render_jobs has no not_before yet).
+  sqlExec(path,
+          "INSERT INTO exams (code, accession, state, created_at, updated_at) "
+          "VALUES ('ACC1', 'ACC1', 'queued', 5, 5)");
+  sqlExec(path,
+          "INSERT INTO render_jobs (exam_id, batch_path, state, created_at, updated_at) "
+          "SELECT id, 'old.render.xml', 'pending', 7, 7 FROM exams WHERE code = 'ACC1'");
+  SqliteIndex latest(path);
+  EXPECT_EQ(latest.schemaVersion(), kSchemaVersion);
+  EXPECT_EQ(latest.findInstance("1.2.3.1")->path, "dicom/1.2/1.2.3/1.2.3.1.dcm");
+  EXPECT_EQ(latest.findExam("ACC1")->code, "ACC1");
+  const auto job = latest.claimRenderJob("w", 10, std::chrono::milliseconds(100));
+  ASSERT_TRUE(job);
+  EXPECT_EQ(job->batchPath, "old.render.xml");
+  EXPECT_EQ(job->notBefore, 0);
+  // v2's features work on the migrated file.
+  latest.setExamFields("ACC1", {{"box", "3"}}, 20);
+  EXPECT_EQ(latest.findExam("ACC1")->supplementary.at("box"), "3");
+}
+
+TEST(Migration, ReopeningAtTheLatestVersionChangesNothing) {
+  testing::TempDir dir;
+  const auto path = dir / "index.sqlite";
+  { SqliteIndex a(path); }
+  { SqliteIndex b(path); }
+  SqliteIndex c(path);
+  EXPECT_EQ(c.schemaVersion(), kSchemaVersion);
+}
+
+TEST(Migration, ConnectionSettings) {
+  testing::TempDir dir;
+  const auto path = dir / "index.sqlite";
+  SqliteIndex index(path);
+  EXPECT_EQ(pragmaText(path, "PRAGMA journal_mode"), "wal");  // persistent in the file
+  EXPECT_EQ(pragmaText(path, "PRAGMA application_id"), "1145656916");
+}
+
+TEST(Migration, ForeignKeysAreEnforced) {
+  testing::TempDir dir;
+  const auto path = dir / "index.sqlite";
+  SqliteIndex index(path);
+  // A job for an exam that does not exist cannot be added even through a direct insert
+  // on a connection with foreign keys on (as SqliteIndex's own connection is).
+  sqlite3* db = nullptr;
+  sqlite3_open(path.c_str(), &db);
+  sqlite3_exec(db, "PRAGMA foreign_keys = ON", nullptr, nullptr, nullptr);
+  EXPECT_NE(sqlite3_exec(db,
+                         "INSERT INTO render_jobs (exam_id, batch_path, state, created_at, updated_at) "
+                         "VALUES (999, 'x', 'pending', 0, 0)",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+}
+
+TEST(Migration, NewerSchemaIsRefused) {
+  testing::TempDir dir;
+  const auto path = dir / "index.sqlite";
+  { SqliteIndex index(path); }
+  sqlExec(path, "UPDATE schema_version SET version = 99");
+  try {
+    SqliteIndex index(path);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::BadInput);
+    EXPECT_NE(std::string(e.what()).find("schema version 99 is newer"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Migration, ForeignDatabaseIsRefused) {
+  testing::TempDir dir;
+  const auto path = dir / "other.sqlite";
+  sqlExec(path, "CREATE TABLE t (x INTEGER)");
+  try {
+    SqliteIndex index(path);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::BadInput);
+    EXPECT_NE(std::string(e.what()).find("not a DIVITOR index"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Migration, GarbageFileIsRefused) {
+  testing::TempDir dir;
+  const auto path = dir / "index.sqlite";
+  testing::writeFile(path, std::string(8192, 'x'));
+  try {
+    SqliteIndex index(path);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::BadInput) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos);
+  }
+}
+
+TEST(Migration, UnopenablePathIsIo) {
+  try {
+    SqliteIndex index("/nonexistent/dir/index.sqlite");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::Io) << e.what();
+  }
+}
+
+TEST(Migration, BadTargetIsUsage) {
+  testing::TempDir dir;
+  EXPECT_THROW(SqliteIndex(dir / "i.sqlite", {.migrateTo = 0}), Error);
+  EXPECT_THROW(SqliteIndex(dir / "j.sqlite", {.migrateTo = kSchemaVersion + 1}), Error);
+}
+
+TEST(Migration, TwoProcessesOpeningAFreshIndexAtOnce) {
+  testing::TempDir dir;
+  const auto path = dir / "index.sqlite";
+  std::vector<std::thread> threads;
+  std::atomic<int> errors{0};
+  for (int i = 0; i < 4; ++i)
+    threads.emplace_back([&] {
+      try {
+        SqliteIndex index(path);
+        if (index.schemaVersion() != kSchemaVersion) ++errors;
+      } catch (const std::exception&) {
+        ++errors;
+      }
+    });
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(errors, 0);
+}
+
+}  // namespace
+}  // namespace divitor::archive
