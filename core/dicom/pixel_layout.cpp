@@ -104,6 +104,9 @@ void checkPixelData(DcmDataset& dataset, const PixelEncoding& encoding, size_t f
                                " frames in (0028,0008) NumberOfFrames");
     return;
   }
+  if (syntax.codec == PixelCodec::Unsupported)
+    throwUnsupported(where, "(0002,0010) TransferSyntaxUID " + transferSyntaxLabel(syntax) +
+                                ": pixel data in this transfer syntax cannot be decoded");
   if (syntax.codec != PixelCodec::Native)
     throwBadInput(where, tag + ": native pixel data in a file declaring " + transferSyntaxLabel(syntax));
   const uint64_t length = pixelData->getLengthField();
