@@ -361,6 +361,21 @@ void parseOutputs(const StrictXml& x, NodeReporter& where, RenderBatch& b) {
   std::sort(b.outputs.begin(), b.outputs.end());
 }
 
+// The schema's order (config/render-batch.xsd), so that the XSD and this reader agree.
+void checkOrder(const StrictXml& x) {
+  static const char* order[] = {"exam", "series", "preprocessing", "segmentation", "reference-marks", "tooth-grid", "outputs"};
+  std::size_t rank = 0;
+  for (pugi::xml_node n : x.root().children()) {
+    if (n.type() != pugi::node_element) continue;
+    std::size_t r = 0;
+    while (r < std::size(order) && std::string_view(order[r]) != n.name()) ++r;
+    if (r < rank)
+      x.fail(n, "out of order: the elements go exam, series, preprocessing, segmentation, reference-marks, "
+                "tooth-grid, outputs");
+    rank = r;
+  }
+}
+
 }  // namespace
 
 const char* outputName(Output output) {
@@ -468,6 +483,7 @@ RenderBatch parseRenderBatch(std::string_view xml, const std::string& where) {
   if (b.version != kRenderBatchVersion) check(b, reporter);
   x.allowOnly(root, {"version"},
               {"exam", "series", "preprocessing", "segmentation", "reference-marks", "tooth-grid", "outputs"});
+  checkOrder(x);
   reporter.exam = x.optionalChild(root, "exam");
   if (!reporter.exam) x.fail(root, "missing <exam>");
   x.allowOnly(reporter.exam, {"code", "clinic"});

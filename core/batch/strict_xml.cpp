@@ -72,7 +72,10 @@ StrictXml::StrictXml(std::string_view xml, std::string where, const char* rootNa
   if (!result)
     throwBadInput(where_ + ":" + std::to_string(lineAt(result.offset)),
                   std::string("malformed XML: ") + result.description());
+  int elements = 0;
   for (pugi::xml_node child = doc_.first_child(); child; child = child.next_sibling()) {
+    if (child.type() == pugi::node_element && ++elements > 1)
+      throwBadInput(where_ + ":" + std::to_string(line(child)), "malformed XML: more than one root element");
     if (child.type() == pugi::node_doctype)
       throwBadInput(where_ + ":" + std::to_string(line(child)), "DTD and entity declarations are not allowed");
     if (child.type() == pugi::node_pcdata || child.type() == pugi::node_cdata)
