@@ -15,7 +15,7 @@ struct SliceContourOptions {
   std::optional<double> thresholdHu;  // material = HU above it; none = automatic (histogram peaks)
   Preprocessing preprocessing;
   double minHoleArea = 4.0;     // mm²: smaller holes are trapped air, filled
-  double minOuterArea = 2.0;    // mm²: smaller islands are noise, removed
+  double minOuterArea = 0.3;    // mm²: smaller islands are noise, removed (a needle mark is ~1 mm²)
   // Resampling tolerance and spacings are in pixels of the slice (scaled by the pixel spacing).
   ResamplingOptions resampling{0.1, 0.5, 4.0, 1.5, 6};
   int threads = 0;  // 0 = hardware concurrency
