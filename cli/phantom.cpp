@@ -1,0 +1,104 @@
+// divitor phantom: a synthetic plaster CT exam with its ground truth (core/phantom).
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "cli/args.h"
+#include "cli/command.h"
+#include "core/dicom/instance_writer.h"
+#include "core/error/error.h"
+#include "core/phantom/phantom_writer.h"
+
+namespace divitor::cli {
+
+namespace {
+
+constexpr const char* kHelp = R"(usage: divitor phantom --jaw maxillary|mandible --out DIR [options]
+       divitor phantom --pair [--single-series] --out DIR [options]
+
+Writes a synthetic CT series of a plaster cast (horseshoe base, 14 teeth touching,
+trapped air bubbles, a metal needle mark, noise), ground-truth.json and the true
+surface as binary PLY. --pair writes both casts of one exam as the lab scans them.
+
+  --jaw maxillary|mandible   the cast (single-jaw mode)
+  --pair                     maxillary and mandible series of one study
+  --single-series            both casts in one series (implies --pair)
+  --out DIR                  output folder (created)
+  --size 256|512             rows and columns (default 256)
+  --slices N                 slices per series (default: enough to cover the cast)
+  --spacing MM               isotropic voxel size (default 0.4 for 256, 0.2 for 512)
+  --tilt-x DEG, --tilt-y DEG bed slope of the box (default 0, |DEG| <= 10)
+  --shift-x MM, --shift-y MM box off the field-of-view centre (default 0)
+  --gap MM                   distance the casts are pulled apart (default 15)
+  --seed N                   deterministic variation (default 1)
+  --noise HU                 Gaussian noise sigma (default 25)
+  --surface-spacing MM       true-surface sample spacing (default 0.2)
+  --threads N                worker threads (default: all cores)
+  --transfer-syntax NAME     implicit-le, explicit-le (default), explicit-be, deflate, rle,
+                             jpeg-lossless, jpeg-lossless-57, jpeg-ls, jpeg2000
+  --acr-nema                 bare datasets (no meta header, implicit LE, retired geometry tags)
+)";
+
+phantom::Jaw parseJaw(const std::string& v) {
+  if (v == "maxillary") return phantom::Jaw::Maxillary;
+  if (v == "mandible") return phantom::Jaw::Mandible;
+  throwUsage("option --jaw: '" + v + "' is not maxillary or mandible");
+}
+
+int runPhantom(const std::vector<std::string>& argv) {
+  const Args args(argv,
+                  {"jaw", "out", "size", "slices", "spacing", "tilt-x", "tilt-y", "shift-x", "shift-y", "gap", "seed",
+                   "noise", "surface-spacing", "threads", "transfer-syntax"},
+                  {"pair", "single-series", "acr-nema", "help"});
+  if (args.has("help")) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  if (!args.positionals().empty()) throwUsage("unexpected argument '" + args.positionals().front() + "'");
+  phantom::PhantomRequest r;
+  phantom::ExamOptions& e = r.exam;
+  if (args.has("single-series")) e.mode = phantom::ExamMode::SingleSeries;
+  else if (args.has("pair")) e.mode = phantom::ExamMode::Pair;
+  if (e.mode == phantom::ExamMode::SingleJaw) {
+    if (!args.value("jaw")) throwUsage("option --jaw is required (or --pair)");
+    e.jaw = parseJaw(*args.value("jaw"));
+  } else if (args.value("jaw")) {
+    throwUsage("option --jaw does not go with --pair / --single-series");
+  }
+  r.out = args.required("out");
+  e.size = args.integer("size", 256);
+  e.slices = args.integer("slices", 0);
+  if (args.value("slices") && e.slices <= 0) throwUsage("option --slices: must be at least 1");
+  e.spacing = args.number("spacing", 0);
+  if (args.value("spacing") && !(e.spacing > 0)) throwUsage("option --spacing: must be greater than 0");
+  e.tiltX = args.number("tilt-x", 0);
+  e.tiltY = args.number("tilt-y", 0);
+  e.shiftX = args.number("shift-x", 0);
+  e.shiftY = args.number("shift-y", 0);
+  e.gap = args.number("gap", 15);
+  const int seed = args.integer("seed", 1);
+  if (seed < 0) throwUsage("option --seed: must not be negative");
+  e.seed = static_cast<uint64_t>(seed);
+  r.noiseSigma = args.number("noise", 25);
+  r.surfaceSpacing = args.number("surface-spacing", 0.2);
+  r.threads = args.integer("threads", 0);
+  if (r.threads < 0) throwUsage("option --threads: must not be negative");
+  r.acrNema = args.has("acr-nema");
+  if (auto name = args.value("transfer-syntax")) {
+    if (r.acrNema) throwUsage("option --transfer-syntax does not go with --acr-nema");
+    r.syntax = dicom::writeSyntaxFromName(*name);
+  }
+
+  const phantom::PhantomReport report = phantom::writePhantom(r);
+  for (const auto& w : report.warnings) std::fprintf(stderr, "divitor phantom: warning: %s\n", w.c_str());
+  for (const auto& f : report.seriesFolders) std::printf("series %s\n", f.string().c_str());
+  std::printf("files %zu, voxelise %.2f s, write %.2f s, true surface %.2f s\n", report.files, report.voxeliseSeconds,
+              report.writeSeconds, report.surfaceSeconds);
+  return 0;
+}
+
+const Registration reg{"phantom", "write a synthetic plaster CT exam with its ground truth", runPhantom};
+
+}  // namespace
+
+}  // namespace divitor::cli

@@ -1,0 +1,283 @@
+#include "core/phantom/solid_primitives.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace divitor::phantom {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Prism (xy) ∩ slab (z): exact combination of a lower bound in xy and the exact slab distance.
+double prismSlab(double dxy, double dz) {
+  if (dxy > 0 || dz > 0) {
+    const double a = std::max(dxy, 0.0), b = std::max(dz, 0.0);
+    return std::sqrt(a * a + b * b);
+  }
+  return std::max(dxy, dz);
+}
+
+double slabDistance(double z, double lo, double hi) { return std::max(lo - z, z - hi); }
+
+Vec2 rotate(Vec2 v, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  return {c * v.x - s * v.y, s * v.x + c * v.y};
+}
+
+// Parameters t of points about `step` apart along the ellipse (a cos t, b sin t).
+std::vector<double> ellipseParameters(double a, double b, double step) {
+  constexpr int kFine = 1024;
+  std::vector<double> cumulative(kFine + 1, 0.0);
+  for (int i = 1; i <= kFine; ++i) {
+    const double t = (i - 0.5) * 2 * kPi / kFine;
+    cumulative[i] = cumulative[i - 1] + std::hypot(a * std::sin(t), b * std::cos(t)) * 2 * kPi / kFine;
+  }
+  const double perimeter = cumulative.back();
+  const int count = std::max(3, static_cast<int>(std::lround(perimeter / step)));
+  std::vector<double> ts;
+  ts.reserve(static_cast<size_t>(count));
+  int i = 0;
+  for (int k = 0; k < count; ++k) {
+    const double s = perimeter * k / count;
+    while (i < kFine && cumulative[i + 1] < s) ++i;
+    const double span = cumulative[i + 1] - cumulative[i];
+    const double f = span > 0 ? (s - cumulative[i]) / span : 0;
+    ts.push_back((i + f) * 2 * kPi / kFine);
+  }
+  return ts;
+}
+
+// z values from lo to hi inclusive, about step apart.
+std::vector<double> levels(double lo, double hi, double step) {
+  const int n = std::max(1, static_cast<int>(std::ceil((hi - lo) / step)));
+  std::vector<double> zs;
+  for (int i = 0; i <= n; ++i) zs.push_back(lo + (hi - lo) * i / n);
+  return zs;
+}
+
+// Points of a planar region (inside(x, y)) on a grid of `step`, at height z, normal ±z.
+template <class Inside>
+void sampleFace(const Box3& b, double z, double normalZ, double step, Inside inside, std::vector<SurfacePoint>& out) {
+  for (double y = b.lo.y + step / 2; y < b.hi.y; y += step)
+    for (double x = b.lo.x + step / 2; x < b.hi.x; x += step)
+      if (inside(x, y)) out.push_back({{x, y, z}, {0, 0, normalZ}});
+}
+
+// Resamples a polyline (open) at equal arc-length spacing close to step.
+std::vector<Vec2> resample(const std::vector<Vec2>& line, double step) {
+  std::vector<double> cumulative(line.size(), 0.0);
+  for (size_t i = 1; i < line.size(); ++i) cumulative[i] = cumulative[i - 1] + norm(line[i] - line[i - 1]);
+  const double length = cumulative.back();
+  const int count = std::max(1, static_cast<int>(std::lround(length / step)));
+  std::vector<Vec2> out;
+  size_t i = 0;
+  for (int k = 0; k <= count; ++k) {
+    const double s = length * k / count;
+    while (i + 2 < line.size() && cumulative[i + 1] < s) ++i;
+    const double span = cumulative[i + 1] - cumulative[i];
+    const double f = span > 0 ? std::clamp((s - cumulative[i]) / span, 0.0, 1.0) : 0;
+    out.push_back(line[i] + (line[i + 1] - line[i]) * f);
+  }
+  return out;
+}
+
+void sampleBand(const ArchBand& s, double step, std::vector<SurfacePoint>& out) {
+  const Box3 b = box(Solid{s});
+  auto inBand = [&](double x, double y) {
+    const Vec2 q{x, y};
+    return norm(q - s.curve.at(s.curve.nearestX(q))) <= s.halfWidth;
+  };
+  sampleFace(b, s.zHigh, 1, step, inBand, out);
+  sampleFace(b, s.zLow, -1, step, inBand, out);
+
+  // Walls: both offset curves and the end circles, kept where the band's own distance
+  // says they are on its boundary (which also trims the inner offset where it folds).
+  std::vector<std::vector<Vec2>> outlines;
+  for (double side : {-1.0, 1.0}) {
+    std::vector<Vec2> line;
+    const int n = 4000;
+    for (int i = 0; i <= n; ++i) {
+      const double x = -s.curve.xEnd + 2 * s.curve.xEnd * i / n;
+      const Vec2 t = s.curve.tangent(x);
+      line.push_back(s.curve.at(x) + Vec2{-t.y, t.x} * (side * s.halfWidth));
+    }
+    outlines.push_back(resample(line, step));
+  }
+  for (double endX : {-s.curve.xEnd, s.curve.xEnd}) {
+    std::vector<Vec2> circle;
+    for (double t : ellipseParameters(s.halfWidth, s.halfWidth, step))
+      circle.push_back(s.curve.at(endX) + Vec2{std::cos(t), std::sin(t)} * s.halfWidth);
+    outlines.push_back(circle);
+  }
+  const std::vector<double> zs = levels(s.zLow, s.zHigh, step);
+  for (const auto& outline : outlines)
+    for (const Vec2& q : outline) {
+      const Vec2 foot = s.curve.at(s.curve.nearestX(q));
+      const Vec2 d = q - foot;
+      if (std::fabs(norm(d) - s.halfWidth) > 1e-6 * s.halfWidth + 1e-9) continue;
+      const Vec2 n = Parabola::normalized2(d);
+      for (double z : zs) out.push_back({{q.x, q.y, z}, {n.x, n.y, 0}});
+    }
+}
+
+void sampleColumn(const EllipticColumn& s, double step, std::vector<SurfacePoint>& out) {
+  const std::vector<double> zs = levels(s.zLow, s.zHigh, step);
+  for (double t : ellipseParameters(s.a, s.b, step)) {
+    const Vec2 p = s.centre + rotate({s.a * std::cos(t), s.b * std::sin(t)}, s.angle);
+    const Vec2 n = Parabola::normalized2(rotate({std::cos(t) / s.a, std::sin(t) / s.b}, s.angle));
+    for (double z : zs) out.push_back({{p.x, p.y, z}, {n.x, n.y, 0}});
+  }
+  const Box3 b = box(Solid{s});
+  auto inside = [&](double x, double y) {
+    const Vec2 l = rotate(Vec2{x, y} - s.centre, -s.angle);
+    return (l.x / s.a) * (l.x / s.a) + (l.y / s.b) * (l.y / s.b) <= 1;
+  };
+  sampleFace(b, s.zHigh, 1, step, inside, out);
+  sampleFace(b, s.zLow, -1, step, inside, out);
+}
+
+// Rings of constant polar angle, spaced along the longest meridian, each ring sampled by arc length.
+void sampleEllipsoid(const Ellipsoid& s, double step, std::vector<SurfacePoint>& out) {
+  const double m = std::max(s.a, s.b);
+  std::vector<double> phis{0.0};
+  for (double phi = 0; phi < kPi;) {
+    const double speed = std::hypot(m * std::cos(phi), s.c * std::sin(phi));
+    phi += step / std::max(speed, 1e-6);
+    phis.push_back(std::min(phi, kPi));
+  }
+  for (double phi : phis) {
+    const double r = std::sin(phi);
+    const double z = s.c * std::cos(phi);
+    std::vector<double> ts{0.0};
+    if (r * m > step / 4) ts = ellipseParameters(s.a * r, s.b * r, step);
+    for (double t : ts) {
+      const Vec3 local{s.a * r * std::cos(t), s.b * r * std::sin(t), z};
+      const Vec3 gradient{local.x / (s.a * s.a), local.y / (s.b * s.b), local.z / (s.c * s.c)};
+      const Vec2 pxy = rotate({local.x, local.y}, s.angle);
+      const Vec2 nxy = rotate({gradient.x, gradient.y}, s.angle);
+      out.push_back({s.centre + Vec3{pxy.x, pxy.y, local.z}, normalized(Vec3{nxy.x, nxy.y, gradient.z})});
+    }
+  }
+}
+
+void sampleCylinder(const VerticalCylinder& s, double step, std::vector<SurfacePoint>& out) {
+  sampleColumn(EllipticColumn{s.centre, 0, s.radius, s.radius, s.zLow, s.zHigh}, step, out);
+}
+
+void sampleSphere(const Sphere& s, double step, std::vector<SurfacePoint>& out) {
+  sampleEllipsoid(Ellipsoid{s.centre, 0, s.radius, s.radius, s.radius}, step, out);
+}
+
+}  // namespace
+
+void Box3::extend(const Box3& b) {
+  lo = {std::min(lo.x, b.lo.x), std::min(lo.y, b.lo.y), std::min(lo.z, b.lo.z)};
+  hi = {std::max(hi.x, b.hi.x), std::max(hi.y, b.hi.y), std::max(hi.z, b.hi.z)};
+}
+
+double Parabola::nearestX(Vec2 q) const {
+  // Stationary points of |(x, y0 + c x²) - q|²: 2c²x³ + (1 - 2c(qy - y0))x - qx = 0.
+  const double Y = q.y - y0;
+  const double p = (1 - 2 * c * Y) / (2 * c * c);
+  const double r = -q.x / (2 * c * c);
+  double candidates[5] = {-xEnd, xEnd, 0, 0, 0};
+  int n = 2;
+  const double D = r * r / 4 + p * p * p / 27;
+  if (D >= 0) {
+    const double sq = std::sqrt(D);
+    candidates[n++] = std::cbrt(-r / 2 + sq) + std::cbrt(-r / 2 - sq);
+  } else {
+    const double rho = 2 * std::sqrt(-p / 3);
+    const double theta = std::acos(std::clamp(3 * r / (p * rho), -1.0, 1.0)) / 3;
+    for (int k = 0; k < 3; ++k) candidates[n++] = rho * std::cos(theta - 2 * kPi * k / 3);
+  }
+  double best = 0, bestD = INFINITY;
+  for (int i = 0; i < n; ++i) {
+    double x = std::clamp(candidates[i], -xEnd, xEnd);
+    // One Newton step polishes roots lost to cancellation near the discriminant's zero.
+    if (i >= 2) {
+      const double f = 2 * c * c * x * x * x + (1 - 2 * c * Y) * x - q.x;
+      const double df = 6 * c * c * x * x + (1 - 2 * c * Y);
+      if (std::fabs(df) > 1e-12) x = std::clamp(x - f / df, -xEnd, xEnd);
+    }
+    const Vec2 d = at(x) - q;
+    const double dd = dot(d, d);
+    if (dd < bestD) {
+      bestD = dd;
+      best = x;
+    }
+  }
+  return best;
+}
+
+double bound(const ArchBand& s, Vec3 p) {
+  const Vec2 q{p.x, p.y};
+  const double dxy = norm(q - s.curve.at(s.curve.nearestX(q))) - s.halfWidth;
+  return prismSlab(dxy, slabDistance(p.z, s.zLow, s.zHigh));
+}
+
+double bound(const EllipticColumn& s, Vec3 p) {
+  const Vec2 l = rotate(Vec2{p.x, p.y} - s.centre, -s.angle);
+  const double r = std::hypot(l.x / s.a, l.y / s.b);
+  return prismSlab(std::min(s.a, s.b) * (r - 1), slabDistance(p.z, s.zLow, s.zHigh));
+}
+
+double bound(const Ellipsoid& s, Vec3 p) {
+  const Vec2 l = rotate(Vec2{p.x - s.centre.x, p.y - s.centre.y}, -s.angle);
+  const double r = std::sqrt((l.x / s.a) * (l.x / s.a) + (l.y / s.b) * (l.y / s.b) +
+                             ((p.z - s.centre.z) / s.c) * ((p.z - s.centre.z) / s.c));
+  return std::min({s.a, s.b, s.c}) * (r - 1);
+}
+
+double bound(const VerticalCylinder& s, Vec3 p) {
+  return prismSlab(std::hypot(p.x - s.centre.x, p.y - s.centre.y) - s.radius, slabDistance(p.z, s.zLow, s.zHigh));
+}
+
+double bound(const Sphere& s, Vec3 p) { return norm(p - s.centre) - s.radius; }
+
+double bound(const Solid& s, Vec3 p) {
+  return std::visit([&](const auto& shape) { return bound(shape, p); }, s);
+}
+
+Box3 box(const Solid& solid) {
+  struct Visitor {
+    Box3 operator()(const ArchBand& s) const {
+      const double yEnd = s.curve.y0 + s.curve.c * s.curve.xEnd * s.curve.xEnd;
+      return {{-s.curve.xEnd - s.halfWidth, s.curve.y0 - s.halfWidth, s.zLow},
+              {s.curve.xEnd + s.halfWidth, yEnd + s.halfWidth, s.zHigh}};
+    }
+    Box3 operator()(const EllipticColumn& s) const {
+      const double m = std::max(s.a, s.b);
+      return {{s.centre.x - m, s.centre.y - m, s.zLow}, {s.centre.x + m, s.centre.y + m, s.zHigh}};
+    }
+    Box3 operator()(const Ellipsoid& s) const {
+      const double m = std::max(s.a, s.b);
+      return {s.centre - Vec3{m, m, s.c}, s.centre + Vec3{m, m, s.c}};
+    }
+    Box3 operator()(const VerticalCylinder& s) const {
+      return {{s.centre.x - s.radius, s.centre.y - s.radius, s.zLow}, {s.centre.x + s.radius, s.centre.y + s.radius, s.zHigh}};
+    }
+    Box3 operator()(const Sphere& s) const {
+      const Vec3 r{s.radius, s.radius, s.radius};
+      return {s.centre - r, s.centre + r};
+    }
+  };
+  return std::visit(Visitor{}, solid);
+}
+
+void sampleSurface(const Solid& solid, double step, std::vector<SurfacePoint>& out) {
+  struct Visitor {
+    double step;
+    std::vector<SurfacePoint>& out;
+    void operator()(const ArchBand& s) const { sampleBand(s, step, out); }
+    void operator()(const EllipticColumn& s) const { sampleColumn(s, step, out); }
+    void operator()(const Ellipsoid& s) const { sampleEllipsoid(s, step, out); }
+    void operator()(const VerticalCylinder& s) const { sampleCylinder(s, step, out); }
+    void operator()(const Sphere& s) const { sampleSphere(s, step, out); }
+  };
+  std::visit(Visitor{step, out}, solid);
+}
+
+}  // namespace divitor::phantom

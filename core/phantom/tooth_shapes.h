@@ -1,0 +1,60 @@
+#pragma once
+// The 14 teeth of a phantom arch (FDI ISO 3950: 11–17, 21–27 upper; 31–37, 41–47 lower;
+// third molars absent) and the analytic crown of each, in the occlusal frame.
+//
+// A crown stands on the base's face: a vertical elliptic column (mesiodistal semi-axis
+// a, vestibulolingual b) sunk 1 mm into the base, capped by a half-ellipsoid of the
+// same footprint; canines end in the cap's apex, premolars carry a buccal and a lingual
+// cusp, molars four cusps (small ellipsoids, inside the footprint). So the crown's
+// footprint is exactly the ellipse: mesiodistal width 2a, vestibulolingual width 2b.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/geometry/vec.h"
+#include "core/phantom/solid_primitives.h"
+
+namespace divitor::phantom {
+
+enum class Jaw { Maxillary, Mandible };
+const char* jawName(Jaw jaw);  // "maxillary" | "mandible"
+
+enum class ToothType { CentralIncisor, LateralIncisor, Canine, FirstPremolar, SecondPremolar, FirstMolar, SecondMolar };
+const char* toothTypeName(ToothType type);
+
+struct ToothSpec {
+  int fdi = 0;
+  ToothType type = ToothType::CentralIncisor;
+  double mesiodistal = 0, vestibulolingual = 0, crownHeight = 0;  // mm
+};
+
+// Quadrant's teeth from the central incisor to the second molar, typical sizes jittered by
+// up to ±0.2 mm from the seed (each tooth its own stream, so left and right differ).
+// quadrant: 1, 2 (maxillary) or 3, 4 (mandible).
+std::vector<ToothSpec> quadrantSpecs(int quadrant, uint64_t seed);
+
+// Where a tooth stands: footprint centre on the arch curve, unit directions in the
+// occlusal plane (distal along the arch, buccal away from the arch's inside).
+struct ToothPlacement {
+  Vec2 centre, distal, buccal;
+};
+
+struct ToothModel {
+  ToothSpec spec;
+  ToothPlacement placement;
+  double faceZ = 0;    // z of the base face the crown stands on (occlusal frame)
+  double up = 1;       // +1: crown rises along +z (mandible), -1: along -z (maxillary)
+  std::vector<Solid> solids;
+  Vec3 tip;                               // the crown's highest point: canine cusp tip, incisal point, ...
+  std::optional<Vec3> mesiobuccalCuspTip;  // first and second molars
+  std::optional<Vec3> buccalCuspTip;       // premolars
+  Vec3 mesialContact, distalContact;       // extreme points of the footprint along the arch, at contact height
+  Vec3 centre;                             // footprint centre at half crown height
+  double contactHeight = 0;                // above the face
+};
+
+// Pre: placement directions are unit and perpendicular.
+ToothModel buildTooth(const ToothSpec& spec, const ToothPlacement& placement, double faceZ, double up);
+
+}  // namespace divitor::phantom
