@@ -174,8 +174,9 @@ std::optional<double> StrictXml::number(pugi::xml_node node, const char* attribu
 std::optional<bool> StrictXml::boolean(pugi::xml_node node, const char* attribute) const {
   const auto value = text(node, attribute);
   if (!value) return std::nullopt;
-  if (*value == "true" || *value == "yes" || *value == "1") return true;
-  if (*value == "false" || *value == "no" || *value == "0") return false;
+  // xs:boolean's lexical forms, so that the schemas and this reader agree.
+  if (*value == "true" || *value == "1") return true;
+  if (*value == "false" || *value == "0") return false;
   failAttribute(node, attribute, "expected true or false");
 }
 

@@ -45,7 +45,7 @@ class StrictXml {
   std::string requiredText(pugi::xml_node node, const char* attribute) const;  // present and non-empty
   std::optional<long long> integer(pugi::xml_node node, const char* attribute, long long min, long long max) const;
   std::optional<double> number(pugi::xml_node node, const char* attribute, double min, double max) const;
-  std::optional<bool> boolean(pugi::xml_node node, const char* attribute) const;  // true|false|yes|no|1|0
+  std::optional<bool> boolean(pugi::xml_node node, const char* attribute) const;  // true|false|1|0 (xs:boolean)
 
  private:
   std::string source_;  // the parsed bytes, for offset → line
