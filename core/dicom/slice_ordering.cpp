@@ -332,13 +332,12 @@ std::optional<std::vector<int>> sliceGrid(const std::vector<InstanceHeader>& in,
     }
   }
 
-  const auto [lo, hi] = std::minmax_element(steps.begin(), steps.end());
-  const size_t at = static_cast<size_t>(std::max_element(steps.begin(), steps.end(), [&](double a, double b) {
-                                          return std::abs(a - typical) < std::abs(b - typical);
-                                        }) - steps.begin());
-  issues.error("uneven-spacing", "slice steps along the normal range " + mm(*lo) + "–" + mm(*hi) + " mm (median " +
-                                     mm(typical) + " mm), e.g. " + mm(steps[at]) + " mm between " + name(at) + " and " +
-                                     name(at + 1) + "; no uniform grid fits within " + mm(tol * 100) + "% of a step");
+  const auto lo = static_cast<size_t>(std::min_element(steps.begin(), steps.end()) - steps.begin());
+  const auto hi = static_cast<size_t>(std::max_element(steps.begin(), steps.end()) - steps.begin());
+  issues.error("uneven-spacing", "slice steps along the normal range from " + mm(steps[lo]) + " mm (between " + name(lo) +
+                                     " and " + name(lo + 1) + ") to " + mm(steps[hi]) + " mm (between " + name(hi) +
+                                     " and " + name(hi + 1) + "), median " + mm(typical) +
+                                     " mm: no uniform grid fits within " + mm(tol * 100) + "% of a step");
   return std::nullopt;
 }
 
