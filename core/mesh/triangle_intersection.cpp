@@ -11,13 +11,22 @@ namespace {
 
 int sign(double v) { return (v > 0) - (v < 0); }
 
+Vec2 project(Vec3 p, int drop);
+
 // Drops the coordinate along which the plane of a, b, c is steepest; the projection keeps
-// orientation signs exact (up to one global sign) for points in that plane.
+// orientation signs exact (up to one global sign) for points in that plane. Chosen by
+// the exact orient2d of each projection: a rounded normal can vanish for a sliver.
 int dominantAxis(Vec3 a, Vec3 b, Vec3 c) {
-  const Vec3 n = cross(b - a, c - a);
-  const double ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
-  if (ax >= ay && ax >= az) return 0;
-  return ay >= az ? 1 : 2;
+  int best = 2;
+  double bestArea = -1;
+  for (int drop = 0; drop < 3; ++drop) {
+    const double area = std::abs(orient2d(project(a, drop), project(b, drop), project(c, drop)));
+    if (area > bestArea) {
+      bestArea = area;
+      best = drop;
+    }
+  }
+  return best;
 }
 
 Vec2 project(Vec3 p, int drop) {

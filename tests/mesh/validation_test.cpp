@@ -155,6 +155,13 @@ TEST(TriangleIntersection, ExactCases) {
   // Shared vertex: fan neighbours do not overlap, a face folded into the other does.
   EXPECT_FALSE(trianglesSharingVertexOverlap(a, b, c, {-1, 0, 0}, {0, -1, 0}));
   EXPECT_TRUE(trianglesSharingVertexOverlap(a, b, c, {0.5, 0.2, 0.1}, {0.5, 0.2, -0.1}));
+  // Regression: a coplanar sliver whose rounded normal is exactly zero (from a torus cap)
+  // beside a face sharing its corner v; they touch only at v.
+  const Vec3 v{5.8208322600939768, 3.8893557711063069, 0.01}, s1{5.5539933732902336, 4.2617290063819002, 0.01},
+      s2{5.5608321584029463, 4.2521854928098008, 0.01}, f1{6.0627454495295714, 3.5003277173140757, 0.01},
+      f2{6.4805505562428465, 11.267983401881631, 0.01};
+  EXPECT_FALSE(trianglesSharingVertexOverlap(v, s1, s2, f1, f2));
+  EXPECT_FALSE(trianglesSharingVertexOverlap(v, f1, f2, s1, s2));
   // Nearly coplanar configurations decided exactly.
   const double tiny = 1e-300;
   EXPECT_FALSE(trianglesIntersect(a, b, c, {0.1, 0.1, tiny}, {0.6, 0.1, tiny}, {0.1, 0.6, tiny}));
