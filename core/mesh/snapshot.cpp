@@ -56,8 +56,8 @@ double roundLength(double maxMm) {
 
 std::string formatMm(double mm) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, mm >= 1 ? "%.0f mm" : "%.1f mm", mm);
-  return buf;
+  std::snprintf(buf, sizeof buf, mm >= 1 ? "%.0f " : "%.1f ", mm);
+  return std::string(buf) + kSmallM + kSmallM;
 }
 
 void fillRect(RgbImage& img, int x0, int y0, int x1, int y1, Rgb c) {
