@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <memory>
 
+#include <unistd.h>
+
 namespace divitor::meshio {
 
 std::string readWholeFile(const std::filesystem::path& path) {
@@ -19,13 +21,27 @@ std::string readWholeFile(const std::filesystem::path& path) {
 }
 
 void writeWholeFile(const std::filesystem::path& path, std::string_view bytes) {
+  // Beside the target, then renamed: a reader never sees half a file.
+  std::filesystem::path temp = path;
+  temp += ".partial-" + std::to_string(::getpid());
   errno = 0;
-  std::FILE* f = std::fopen(path.c_str(), "wb");
+  std::FILE* f = std::fopen(temp.c_str(), "wb");
   if (!f) throwIo(path.string(), "cannot create");
   const size_t written = std::fwrite(bytes.data(), 1, bytes.size(), f);
-  const bool flushed = std::fflush(f) == 0;
+  const bool flushed = std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
   const bool closed = std::fclose(f) == 0;
-  if (written != bytes.size() || !flushed || !closed) throwIo(path.string(), "write failed");
+  if (written != bytes.size() || !flushed || !closed) {
+    const int err = errno;
+    std::remove(temp.c_str());
+    errno = err;
+    throwIo(path.string(), "write failed");
+  }
+  if (std::rename(temp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    std::remove(temp.c_str());
+    errno = err;
+    throwIo(path.string(), "cannot rename the written file into place");
+  }
 }
 
 std::string exactDecimal(double v) {

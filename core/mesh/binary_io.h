@@ -14,7 +14,8 @@ namespace divitor::meshio {
 
 // The file's bytes; Io error when it cannot be opened or read.
 std::string readWholeFile(const std::filesystem::path& path);
-// Writes bytes to path (truncating); Io error naming the path on failure.
+// Writes bytes to a temporary file beside path, fsyncs it and renames it over path; Io
+// error naming the path on failure (the temporary file is removed).
 void writeWholeFile(const std::filesystem::path& path, std::string_view bytes);
 
 template <typename T>

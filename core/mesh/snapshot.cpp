@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error/error.h"
+#include "core/mesh/binary_io.h"
 #include "core/mesh/bitmap_font.h"
 #include "core/mesh/normals.h"
 
@@ -196,14 +197,13 @@ void writePng(const RgbImage& image, const std::filesystem::path& path) {
       const Rgb c = image.at(x, y);
       bgr.at<cv::Vec3b>(y, x) = cv::Vec3b(c.b, c.g, c.r);
     }
-  bool ok = false;
-  errno = 0;
+  std::vector<uchar> png;
   try {
-    ok = cv::imwrite(path.string(), bgr);
+    if (!cv::imencode(".png", bgr, png)) throwIo(path.string(), "PNG encoding failed");
   } catch (const cv::Exception& e) {
-    throwIo(path.string(), std::string("PNG write failed: ") + e.what());
+    throwIo(path.string(), std::string("PNG encoding failed: ") + e.what());
   }
-  if (!ok) throwIo(path.string(), "PNG write failed");
+  meshio::writeWholeFile(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 }  // namespace divitor

@@ -79,7 +79,7 @@ Snapshot renderSnapshot(const Mesh& mesh, const ViewDirection& view, const Snaps
 // scale × scale block; clipped to the image.
 void drawText(RgbImage& image, int x, int y, std::string_view text, int scale, Rgb colour);
 
-// PNG via OpenCV imgcodecs; Io error naming the path on failure.
+// PNG (OpenCV imgcodecs), written atomically; Io error naming the path on failure.
 void writePng(const RgbImage& image, const std::filesystem::path& path);
 
 }  // namespace divitor

@@ -243,6 +243,22 @@ TEST(MeshFile, DispatchesOnExtension) {
     writeMeshFile(box, dir / name);
     EXPECT_EQ(readMeshFile(dir / name).triangles.size(), 12u) << name;
   }
+  // Replaced whole, no temporary file left behind; a missing folder is an Io error.
+  writeMeshFile(makeBox({0, 0, 0}, {1, 1, 1}), dir / "b.stl");
+  EXPECT_EQ(std::filesystem::file_size(dir / "b.stl"), 84u + 12u * 50u);
+  size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path())) {
+    ++files;
+    EXPECT_EQ(e.path().string().find(".partial"), std::string::npos) << e.path();
+  }
+  EXPECT_EQ(files, 3u);
+  try {
+    writeMeshFile(box, dir / "no-such-folder" / "b.stl");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::Io);
+    EXPECT_NE(std::string(e.what()).find("no-such-folder"), std::string::npos);
+  }
   try {
     writeMeshFile(box, dir / "b.vtk");
     FAIL();
