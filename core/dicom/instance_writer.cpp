@@ -319,6 +319,27 @@ void putNativePixels(DcmDataset& ds, const std::vector<Uint16>& stored, const st
   }
 }
 
+// DCMTK's JPEG-LS encoder pads an odd-length frame with an uninitialised byte after the
+// EOI marker: zero it, so that one seed always gives the same bytes.
+void zeroPaddingAfterEndOfImage(DcmDataset& ds, E_TransferSyntax xfer) {
+  DcmElement* element = nullptr;
+  if (ds.findAndGetElement(DCM_PixelData, element).bad()) return;
+  auto* pixelData = dynamic_cast<DcmPixelData*>(element);
+  if (!pixelData) return;
+  E_TransferSyntax current = EXS_Unknown;
+  const DcmRepresentationParameter* param = nullptr;
+  pixelData->getCurrentRepresentationKey(current, param);
+  DcmPixelSequence* sequence = nullptr;
+  if (current != xfer || pixelData->getEncapsulatedRepresentation(xfer, param, sequence).bad() || !sequence) return;
+  for (unsigned long i = 1; i < sequence->card(); ++i) {
+    DcmPixelItem* item = nullptr;
+    Uint8* bytes = nullptr;
+    if (sequence->getItem(item, i).bad() || item->getUint8Array(bytes).bad() || !bytes) continue;
+    const Uint32 n = item->getLength();
+    if (n >= 3 && bytes[n - 3] == 0xFF && bytes[n - 2] == 0xD9) bytes[n - 1] = 0;
+  }
+}
+
 // Compresses the native pixel data with DCMTK's registered encoders.
 void compressWithDcmtk(DcmDataset& ds, WriteSyntax syntax, E_TransferSyntax xfer, const std::string& where) {
   registerEncoders();
@@ -338,6 +359,7 @@ void compressWithDcmtk(DcmDataset& ds, WriteSyntax syntax, E_TransferSyntax xfer
   if (cond.bad() || !ds.canWriteXfer(xfer))
     throw Error(ErrorKind::Internal, where,
                 std::string("DCMTK could not encode the pixel data as ") + rowOf(syntax).uid + ": " + cond.text());
+  zeroPaddingAfterEndOfImage(ds, xfer);
 }
 
 std::filesystem::path temporaryPath(const std::filesystem::path& path) {
