@@ -37,6 +37,20 @@ void convert(std::span<const Raw> raw, const PixelEncoding& encoding, const Resc
   const Raw* in = raw.data();
   int16_t* dst = out.data();
   if (integerRescale(rescale)) {
+    // 8/16-bit values plus a modest intercept fit in int32: a loop the compiler vectorises.
+    if (sizeof(Raw) <= 2 && std::fabs(rescale.intercept) < (1 << 20)) {
+      const auto intercept = static_cast<int32_t>(rescale.intercept);
+      if (bits.isSigned) {
+        for (size_t i = 0; i < n; ++i)
+          dst[i] = static_cast<int16_t>(std::clamp<int32_t>(
+              (static_cast<int32_t>(static_cast<uint32_t>(in[i]) << left) >> right) + intercept, -32768, 32767));
+      } else {
+        for (size_t i = 0; i < n; ++i)
+          dst[i] = static_cast<int16_t>(std::clamp<int32_t>(
+              static_cast<int32_t>((static_cast<uint32_t>(in[i]) << left) >> right) + intercept, -32768, 32767));
+      }
+      return;
+    }
     const auto intercept = static_cast<int64_t>(rescale.intercept);
     if (bits.isSigned) {
       for (size_t i = 0; i < n; ++i)

@@ -1,0 +1,16 @@
+# libFuzzer targets (configure with -DDIVITOR_FUZZ=ON and CXX=clang++). Run, e.g.:
+#   build/fuzz/tests/fuzz/dicom_reader_fuzz -max_total_time=60 -rss_limit_mb=2048 CORPUS_DIR ../shared/data/...
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(WARNING "DIVITOR_FUZZ needs clang (CXX=clang++): fuzz targets not built")
+  return()
+endif()
+
+# Coverage and sanitizer instrumentation in the code under test too, not only in the target.
+foreach(lib divitor_error divitor_dicom)
+  target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+endforeach()
+
+add_executable(dicom_reader_fuzz dicom_reader_fuzz.cpp)
+target_compile_options(dicom_reader_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(dicom_reader_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(dicom_reader_fuzz PRIVATE divitor_dicom)
