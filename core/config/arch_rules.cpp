@@ -1,7 +1,11 @@
 #include "core/config/arch_rules.h"
 
 #include <algorithm>
+// GCC 12 reports a false maybe-uninitialized inside <regex> when built with sanitizers.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <regex>
+#pragma GCC diagnostic pop
 
 namespace divitor::config {
 
@@ -20,6 +24,15 @@ bool matches(const ArchRule& rule, const std::string& value) {
 }
 
 }  // namespace
+
+std::optional<std::string> archRegexError(const std::string& pattern) {
+  try {
+    std::regex(pattern, std::regex::ECMAScript | std::regex::icase);
+  } catch (const std::regex_error& e) {
+    return std::string(e.what());
+  }
+  return std::nullopt;
+}
 
 const char* archFieldName(ArchField field) {
   switch (field) {

@@ -26,6 +26,9 @@ struct ArchFields {
   std::string seriesDescription, protocolName, bodyPartExamined;
 };
 
+// nullopt when the pattern compiles as an arch-rule regex, else the compiler's message.
+std::optional<std::string> archRegexError(const std::string& pattern);
+
 // Precondition: every regex rule compiles (loadConfig checks). nullopt when no rule matches.
 std::optional<batch::Arch> classifyArch(const std::vector<ArchRule>& rules, const ArchFields& fields);
 

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <fstream>
-#include <regex>
 #include <thread>
 
 #include "core/batch/strict_xml.h"
@@ -36,9 +35,13 @@ bool isAeTitle(const std::string& aet) {
   return std::all_of(aet.begin(), aet.end(), [](char c) { return c >= 0x20 && c < 0x7f && c != '\\'; });
 }
 
+// Digits separated by single dots, at most 64 characters.
 bool isUid(const std::string& uid) {
-  static const std::regex pattern("[0-9]+(\\.[0-9]+)*");
-  return uid.size() <= 64 && std::regex_match(uid, pattern);
+  if (uid.empty() || uid.size() > 64 || uid.front() == '.' || uid.back() == '.') return false;
+  for (std::size_t i = 0; i < uid.size(); ++i) {
+    if (uid[i] == '.' ? uid[i + 1] == '.' : (uid[i] < '0' || uid[i] > '9')) return false;
+  }
+  return true;
 }
 
 // Readers of one attribute each: they keep the default when the attribute is absent.
@@ -170,11 +173,8 @@ void readArchRules(const StrictXml& x, pugi::xml_node n, std::vector<ArchRule>& 
     r.pattern = x.requiredText(rule, attribute);
     if (r.pattern.size() > 256) x.failAttribute(rule, attribute, "longer than 256 characters");
     if (r.isRegex) {
-      try {
-        std::regex(r.pattern, std::regex::ECMAScript | std::regex::icase);
-      } catch (const std::regex_error& e) {
-        x.failAttribute(rule, "regex", std::string("not a valid regular expression: ") + e.what());
-      }
+      if (auto error = archRegexError(r.pattern))
+        x.failAttribute(rule, "regex", "not a valid regular expression: " + *error);
     }
     const auto arch = batch::archFromName(x.requiredText(rule, "arch"));
     if (!arch) x.failAttribute(rule, "arch", "expected maxillary, mandible or both");
