@@ -125,17 +125,21 @@ void FrameDecoder::decodeRaw(size_t frame, uint32_t& start, const InstanceHeader
   DcmPixelData* pixelData = findPixelData(dataset);
   if (!pixelData) throwBadInput(where_, kPixelDataTag + ": missing");
   const uint64_t bytes = frameByteCount(header.pixel);
-  buffer_.assign(static_cast<size_t>(bytes + (bytes % 2)), 0);  // DCMTK wants an even buffer
+  const auto needed = static_cast<size_t>(bytes + (bytes % 2));  // DCMTK wants an even buffer
+  if (bufferSize_ < needed) {
+    buffer_.reset(new uint8_t[needed]);
+    bufferSize_ = needed;
+  }
   OFCondition status;
   if (syntax_.codec == PixelCodec::Native) {
     // Straight from the element (or the file, when deferred), swapped to local byte
     // order; DCMTK's getUncompressedFrame would insist on tags ACR-NEMA files lack.
-    status = pixelData->getPartialValue(buffer_.data(), static_cast<Uint32>(frame * bytes), static_cast<Uint32>(bytes),
+    status = pixelData->getPartialValue(buffer_.get(), static_cast<Uint32>(frame * bytes), static_cast<Uint32>(bytes),
                                         &cache_);
   } else {
     OFString colorModel;
-    status = pixelData->getUncompressedFrame(&dataset, static_cast<Uint32>(frame), start, buffer_.data(),
-                                             static_cast<Uint32>(buffer_.size()), colorModel, &cache_);
+    status = pixelData->getUncompressedFrame(&dataset, static_cast<Uint32>(frame), start, buffer_.get(),
+                                             static_cast<Uint32>(needed), colorModel, &cache_);
   }
   if (status.bad())
     throwBadInput(where_, kPixelDataTag + ": frame " + std::to_string(frame) + " cannot be decoded (" +
@@ -165,16 +169,16 @@ void FrameDecoder::decodeNativeOrDcmtk(size_t frame, const InstanceHeader& heade
   const size_t n = out.size();
   switch (header.pixel.bitsAllocated) {
     case 8:
-      storedToHu(std::span<const uint8_t>(buffer_.data(), n), header.pixel, header.rescale, out);
+      storedToHu(std::span<const uint8_t>(buffer_.get(), n), header.pixel, header.rescale, out);
       return;
     case 16: {
       // buffer_ comes from operator new, aligned for any fundamental type.
-      const auto* words = reinterpret_cast<const uint16_t*>(buffer_.data());
+      const auto* words = reinterpret_cast<const uint16_t*>(buffer_.get());
       storedToHu(std::span<const uint16_t>(words, n), header.pixel, header.rescale, out);
       return;
     }
     case 32: {
-      const auto* words = reinterpret_cast<const uint32_t*>(buffer_.data());
+      const auto* words = reinterpret_cast<const uint32_t*>(buffer_.get());
       storedToHu(std::span<const uint32_t>(words, n), header.pixel, header.rescale, out);
       return;
     }

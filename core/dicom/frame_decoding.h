@@ -5,6 +5,7 @@
 // open file handle and where each frame's fragments start.
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -37,7 +38,10 @@ class FrameDecoder {
   std::string where_;
   DcmFileCache cache_;
   std::vector<uint32_t> startFragments_;  // per frame, 0 = not known yet
-  std::vector<uint8_t> buffer_;           // one raw frame
+  // One raw frame, not zero-filled: a hostile header declaring a huge compressed frame
+  // costs address space, not memory, until the decoder (which fails early) writes to it.
+  std::unique_ptr<uint8_t[]> buffer_;
+  size_t bufferSize_ = 0;
 };
 
 }  // namespace divitor::dicom
