@@ -500,7 +500,14 @@ std::vector<Triangle> triangulatePolygonWithHoles(const std::vector<std::vector<
     }
     if (!holes.empty()) outer = clipper.eliminateHoles(outer, holes);
     clipper.setBounds(minX, minY, std::max(maxX - minX, maxY - minY), count);
+    const size_t before = out.size();
     clipper.run(outer);
+    // A simple polygon of n points with h holes has exactly n + 2h − 2 triangles; fewer
+    // means the fallbacks gave up (loops that cross or touch).
+    if (out.size() - before != count + 2 * holesOf[o].size() - 2)
+      throwBadInput(where, "loop " + std::to_string(o) + " and its holes could not be triangulated (" +
+                               std::to_string(out.size() - before) + " triangles for " + std::to_string(count) +
+                               " points): loops cross or touch");
   }
   return out;
 }

@@ -24,7 +24,8 @@ namespace divitor {
 //      cap stitched to walls that use the same points in the opposite direction closes
 //      the surface. Collinear points are kept (no T-junctions).
 // @throws BadInput (where = `where`) for a loop with fewer than 3 points, zero area or a
-//      non-finite coordinate, or a hole that lies in no outer loop.
+//      non-finite coordinate, a hole that lies in no outer loop, or loops that turn out
+//      not to bound a simple region (the triangle count n + 2h − 2 is not reached).
 std::vector<Triangle> triangulatePolygonWithHoles(const std::vector<std::vector<Vec2>>& loops,
                                                   const std::string& where = "polygon");
 

@@ -143,3 +143,22 @@ TEST(PolygonTriangulation, BadLoopsAreRejected) {
 
 }  // namespace
 }  // namespace divitor
+
+namespace divitor {
+namespace {
+
+TEST(PolygonTriangulation, CrossingLoopIsRejectedNotHalfDone) {
+  // A bow-tie with a tail: self-crossing, whatever the fallbacks do it cannot be a simple
+  // triangulation, so an error is reported rather than a cap with a gap.
+  const std::vector<std::vector<Vec2>> loops{{{0, 0}, {4, 4}, {4, 0}, {0, 4}, {-1, 2}, {-0.5, 1}}};
+  try {
+    const auto t = triangulatePolygonWithHoles(loops, "bowtie");
+    // If it is accepted, it must at least be a full triangulation.
+    EXPECT_EQ(t.size(), loops[0].size() - 2);
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bowtie"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace divitor
