@@ -92,8 +92,8 @@ int runPhantom(const std::vector<std::string>& argv) {
   const phantom::PhantomReport report = phantom::writePhantom(r);
   for (const auto& w : report.warnings) std::fprintf(stderr, "divitor phantom: warning: %s\n", w.c_str());
   for (const auto& f : report.seriesFolders) std::printf("series %s\n", f.string().c_str());
-  std::printf("files %zu, voxelise %.2f s, write %.2f s, true surface %.2f s\n", report.files, report.voxeliseSeconds,
-              report.writeSeconds, report.surfaceSeconds);
+  std::printf("files %zu, voxelise %.2f s (%.2f s CPU), write %.2f s, true surface %.2f s\n", report.files,
+              report.voxeliseSeconds, report.voxeliseCpuSeconds, report.writeSeconds, report.surfaceSeconds);
   return 0;
 }
 

@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <exception>
 #include <mutex>
@@ -125,7 +126,9 @@ PhantomReport writePhantom(const PhantomRequest& request) {
                                 plan.arch + " cast(s)");
     vox.noiseLabel = plan.folder;
     auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t cpu0 = std::clock();
     const Volume volume = voxelise(plan.grid, layout.casts, vox);
+    report.voxeliseCpuSeconds += static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
     report.voxeliseSeconds += secondsSince(t0);
     t0 = std::chrono::steady_clock::now();
     writeSeriesFiles(folder, layout, plan, volume, writeOptions, threads);

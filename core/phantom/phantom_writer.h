@@ -27,7 +27,8 @@ struct PhantomRequest {
 struct PhantomReport {
   std::vector<std::filesystem::path> seriesFolders;
   std::vector<std::string> warnings;  // e.g. slices too few to cover a cast
-  double voxeliseSeconds = 0, writeSeconds = 0, surfaceSeconds = 0;
+  double voxeliseSeconds = 0, writeSeconds = 0, surfaceSeconds = 0;  // wall clock
+  double voxeliseCpuSeconds = 0;  // process CPU time (all threads) spent voxelising
   size_t files = 0;
 };
 
