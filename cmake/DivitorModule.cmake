@@ -16,10 +16,10 @@ function(divitor_module name)
 endfunction()
 
 # divitor_test_folder(NAME DEPS ...): one GoogleTest binary test_NAME from
-# tests/NAME/*_test.cpp; each test case is registered with CTest.
+# tests/NAME/*.cpp (tests in *_test.cpp, fixtures beside them); each test case is registered with CTest.
 function(divitor_test_folder name)
   cmake_parse_arguments(T "" "" "DEPS" ${ARGN})
-  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*_test.cpp)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
   if(NOT srcs)
     return()
   endif()

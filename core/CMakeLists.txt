@@ -13,9 +13,11 @@ divitor_module(surface DEPS divitor_contour divitor_mesh)
 divitor_module(ortho DEPS divitor_surface divitor_dicom)
 divitor_module(protocol DEPS divitor_archive pugixml::pugixml)
 divitor_module(ingest DEPS divitor_archive divitor_dicom divitor_config divitor_batch)
+divitor_module(render DEPS divitor_ingest divitor_surface divitor_mesh divitor_protocol divitor_image)
+divitor_module(logging DEPS divitor_config spdlog::spdlog DCMTK::debian)
 
 add_library(divitor_core INTERFACE)
 target_link_libraries(divitor_core INTERFACE
   divitor_error divitor_geometry divitor_image divitor_dicom divitor_phantom divitor_config
   divitor_batch divitor_archive divitor_contour divitor_mesh divitor_surface divitor_ortho
-  divitor_protocol divitor_ingest)
+  divitor_protocol divitor_ingest divitor_render divitor_logging)

@@ -1,0 +1,79 @@
+#include "core/render/spool_intake.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+
+#include "core/batch/exam_code.h"
+#include "core/batch/render_batch.h"
+#include "core/error/error.h"
+
+namespace divitor::render {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::string_view kSuffix = ".render.xml";
+
+archive::Timestamp modifiedAt(const fs::path& file) {
+  struct stat st {};
+  if (::stat(file.c_str(), &st) != 0) throwIo(file.string(), "cannot stat the batch file");
+  return static_cast<archive::Timestamp>(st.st_mtim.tv_sec) * 1000 + st.st_mtim.tv_nsec / 1000000;
+}
+
+// A job already stands for this file when it names the file and was created after the
+// file's last change.
+bool hasJob(const std::vector<archive::RenderJob>& jobs, const fs::path& file, archive::Timestamp mtime) {
+  return std::any_of(jobs.begin(), jobs.end(), [&](const archive::RenderJob& j) {
+    return fs::path(j.batchPath) == file && j.createdAt >= mtime;
+  });
+}
+
+void ensureExam(archive::ArchiveIndex& index, const std::string& exam, const fs::path& file, archive::Timestamp now) {
+  if (index.findExam(exam)) return;
+  archive::Receipt receipt;
+  try {
+    receipt.clinic = batch::readRenderBatchFile(file).clinic;
+  } catch (const Error&) {
+    // Malformed: the exam is created without a clinic; its job will fail with the reason.
+  }
+  index.registerReceipt(exam, receipt, now);
+}
+
+}  // namespace
+
+std::string examCodeOfBatchFile(const fs::path& file) {
+  const std::string name = file.filename().string();
+  if (name.size() <= kSuffix.size() || !name.ends_with(kSuffix)) return "";
+  return name.substr(0, name.size() - kSuffix.size());
+}
+
+IntakeResult takeSpoolFiles(const fs::path& pendingDir, const fs::path& rejectedDir, archive::ArchiveIndex& index,
+                            archive::Timestamp now) {
+  IntakeResult result;
+  std::error_code ec;
+  if (!fs::is_directory(pendingDir, ec)) return result;
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(pendingDir, ec))
+    if (entry.is_regular_file() && entry.path().filename().string().ends_with(kSuffix)) files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) return result;
+  const auto jobs = index.listRenderJobs(std::nullopt);
+  for (const auto& file : files) {
+    const std::string exam = examCodeOfBatchFile(file);
+    if (!batch::isValidExamCode(exam)) {
+      fs::create_directories(rejectedDir);
+      fs::rename(file, rejectedDir / file.filename(), ec);
+      result.rejected.push_back(file.filename().string());
+      continue;
+    }
+    if (hasJob(jobs, file, modifiedAt(file))) continue;
+    ensureExam(index, exam, file, now);
+    index.addRenderJob(exam, file.string(), now);
+    result.added.push_back(exam);
+  }
+  return result;
+}
+
+}  // namespace divitor::render

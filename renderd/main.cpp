@@ -1,0 +1,136 @@
+// divitor-renderd: renders the night's batch files into the exam archive.
+//   divitor-renderd --config FILE            run as a daemon, rendering inside the window
+//   divitor-renderd --config FILE --now      render every pending job now, then exit
+//   divitor-renderd --config FILE --list     list the render jobs
+//   divitor-renderd --config FILE --retry EXAM   queue a failed or finished exam again
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+
+#include "core/archive/sqlite_index.h"
+#include "core/config/config.h"
+#include "core/error/error.h"
+#include "core/logging/log_setup.h"
+#include "renderd/render_daemon.h"
+#include "renderd/worker_main.h"
+
+namespace {
+
+std::atomic<bool> gStop{false};
+
+void onSignal(int) { gStop = true; }
+
+const char* kUsage =
+    "usage: divitor-renderd --config FILE [--now | --list | --retry EXAM | --check-config]\n"
+    "  (no mode)      daemon: render pending jobs inside the configured window\n"
+    "  --now          render every pending job (with its retries) now, then exit\n"
+    "  --list         print every render job: id, exam, state, attempts, last error\n"
+    "  --retry EXAM   make the exam's failed or finished job pending again\n"
+    "  --check-config validate the config file and exit\n";
+
+struct Options {
+  std::string config, retry, worker;
+  long long job = 0;
+  int threads = 1;
+  bool now = false, list = false, checkConfig = false;
+};
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) divitor::throwUsage("option " + a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--config") o.config = value();
+    else if (a == "--now") o.now = true;
+    else if (a == "--list") o.list = true;
+    else if (a == "--check-config") o.checkConfig = true;
+    else if (a == "--retry") o.retry = value();
+    else if (a == "--worker") o.worker = value();
+    else if (a == "--job") o.job = std::atoll(value().c_str());
+    else if (a == "--threads") o.threads = std::max(1, std::atoi(value().c_str()));
+    else if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      std::exit(0);
+    } else divitor::throwUsage("unknown option " + a);
+  }
+  if (o.config.empty()) divitor::throwUsage("--config FILE is required");
+  return o;
+}
+
+std::string hostName() {
+  char buf[256] = {};
+  if (::gethostname(buf, sizeof buf - 1) != 0) return "localhost";
+  return buf;
+}
+
+int listJobs(divitor::archive::ArchiveIndex& index) {
+  std::printf("%-6s %-24s %-9s %-8s %s\n", "job", "exam", "state", "attempts", "last error");
+  for (const auto& j : index.listRenderJobs(std::nullopt))
+    std::printf("%-6lld %-24s %-9s %-8d %s\n", static_cast<long long>(j.id), j.examCode.c_str(),
+                divitor::archive::jobStateName(j.state), j.attempts, j.lastError.c_str());
+  return 0;
+}
+
+int run(int argc, char** argv) {
+  const Options o = parse(argc, argv);
+  const auto config = divitor::config::loadConfig(o.config);
+  if (o.checkConfig) {
+    std::printf("%s: ok\n", o.config.c_str());
+    return 0;
+  }
+  divitor::logging::setupLogging(config.log, o.worker.empty() ? "divitor-renderd" : "divitor-renderd-worker");
+  if (!o.worker.empty()) return divitor::renderd::runWorker(config, o.worker, o.job, o.threads);
+
+  divitor::archive::SqliteOptions so;
+  so.fullSync = config.archive.fullSync;
+  std::filesystem::create_directories(config.archive.root);
+  divitor::archive::SqliteIndex index(config.archive.indexPath(), so);
+  if (o.list) return listJobs(index);
+  if (!o.retry.empty()) {
+    if (!index.retryExam(o.retry, divitor::archive::systemNow())) {
+      std::fprintf(stderr, "divitor-renderd: exam %s has no failed or finished job to retry\n", o.retry.c_str());
+      return 1;
+    }
+    std::printf("exam %s queued again\n", o.retry.c_str());
+    return 0;
+  }
+  struct sigaction sa{};
+  sa.sa_handler = onSignal;
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+  divitor::renderd::DaemonOptions d;
+  d.once = o.now;
+  d.executable = std::filesystem::read_symlink("/proc/self/exe");
+  d.configFile = std::filesystem::absolute(o.config);
+  d.owner = hostName() + ":" + std::to_string(::getpid());
+  divitor::renderd::RenderDaemon daemon(config, index, d);
+  const int rc = daemon.run(gStop);
+  spdlog::info("renderd stopped");
+  return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const divitor::Error& e) {
+    std::fprintf(stderr, "divitor-renderd: %s: %s\n", divitor::kindName(e.kind()), e.what());
+    return divitor::exitCode(e.kind());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "divitor-renderd: internal error: %s\n", e.what());
+    return 3;
+  }
+}

@@ -1,0 +1,236 @@
+#include "renderd/render_daemon.h"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <map>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "core/error/error.h"
+#include "core/render/exam_publication.h"
+#include "core/render/spool_intake.h"
+#include "renderd/local_clock.h"
+#include "renderd/worker_process.h"
+
+namespace divitor::renderd {
+
+namespace fs = std::filesystem;
+using archive::JobState;
+using archive::RenderJob;
+using archive::Timestamp;
+
+namespace {
+
+struct Running {
+  RenderJob job;
+  std::unique_ptr<WorkerProcess> worker;
+  std::chrono::steady_clock::time_point started;
+  Timestamp lastRenewal = 0;
+};
+
+bool pidAlive(int pid) { return pid > 0 && (::kill(pid, 0) == 0 || errno == EPERM); }
+
+std::string clockTime(std::time_t t) {
+  std::tm local{};
+  ::localtime_r(&t, &local);
+  char buf[8];
+  std::strftime(buf, sizeof buf, "%H:%M", &local);
+  return buf;
+}
+
+}  // namespace
+
+int requeueAbandonedJobs(archive::ArchiveIndex& index, const std::string& host, Timestamp now) {
+  int requeued = index.requeueExpiredJobs(now);
+  for (const auto& job : index.listRenderJobs(JobState::Running)) {
+    const auto colon = job.leaseOwner.rfind(':');
+    if (colon == std::string::npos || job.leaseOwner.substr(0, colon) != host) continue;
+    const int pid = std::atoi(job.leaseOwner.c_str() + colon + 1);
+    if (pid == ::getpid() || pidAlive(pid)) continue;
+    requeued += index.requeueJobsOf(job.leaseOwner, now);
+  }
+  return requeued;
+}
+
+struct RenderDaemon::State {
+  const config::Config& config;
+  archive::ArchiveIndex& index;
+  DaemonOptions options;
+  std::map<archive::RowId, Running> running;
+  int workers = 1;
+  int threadsPerWorker = 1;
+  // The night's tally, reset when a window opens.
+  int finished = 0, failed = 0;
+  double renderSeconds = 0;
+  std::vector<std::string> failures;
+  bool windowWasOpen = false;
+
+  State(const config::Config& c, archive::ArchiveIndex& i, DaemonOptions o) : config(c), index(i), options(std::move(o)) {
+    workers = std::max(1, config.renderd.workers);
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    threadsPerWorker = std::max(1, cores / workers);
+  }
+
+  bool windowOpen() const { return options.once || config.renderd.window.allows(localMinuteOfDay()); }
+
+  void intake(Timestamp now) {
+    const auto spool = config.archive.spoolPendingDir();
+    const auto result = render::takeSpoolFiles(spool, spool.parent_path() / "rejected", index, now);
+    for (const auto& exam : result.added) spdlog::info("exam={} job added from spool file", exam);
+    for (const auto& file : result.rejected)
+      spdlog::warn("spool file={} rejected: its name is not <exam>.render.xml with a valid exam code", file);
+  }
+
+  void start(const RenderJob& job) {
+    std::vector<std::string> argv{options.executable.string(), "--config", options.configFile.string(),
+                                  "--worker", job.batchPath, "--job", std::to_string(job.id),
+                                  "--threads", std::to_string(threadsPerWorker)};
+    WorkerLimits limits;
+    limits.timeout = config.renderd.jobTimeout;
+#if !defined(__SANITIZE_ADDRESS__)
+    limits.memoryBytes = config.renderd.memoryLimit;
+#endif
+    Running r{job, std::make_unique<WorkerProcess>(argv, limits), std::chrono::steady_clock::now(), archive::systemNow()};
+    spdlog::info("job={} exam={} attempt={} started worker pid={}", job.id, job.examCode, job.attempts, r.worker->pid());
+    running.emplace(job.id, std::move(r));
+  }
+
+  void claimWhileFree(Timestamp now) {
+    const auto lease = std::chrono::duration_cast<std::chrono::milliseconds>(config.renderd.lease);
+    while (static_cast<int>(running.size()) < workers) {
+      auto job = index.claimRenderJob(options.owner, now, lease);
+      if (!job) return;
+      start(*job);
+    }
+  }
+
+  void progress() {
+    const auto pending = index.listRenderJobs(JobState::Pending).size();
+    const int done = finished + failed;
+    const int total = done + static_cast<int>(running.size() + pending);
+    std::string eta = "unknown";
+    if (finished > 0) {
+      const double perJob = renderSeconds / finished;
+      const double left = perJob * static_cast<double>(running.size() + pending) / workers;
+      eta = clockTime(std::time(nullptr) + static_cast<std::time_t>(std::lround(left)));
+    }
+    spdlog::info("night: done {}/{} (finished {}, failed {}), estimated end {}", done, total, finished, failed, eta);
+  }
+
+  void settle(Running& r, const WorkerOutcome& outcome, Timestamp now) {
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - r.started).count();
+    if (outcome.success) {
+      if (index.finishRenderJob(r.job.id, options.owner, now)) {
+        ++finished;
+        renderSeconds += seconds;
+        spdlog::info("job={} exam={} finished seconds={:.1f}", r.job.id, r.job.examCode, seconds);
+      } else {
+        spdlog::warn("job={} exam={} rendered but its lease was lost; another daemon owns it now", r.job.id, r.job.examCode);
+      }
+      return;
+    }
+    archive::RetryPolicy policy{outcome.permanent ? 0 : config.renderd.retries,
+                                std::chrono::duration_cast<std::chrono::milliseconds>(config.renderd.retryBackoff)};
+    if (outcome.permanent) policy.retries = r.job.attempts - 1;  // no further attempt: bad input stays bad
+    const auto state = index.failRenderJob(r.job.id, options.owner, outcome.reason, now, policy);
+    if (state == JobState::Failed) {
+      ++failed;
+      failures.push_back("exam=" + r.job.examCode + " reason=" + outcome.reason);
+      spdlog::error("job={} exam={} failed for good after {} attempt(s): {}", r.job.id, r.job.examCode, r.job.attempts,
+                    outcome.reason);
+    } else {
+      spdlog::warn("job={} exam={} attempt {} failed, will retry: {}", r.job.id, r.job.examCode, r.job.attempts,
+                   outcome.reason);
+    }
+  }
+
+  void pollWorkers(Timestamp now) {
+    const auto lease = std::chrono::duration_cast<std::chrono::milliseconds>(config.renderd.lease);
+    for (auto it = running.begin(); it != running.end();) {
+      Running& r = it->second;
+      if (auto outcome = r.worker->poll()) {
+        settle(r, *outcome, now);
+        it = running.erase(it);
+        progress();
+        continue;
+      }
+      if (now - r.lastRenewal > lease.count() / 3) {
+        if (!index.renewLease(r.job.id, options.owner, now, lease))
+          spdlog::warn("job={} exam={} lease renewal refused", r.job.id, r.job.examCode);
+        r.lastRenewal = now;
+      }
+      ++it;
+    }
+  }
+
+  void summary() {
+    spdlog::info("summary: finished {}, failed {}", finished, failed);
+    for (const auto& f : failures) spdlog::info("summary: failed {}", f);
+    finished = failed = 0;
+    renderSeconds = 0;
+    failures.clear();
+  }
+
+  bool workLeft() {
+    return !running.empty() || !index.listRenderJobs(JobState::Pending).empty();
+  }
+
+  void stopWorkers(Timestamp now) {
+    for (auto& [id, r] : running) {
+      r.worker->terminate();
+      spdlog::warn("job={} exam={} interrupted by shutdown: re-queued", id, r.job.examCode);
+    }
+    running.clear();
+    index.requeueJobsOf(options.owner, now);
+  }
+};
+
+RenderDaemon::RenderDaemon(const config::Config& config, archive::ArchiveIndex& index, DaemonOptions options)
+    : state_(std::make_unique<State>(config, index, std::move(options))) {}
+
+RenderDaemon::~RenderDaemon() = default;
+
+int RenderDaemon::run(const std::atomic<bool>& stopRequested) {
+  State& s = *state_;
+  const Timestamp t0 = archive::systemNow();
+  const std::string host = s.options.owner.substr(0, s.options.owner.rfind(':'));
+  if (const int n = render::removeStagingLeftovers(s.config.archive.examsDir()))
+    spdlog::warn("removed {} unpublished exam folder(s) left by a worker that died", n);
+  if (const int n = requeueAbandonedJobs(s.index, host, t0)) spdlog::warn("re-queued {} job(s) left running by a dead daemon", n);
+  spdlog::info("renderd owner={} workers={} threads-per-worker={} window={}{}", s.options.owner, s.workers,
+               s.threadsPerWorker, s.config.renderd.window.toString(), s.options.once ? " (--now: window ignored)" : "");
+  const auto poll = std::chrono::milliseconds(std::chrono::duration_cast<std::chrono::milliseconds>(s.config.renderd.poll));
+  auto lastIntake = std::chrono::steady_clock::time_point{};
+  while (!stopRequested) {
+    const Timestamp now = archive::systemNow();
+    if (std::chrono::steady_clock::now() - lastIntake >= poll) {
+      s.intake(now);
+      s.index.requeueExpiredJobs(now);
+      lastIntake = std::chrono::steady_clock::now();
+    }
+    const bool open = s.windowOpen();
+    if (open && !s.windowWasOpen) spdlog::info("window open: rendering pending jobs");
+    if (!open && s.windowWasOpen) {
+      spdlog::info("window closed: running jobs finish, no new job starts");
+      s.summary();
+    }
+    s.windowWasOpen = open;
+    if (open) s.claimWhileFree(now);
+    s.pollWorkers(archive::systemNow());
+    if (s.options.once && !s.workLeft()) break;
+    std::this_thread::sleep_for(s.running.empty() && !s.options.once ? std::min(poll, std::chrono::milliseconds(1000))
+                                                                      : std::chrono::milliseconds(50));
+  }
+  if (stopRequested) s.stopWorkers(archive::systemNow());
+  const int failed = s.failed;
+  s.summary();
+  return s.options.once && failed > 0 ? 1 : 0;
+}
+
+}  // namespace divitor::renderd

@@ -1,0 +1,40 @@
+#pragma once
+// The render daemon's loop: take spool files into jobs, claim jobs while the schedule
+// allows and a worker slot is free, run each in a WorkerProcess, renew leases, record
+// the outcome (finished, or failed with the reason and retried with backoff), and log
+// progress for the night.
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "core/archive/archive_index.h"
+#include "core/config/config.h"
+
+namespace divitor::renderd {
+
+struct DaemonOptions {
+  bool once = false;                 // --now: render every pending job (with its retries), then exit; ignores the window
+  std::filesystem::path executable;  // this binary, started again with --worker
+  std::filesystem::path configFile;
+  std::string owner;                 // "<host>:<pid>": the lease owner
+};
+
+class RenderDaemon {
+ public:
+  RenderDaemon(const config::Config& config, archive::ArchiveIndex& index, DaemonOptions options);
+  ~RenderDaemon();
+  // Returns the process exit code: 0, or 1 when --now ended with failed jobs.
+  int run(const std::atomic<bool>& stopRequested);
+
+  struct State;
+
+ private:
+  std::unique_ptr<State> state_;
+};
+
+// Jobs left running by a daemon of this host that is no longer alive (kill -9, crash)
+// go back to pending, and so do jobs whose lease expired. Returns how many.
+int requeueAbandonedJobs(archive::ArchiveIndex& index, const std::string& host, archive::Timestamp now);
+
+}  // namespace divitor::renderd

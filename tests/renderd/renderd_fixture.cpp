@@ -1,0 +1,90 @@
+#include "tests/renderd/renderd_fixture.h"
+
+#include <mutex>
+
+#include "core/archive/sha256.h"
+#include "core/dicom/instance_file.h"
+#include "core/dicom/series.h"
+#include "core/protocol/exam_manifest.h"
+
+namespace divitor::testing {
+
+namespace fs = std::filesystem;
+
+const fs::path& phantomPair() {
+  static TempDir dir("divitor-renderd-phantom");
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const auto r = run({binaryPath("divitor").string(), "phantom", "--pair", "--out", (dir.path() / "pair").string(),
+                        "--seed", "7"});
+    if (r.exitCode != 0) throw std::runtime_error("divitor phantom --pair failed: " + r.err);
+  });
+  static const fs::path pair = dir.path() / "pair";
+  return pair;
+}
+
+RenderdArchive::RenderdArchive(const RenderdOptions& o) {
+  fs::create_directories(pending());
+  writeFile(config(), "<divitor>\n  <archive root=\"archive\"/>\n  <renderd workers=\"" + std::to_string(o.workers) +
+                          "\" window=\"" + o.window + "\" job-timeout=\"" + o.jobTimeout + "\" retries=\"" +
+                          std::to_string(o.retries) + "\" retry-backoff=\"0s\" lease=\"" + o.lease +
+                          "\" poll=\"1s\"/>\n  <log level=\"info\"/>\n</divitor>\n");
+}
+
+batch::RenderBatch RenderdArchive::phantomBatch(const std::string& exam) const {
+  batch::RenderBatch b;
+  b.examCode = exam;
+  b.clinic = "North";
+  for (auto role : {batch::Arch::Maxillary, batch::Arch::Mandible}) {
+    batch::BatchSeries s;
+    s.role = role;
+    s.directory = (phantomPair() / batch::archName(role)).string();
+    const auto files = dicom::collectFiles({s.directory});
+    const auto header = dicom::InstanceFile::open(files.at(0)).header();
+    s.seriesUid = header.series.instanceUid;
+    s.studyUid = header.study.instanceUid;
+    s.instances = static_cast<int>(files.size());
+    b.series.push_back(s);
+  }
+  return b;
+}
+
+fs::path RenderdArchive::drop(const batch::RenderBatch& b) const {
+  const fs::path p = pending() / (b.examCode + ".render.xml");
+  writeFile(p, batch::renderBatchToXml(b));
+  return p;
+}
+
+void RenderdArchive::dropRaw(const std::string& exam, const std::string& xml) const {
+  writeFile(pending() / (exam + ".render.xml"), xml);
+}
+
+std::vector<std::string> RenderdArchive::daemonArgv(const std::vector<std::string>& extra) const {
+  std::vector<std::string> argv{binaryPath("divitor-renderd").string(), "--config", config().string()};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return argv;
+}
+
+RunResult RenderdArchive::renderNow(const std::vector<std::string>& env) const {
+  return run(daemonArgv({"--now"}), std::chrono::seconds(300), env);
+}
+
+std::unique_ptr<archive::SqliteIndex> RenderdArchive::index() const {
+  return std::make_unique<archive::SqliteIndex>(archive() / "index.sqlite");
+}
+
+std::vector<std::string> verifyManifest(const fs::path& examDir) {
+  const auto manifest = protocol::readExamManifest(examDir);
+  std::vector<std::string> names;
+  for (const auto& f : manifest.files) {
+    const fs::path p = examDir / f.name;
+    EXPECT_TRUE(fs::is_regular_file(p)) << f.name;
+    if (!fs::is_regular_file(p)) continue;
+    EXPECT_EQ(static_cast<std::int64_t>(fs::file_size(p)), f.size) << f.name;
+    EXPECT_EQ(archive::sha256FileHex(p), f.sha256) << f.name;
+    names.push_back(f.name);
+  }
+  return names;
+}
+
+}  // namespace divitor::testing
