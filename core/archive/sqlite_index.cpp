@@ -278,14 +278,6 @@ struct SqliteIndex::Impl {
     return {db.lastInsertRowId(), true};
   }
 
-  void touch(RowId seriesId, Timestamp at) {
-    db.prepare(
-          "UPDATE series SET last_arrival = max(last_arrival, ?), state = 'receiving', error = '' WHERE id = ?")
-        .bind(1, at)
-        .bind(2, seriesId)
-        .run();
-  }
-
   void bindInstance(Statement& q, const InstanceArrival& a, RowId seriesId) {
     q.bind(1, seriesId).bind(2, a.sopInstanceUid).bind(3, a.sopClassUid).bind(4, a.transferSyntaxUid);
     q.bind(5, a.path).bind(6, a.size).bind(7, a.sha256).bind(8, a.callingAe).bind(9, a.receivedAt);
@@ -352,8 +344,7 @@ ArrivalResult SqliteIndex::recordArrival(const InstanceArrival& a, DuplicateActi
       result.outcome = ArrivalResult::Duplicate;
       result.instance = *existing;
       result.series = *m.series(existing->seriesUid);
-      tx.commit();  // a series created just now for the duplicate stays: it is harmless and empty
-      return result;
+      return result;  // rolled back: no empty series or study is left for a duplicate
     }
     Statement q = m.db.prepare(
         "UPDATE instances SET series_id = ?1, sop_class = ?3, transfer_syntax = ?4, path = ?5, size = ?6, "
@@ -370,8 +361,15 @@ ArrivalResult SqliteIndex::recordArrival(const InstanceArrival& a, DuplicateActi
     q.run();
     result.outcome = ArrivalResult::Inserted;
   }
-  m.updateSeriesCount(seriesId);
-  m.touch(seriesId, a.receivedAt);
+  // The common case (a new instance) counts up; a replacement recounts.
+  m.db.prepare(
+        "UPDATE series SET last_arrival = max(last_arrival, ?1), state = 'receiving', error = '', "
+        "instance_count = CASE WHEN ?3 THEN instance_count + 1 "
+        "ELSE (SELECT count(*) FROM instances WHERE series_id = ?2) END WHERE id = ?2")
+      .bind(1, a.receivedAt)
+      .bind(2, seriesId)
+      .bind(3, result.outcome == ArrivalResult::Inserted ? 1 : 0)
+      .run();
   result.instance = *m.instance(a.sopInstanceUid);
   result.series = *m.series(a.seriesUid);
   tx.commit();

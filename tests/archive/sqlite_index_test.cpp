@@ -294,3 +294,19 @@ TEST_F(IndexTest, Clinics) {
 
 }  // namespace
 }  // namespace divitor::archive
+
+namespace divitor::archive {
+namespace {
+
+TEST_F(IndexTest, KeptDuplicateUnderAnotherSeriesLeavesNoEmptySeries) {
+  index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.1", 1000), DuplicateAction::Keep);
+  const auto r = index->recordArrival(makeArrival("1.7", "1.7.3", "1.2.3.1", 2000), DuplicateAction::Keep);
+  EXPECT_EQ(r.outcome, ArrivalResult::Duplicate);
+  EXPECT_EQ(r.series.seriesUid, "1.2.3");
+  EXPECT_FALSE(index->findSeries("1.7.3"));
+  EXPECT_FALSE(index->findStudy("1.7"));
+  EXPECT_EQ(index->listStableSeries(100000).size(), 1u);
+}
+
+}  // namespace
+}  // namespace divitor::archive
