@@ -1,6 +1,8 @@
 // divitor volume DIR... -o OUT.nrrd: assemble one CT series into a volume and write it
 // as NRRD (gzip by default), with an optional PNG preview of the middle slice.
 #include <cstdio>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -39,20 +41,25 @@ std::string fixed(double v) {
 
 std::string triple(Vec3 v) { return "(" + fixed(v.x) + ", " + fixed(v.y) + ", " + fixed(v.z) + ")"; }
 
-DisplayWindow previewWindow(const Args& args, const dicom::AssembledSeries& series) {
-  if (const auto w = args.value("window")) {
-    const auto comma = w->find(',');
-    try {
-      size_t used1 = 0, used2 = 0;
-      if (comma == std::string::npos) throw std::invalid_argument("");
-      const double center = std::stod(w->substr(0, comma), &used1);
-      const double width = std::stod(w->substr(comma + 1), &used2);
-      if (used1 != comma || used2 != w->size() - comma - 1 || !(width > 0)) throw std::invalid_argument("");
-      return {center, width};
-    } catch (const std::exception&) {
-      throwUsage("option --window: '" + *w + "' is not CENTER,WIDTH with WIDTH > 0");
-    }
+std::optional<DisplayWindow> windowOption(const Args& args) {
+  const auto w = args.value("window");
+  if (!w) return std::nullopt;
+  const auto comma = w->find(',');
+  try {
+    size_t used1 = 0, used2 = 0;
+    if (comma == std::string::npos) throw std::invalid_argument("");
+    const double center = std::stod(w->substr(0, comma), &used1);
+    const double width = std::stod(w->substr(comma + 1), &used2);
+    if (used1 != comma || used2 != w->size() - comma - 1 || !(width > 0)) throw std::invalid_argument("");
+    return DisplayWindow{center, width};
+  } catch (const std::exception&) {
+    throwUsage("option --window: '" + *w + "' is not CENTER,WIDTH with WIDTH > 0");
   }
+}
+
+// The operator's window, else the series' own (middle slice), else one for plaster.
+DisplayWindow previewWindow(const std::optional<DisplayWindow>& chosen, const dicom::AssembledSeries& series) {
+  if (chosen) return *chosen;
   const auto& instances = series.header.instances;
   if (!instances.empty()) {
     const auto& middle = instances[instances.size() / 2].window;
@@ -93,6 +100,7 @@ int runVolume(const std::vector<std::string>& argv) {
   const std::string out = args.required("out");
   const int threads = args.integer("threads", 2);
   if (threads < 1 || threads > 64) throwUsage("option --threads must be 1..64");
+  const auto window = windowOption(args);
 
   dicom::AssembleOptions options;
   options.seriesInstanceUid = args.value("series").value_or("");
@@ -121,7 +129,7 @@ int runVolume(const std::vector<std::string>& argv) {
   writeNrrd(volume, out, nrrd);
   std::printf("wrote: %s (%s)\n", out.c_str(), nrrd.encoding == NrrdEncoding::Raw ? "raw" : "gzip");
   if (const auto preview = args.value("preview")) {
-    writePngPreview(volume, *preview, previewWindow(args, series));
+    writePngPreview(volume, *preview, previewWindow(window, series));
     std::printf("wrote: %s (slice %d)\n", preview->c_str(), volume.size[2] / 2);
   }
   return 0;

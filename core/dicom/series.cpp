@@ -1,7 +1,10 @@
 #include "core/dicom/series.h"
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <cmath>
 #include <exception>
 #include <fstream>
@@ -145,6 +148,19 @@ std::vector<FileJob> fileJobs(const std::vector<SliceSource>& slices) {
   return jobs;
 }
 
+// The volume is hundreds of MB written once: with transparent huge pages on request
+// (Debian's default "madvise"), first touch costs one fault per 2 MiB instead of per 4 KiB.
+void allocateVoxels(Volume& volume) {
+  const size_t n = volume.voxelCount();
+  volume.hu.reserve(n);
+  const auto begin = reinterpret_cast<uintptr_t>(volume.hu.data());
+  const uintptr_t page = 4096;
+  const uintptr_t first = (begin + page - 1) & ~(page - 1);
+  const uintptr_t end = (begin + n * sizeof(int16_t)) & ~(page - 1);
+  if (end > first) ::madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE);  // advice only: failure is harmless
+  volume.hu.resize(n);
+}
+
 // Missing slices (allowed by the options): linear interpolation between the decoded neighbours.
 void fillGaps(const std::vector<SliceSource>& slices, Volume& volume) {
   std::vector<int> decoded;
@@ -246,7 +262,7 @@ Volume loadVolume(const AssembledSeries& series, int threads) {
   volume.spacing = g.spacing;
   volume.origin = g.origin;
   volume.axes = g.axes;
-  volume.hu.resize(volume.voxelCount());
+  allocateVoxels(volume);
 
   const std::vector<FileJob> jobs = fileJobs(series.slices);
   std::atomic<size_t> next{0};
