@@ -96,12 +96,36 @@ int StrictXml::lineAt(std::ptrdiff_t offset) const {
 
 int StrictXml::line(pugi::xml_node node) const { return lineAt(node.offset_debug()); }
 
+int StrictXml::line(pugi::xml_node node, const char* attribute) const {
+  // pugixml keeps no attribute offsets: scan the start tag (outside quoted values) for
+  // whitespace, the name, optional whitespace and '='.
+  const std::ptrdiff_t start = node.offset_debug();
+  if (start < 0) return 0;
+  const std::string_view name(attribute);
+  auto isSpace = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
+  char quote = 0;
+  for (std::size_t i = static_cast<std::size_t>(start); i < source_.size(); ++i) {
+    const char c = source_[i];
+    if (quote) {
+      if (c == quote) quote = 0;
+      continue;
+    }
+    if (c == '"' || c == '\'') quote = c;
+    if (c == '>') break;
+    if (!isSpace(c) || source_.compare(i + 1, name.size(), name) != 0) continue;
+    std::size_t j = i + 1 + name.size();
+    while (j < source_.size() && isSpace(source_[j])) ++j;
+    if (j < source_.size() && source_[j] == '=') return lineAt(static_cast<std::ptrdiff_t>(i + 1));
+  }
+  return line(node);
+}
+
 void StrictXml::fail(pugi::xml_node node, const std::string& what) const {
   throwBadInput(where_ + ":" + std::to_string(line(node)), describeElement(node) + ": " + what);
 }
 
 void StrictXml::failAttribute(pugi::xml_node node, const char* attribute, const std::string& what) const {
-  throwBadInput(where_ + ":" + std::to_string(line(node)), describeElement(node, attribute) + ": " + what);
+  throwBadInput(where_ + ":" + std::to_string(line(node, attribute)), describeElement(node, attribute) + ": " + what);
 }
 
 void StrictXml::allowOnly(pugi::xml_node node, std::initializer_list<const char*> attributes,

@@ -28,6 +28,8 @@ class StrictXml {
   pugi::xml_node root() const { return doc_.document_element(); }
   const std::string& where() const { return where_; }
   int line(pugi::xml_node node) const;  // 1-based; 0 when unknown
+  // The line of the attribute inside the element's start tag (which may span lines).
+  int line(pugi::xml_node node, const char* attribute) const;
 
   [[noreturn]] void fail(pugi::xml_node node, const std::string& what) const;
   [[noreturn]] void failAttribute(pugi::xml_node node, const char* attribute, const std::string& what) const;

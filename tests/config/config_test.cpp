@@ -230,6 +230,17 @@ INSTANTIATE_TEST_SUITE_P(
                 }(), "nested deeper than"}),
     [](const ::testing::TestParamInfo<BadCase>& c) { return std::string(c.param.name); });
 
+TEST(Config, AttributeOnAContinuationLineIsNamedByItsLine) {
+  const std::string xml = "<divitor>\n<scp aet=\"LAB\"\n     note=\"a port=9 > b\"\n     port=\"99999\"/>\n</divitor>";
+  // "note" is unknown and comes first; with it removed, port is the error on line 4.
+  EXPECT_NE(errorOf(xml).find("c.xml:3: <scp note="), std::string::npos) << errorOf(xml);
+  const std::string fixed = "<divitor>\n<scp aet=\"LAB\"\n     stable-seconds=\"30\"\n     port=\"99999\"/>\n</divitor>";
+  EXPECT_NE(errorOf(fixed).find("c.xml:4: <scp port=\"99999\">"), std::string::npos) << errorOf(fixed);
+  // A missing attribute is named at its element's line.
+  EXPECT_NE(errorOf("<divitor>\n<scp>\n<sop-classes>\n<sop-class/></sop-classes></scp></divitor>").find("c.xml:4: <sop-class uid>: missing"),
+            std::string::npos);
+}
+
 TEST(Config, HugeFileIsRefusedBeforeParsing) {
   std::string xml = "<divitor>";
   xml += std::string(2 << 20, ' ');
