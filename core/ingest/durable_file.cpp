@@ -14,10 +14,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void syncPath(const fs::path& path, int flags) {
+// dataOnly: fdatasync, which still flushes the size and block map a reader needs, but not
+// the timestamps.
+void syncPath(const fs::path& path, int flags, bool dataOnly) {
   const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
   if (fd < 0) throwIo(path.string(), "cannot open for fsync");
-  if (::fsync(fd) != 0) {
+  if ((dataOnly ? ::fdatasync(fd) : ::fsync(fd)) != 0) {
     const int saved = errno;
     ::close(fd);
     errno = saved;
@@ -28,9 +30,9 @@ void syncPath(const fs::path& path, int flags) {
 
 }  // namespace
 
-void syncFile(const fs::path& file) { syncPath(file, O_RDONLY); }
+void syncFile(const fs::path& file) { syncPath(file, O_RDONLY, true); }
 
-void syncDirectory(const fs::path& directory) { syncPath(directory, O_RDONLY | O_DIRECTORY); }
+void syncDirectory(const fs::path& directory) { syncPath(directory, O_RDONLY | O_DIRECTORY, false); }
 
 void createDirectoriesDurably(const fs::path& root, const fs::path& relative) {
   fs::path current = root;

@@ -5,7 +5,7 @@
 
 namespace divitor::ingest {
 
-// Throw Io naming the path on failure.
+// Throw Io naming the path on failure. syncFile uses fdatasync (data, size and block map).
 void syncFile(const std::filesystem::path& file);
 void syncDirectory(const std::filesystem::path& directory);
 

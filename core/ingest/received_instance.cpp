@@ -41,8 +41,9 @@ std::uint64_t metaHeaderEnd(DcmMetaInfo& meta, const fs::path& file) {
 
 ReceivedInstance readReceivedInstance(const fs::path& file) {
   DcmFileFormat format;
-  const OFCondition cond = format.loadFileUntilTag(file.c_str(), EXS_Unknown, EGL_noChange, DCM_MaxReadLength,
-                                                   ERM_autoDetect, DCM_PixelData);
+  // Values longer than 4 KiB (the pixel data) stay on disk: the parse still walks the
+  // whole file, so a truncated dataset is refused, but reads only the header values.
+  const OFCondition cond = format.loadFile(file.c_str(), EXS_Unknown, EGL_noChange, 4096, ERM_autoDetect);
   if (cond.bad()) throwBadInput(file.string(), std::string("not a readable DICOM dataset: ") + cond.text());
   DcmDataset& ds = *format.getDataset();
   DcmMetaInfo& meta = *format.getMetaInfo();

@@ -1,7 +1,7 @@
 #pragma once
 // What the store needs to know about a received file before it is placed in the archive:
 // its UIDs (which become path parts) and the patient/study/series fields the index keeps.
-// Read with DCMTK up to the pixel data only, so that it costs little per instance.
+// Read with DCMTK leaving long values (pixel data) on disk, so that it costs little per instance.
 #include <cstdint>
 #include <filesystem>
 #include <optional>

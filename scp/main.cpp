@@ -1,0 +1,139 @@
+// divitor-scp --config FILE [--check-config]: the Storage SCP. Thin: parse arguments,
+// load the config, wire core objects (index, durable store, series tracker) to the
+// network and the clock, run until SIGTERM/SIGINT.
+#include <signal.h>
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "core/archive/sqlite_index.h"
+#include "core/config/config.h"
+#include "core/error/error.h"
+#include "core/ingest/durable_store.h"
+#include "core/ingest/series_tracker.h"
+#include "scp/logging.h"
+#include "scp/series_tracker_loop.h"
+#include "scp/storage_server.h"
+
+namespace {
+
+using namespace divitor;
+
+constexpr const char* kUsage =
+    "usage: divitor-scp --config FILE [--check-config]\n"
+    "  --config FILE    the DIVITOR config (see README, section Storage SCP)\n"
+    "  --check-config   validate the config and exit (0: valid)\n";
+
+struct Arguments {
+  std::string config;
+  bool checkOnly = false;
+};
+
+Arguments parseArguments(int argc, char** argv) {
+  Arguments args;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--config" && i + 1 < argc) {
+      args.config = argv[++i];
+    } else if (a == "--check-config") {
+      args.checkOnly = true;
+    } else if (a == "--help" || a == "-h") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else {
+      throwUsage("unknown argument '" + a + "'\n" + kUsage);
+    }
+  }
+  if (args.config.empty()) throwUsage(std::string("--config FILE is required\n") + kUsage);
+  return args;
+}
+
+int waitForStopSignal(const sigset_t& signals) {
+  int signal = 0;
+  sigwait(&signals, &signal);
+  return signal;
+}
+
+int run(const Arguments& args) {
+  const config::Config cfg = config::loadConfig(args.config);
+  if (args.checkOnly) {
+    std::cout << args.config << ": valid (AE " << cfg.scp.aet << ", port " << cfg.scp.port << ", archive "
+              << cfg.archive.root.string() << ")\n";
+    return 0;
+  }
+  // Nagle off on every association socket: DCMTK reads TCP_NODELAY when it accepts.
+  ::setenv("TCP_NODELAY", "1", 1);
+  // Signals are taken by sigwait on the main thread only: block them before any thread starts.
+  sigset_t stopSignals;
+  sigemptyset(&stopSignals);
+  sigaddset(&stopSignals, SIGTERM);
+  sigaddset(&stopSignals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &stopSignals, nullptr);
+  ::signal(SIGPIPE, SIG_IGN);
+
+  scp::setupLogging(cfg.log);
+  const ingest::FaultPlan faults = ingest::FaultPlan::fromEnvironment();
+  if (faults.any()) spdlog::warn("fault injection active (DIVITOR_FAULT={})", std::getenv("DIVITOR_FAULT"));
+
+  std::filesystem::create_directories(cfg.archive.root);
+  archive::SqliteOptions sqlite;
+  sqlite.fullSync = cfg.archive.fullSync;
+  archive::SqliteIndex index(cfg.archive.indexPath(), sqlite);
+  ingest::DurableStore store(cfg.archive, index, cfg.scp.duplicatePolicy, faults);
+  store.setWarningLogger([](const std::string& line) { spdlog::warn("{}", line); });
+  const ingest::RecoveryReport recovered = store.recover();
+  spdlog::info("archive {}: recovery removed {} incoming leftover(s), {} row(s) without file; indexed {} file(s) without row; {} file(s) refused",
+               cfg.archive.root.string(), recovered.incomingRemoved, recovered.rowsRemoved, recovered.filesIndexed,
+               recovered.filesRefused);
+
+  ingest::SeriesTrackerOptions trackerOptions;
+  trackerOptions.stable = cfg.scp.stable;
+  trackerOptions.archive = cfg.archive;
+  trackerOptions.archRules = cfg.archRules;
+  ingest::SeriesTracker tracker(index, trackerOptions);
+  scp::SeriesTrackerLoop trackerLoop(tracker, scp::trackerInterval(cfg.scp.stable));
+  trackerLoop.start();
+
+  scp::StorageService service(cfg.scp, store);
+  scp::StorageServer server(service);
+  server.start();
+  if (cfg.scp.bind != "0.0.0.0" && cfg.scp.bind != "::") {
+    spdlog::warn("bind={}: DCMTK 3.6.7 listens on every interface; restrict the port with <allow host=...> or a firewall",
+                 cfg.scp.bind);
+  }
+
+  const int signal = waitForStopSignal(stopSignals);
+  spdlog::info("{} received: no new associations; waiting up to {} s for those in progress", strsignal(signal),
+               cfg.scp.stopTimeout.count());
+  const auto grace = std::min<std::chrono::milliseconds>(cfg.scp.networkTimeout, std::chrono::seconds(5));
+  if (!server.stop(cfg.scp.stopTimeout, grace)) {
+    spdlog::error("an association did not end after stop-timeout + {} ms; exiting without it (nothing it sent unacknowledged is kept)",
+                  grace.count());
+    spdlog::shutdown();
+    std::_Exit(1);
+  }
+  trackerLoop.stop();
+  spdlog::info("stopped");
+  spdlog::shutdown();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(parseArguments(argc, argv));
+  } catch (const divitor::Error& e) {
+    std::cerr << "divitor-scp: " << e.what() << "\n";
+    return divitor::exitCode(e.kind());
+  } catch (const std::exception& e) {
+    std::cerr << "divitor-scp: " << e.what() << "\n";
+    return 3;
+  }
+}

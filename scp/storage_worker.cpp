@@ -1,0 +1,128 @@
+#include "scp/storage_worker.h"
+
+#include <dcmtk/dcmnet/cond.h>
+#include <dcmtk/dcmnet/diutil.h>
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <system_error>
+
+#include "core/ingest/association_policy.h"
+#include "scp/storage_service.h"
+
+namespace divitor::scp {
+
+namespace {
+
+DcmRefuseReasonType refuseReason(ingest::Refusal refusal) {
+  switch (refusal) {
+    case ingest::Refusal::CalledAeNotRecognized: return DCMSCP_CALLED_AE_TITLE_NOT_RECOGNIZED;
+    case ingest::Refusal::CallingAeNotAllowed: return DCMSCP_CALLING_AE_TITLE_NOT_RECOGNIZED;
+    case ingest::Refusal::HostNotAllowed: return DCMSCP_CALLING_HOST_NOT_ALLOWED;
+  }
+  return DCMSCP_INTERNAL_ERROR;
+}
+
+}  // namespace
+
+std::string StorageWorker::tag() const { return "assoc " + std::to_string(id_) + " " + callingAe_ + "@" + peer_; }
+
+OFCondition StorageWorker::processAssociationRQ() {
+  StorageService& service = StorageService::current();
+  id_ = service.nextAssociationId();
+  callingAe_ = getPeerAETitle().c_str();
+  peer_ = getPeerIP().c_str();
+  admitted_ = false;
+  stored_ = duplicates_ = failed_ = 0;
+  lastSeries_.clear();
+
+  const ingest::AssociationRequest request{getCalledAETitle().c_str(), callingAe_, peer_};
+  if (const auto refusal = ingest::checkAssociation(service.scp(), request)) {
+    spdlog::warn("{}: association refused (permanent): {}", tag(), refusal->reason);
+    refuseAssociation(refuseReason(refusal->refusal));
+    return EC_Normal;
+  }
+  if (!service.admit()) {
+    spdlog::warn("{}: association refused (transient, local limit exceeded): {} associations in progress (max-associations)",
+                 tag(), service.scp().maxAssociations);
+    refuseAssociation(DCMSCP_TOO_MANY_ASSOCIATIONS);
+    return EC_Normal;
+  }
+  admitted_ = true;
+  spdlog::info("{}: association request from '{}' to '{}'", tag(), callingAe_, request.calledAe);
+  return DcmThreadSCP::processAssociationRQ();
+}
+
+void StorageWorker::notifyReleaseRequest() { spdlog::debug("{}: release requested", tag()); }
+
+void StorageWorker::notifyAbortRequest() { spdlog::warn("{}: aborted by the peer", tag()); }
+
+void StorageWorker::notifyDIMSEError(const OFCondition& cond) {
+  spdlog::warn("{}: association ended on an error: {}", tag(), cond.text());
+}
+
+void StorageWorker::notifyAssociationTermination() {
+  if (!admitted_) return;
+  admitted_ = false;
+  StorageService::current().release();
+  spdlog::info("{}: association ended: {} stored, {} duplicates, {} refused or failed{}", tag(), stored_, duplicates_,
+               failed_, lastSeries_.empty() ? "" : "; last series " + lastSeries_);
+}
+
+OFCondition StorageWorker::handleIncomingCommand(T_DIMSE_Message* message, const DcmPresentationContextInfo& info) {
+  if (StorageService::current().abortInFlight()) {
+    spdlog::warn("{}: stopping: stop-timeout passed, aborting the association", tag());
+    return DIMSE_ILLEGALASSOCIATION;
+  }
+  if (message->CommandField == DIMSE_C_STORE_RQ) return handleStore(message->msg.CStoreRQ, info.presentationContextID);
+  return DcmThreadSCP::handleIncomingCommand(message, info);
+}
+
+OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId) {
+  ingest::DurableStore& store = StorageService::current().store();
+  const std::filesystem::path incoming = store.newIncomingPath();
+  const OFCondition received = receiveSTORERequest(request, presId, OFString(incoming.c_str()));
+  if (received.bad()) {
+    std::error_code ec;
+    std::filesystem::remove(incoming, ec);
+    if (received.module() == OFM_dcmnet && received.code() == DIMSEC_OUTOFRESOURCES) {
+      // DCMTK drained the rest of the dataset: the association is intact, answer A700.
+      ++failed_;
+      spdlog::error("{}: C-STORE {}: cannot write {}: {} → A700", tag(), request.AffectedSOPInstanceUID,
+                    incoming.string(), received.text());
+      return sendSTOREResponse(presId, request, STATUS_STORE_Refused_OutOfResources);
+    }
+    spdlog::warn("{}: C-STORE {}: receiving failed: {}", tag(), request.AffectedSOPInstanceUID, received.text());
+    return received;
+  }
+  const ingest::StoreResult result =
+      store.store({incoming, request.AffectedSOPClassUID, request.AffectedSOPInstanceUID, callingAe_});
+  const std::uint16_t status = ingest::dimseStatus(result.outcome);
+  if (!result.seriesUid.empty()) lastSeries_ = result.seriesUid;
+  switch (result.outcome) {
+    case ingest::StoreOutcome::Stored:
+      ++stored_;
+      spdlog::debug("{}: C-STORE {} series {}: stored", tag(), request.AffectedSOPInstanceUID, result.seriesUid);
+      break;
+    case ingest::StoreOutcome::DuplicateIdentical:
+      ++duplicates_;
+      spdlog::info("{}: {}", tag(), result.message);
+      break;
+    case ingest::StoreOutcome::Replaced:
+      ++stored_;
+      spdlog::warn("{}: {}", tag(), result.message);
+      break;
+    case ingest::StoreOutcome::OutOfResources:
+      ++failed_;
+      spdlog::error("{}: C-STORE {}: {} → A700", tag(), request.AffectedSOPInstanceUID, result.message);
+      break;
+    default:
+      ++failed_;
+      spdlog::warn("{}: C-STORE {}: {}: {} → {:04X}", tag(), request.AffectedSOPInstanceUID,
+                   ingest::storeOutcomeName(result.outcome), result.message, status);
+      break;
+  }
+  return sendSTOREResponse(presId, request, status);
+}
+
+}  // namespace divitor::scp

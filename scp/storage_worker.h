@@ -1,0 +1,37 @@
+#pragma once
+// One association, on one of DcmSCPPool's worker threads: admission (max-associations,
+// called AE, allow list, each refusal logged with its reason), C-ECHO, and C-STORE
+// received straight into an incoming/ file (bit-preserving: the dataset as sent, in the
+// transfer syntax sent) and handed to the durable store before the response goes out.
+#include <dcmtk/config/osconfig.h>
+#include <dcmtk/dcmnet/scpthrd.h>
+
+#include <cstdint>
+#include <string>
+
+namespace divitor::scp {
+
+class StorageWorker : public DcmThreadSCP {
+ public:
+  StorageWorker() = default;
+
+ protected:
+  OFCondition processAssociationRQ() override;
+  OFCondition handleIncomingCommand(T_DIMSE_Message* message, const DcmPresentationContextInfo& info) override;
+  void notifyAssociationTermination() override;
+  void notifyReleaseRequest() override;
+  void notifyAbortRequest() override;
+  void notifyDIMSEError(const OFCondition& cond) override;
+
+ private:
+  OFCondition handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId);
+  std::string tag() const;  // "assoc 12 CT01@127.0.0.1" for every log line
+
+  std::uint64_t id_ = 0;
+  std::string callingAe_, peer_;
+  bool admitted_ = false;
+  std::uint64_t stored_ = 0, duplicates_ = 0, failed_ = 0;
+  std::string lastSeries_;
+};
+
+}  // namespace divitor::scp

@@ -1,0 +1,222 @@
+#include "core/ingest/durable_store.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "core/archive/sqlite_index.h"
+#include "tests/ingest/synthetic_series.h"
+#include "tests/testing/testing.h"
+
+namespace divitor::ingest {
+
+namespace fs = std::filesystem;
+using testing::SyntheticSeries;
+
+namespace {
+
+constexpr const char* kCtImage = "1.2.840.10008.5.1.4.1.1.2";
+
+class DurableStoreTest : public ::testing::Test {
+ protected:
+  divitor::testing::TempDir tmp{"divitor-store"};
+  config::ArchiveConfig archive{tmp.path() / "archive"};
+  SyntheticSeries series;
+
+  void SetUp() override { fs::create_directories(archive.root); }
+
+  // A received file as the network layer leaves it in incoming/.
+  fs::path received(DurableStore& store, int k, int fill = 1000) {
+    SyntheticSeries s = series;
+    s.fill = fill;
+    s.blocks = {{0, s.slices}};
+    const fs::path file = store.newIncomingPath();
+    testing::writeSyntheticInstance(s, k, file);
+    return file;
+  }
+  StoreRequest request(const fs::path& file, int k) { return {file, kCtImage, series.sopUid(k), "CT01"}; }
+  fs::path archived(int k) const { return archive.dicomDir() / series.studyUid / series.seriesUid / (series.sopUid(k) + ".dcm"); }
+  static size_t filesUnder(const fs::path& dir) {
+    size_t n = 0;
+    if (!fs::exists(dir)) return 0;
+    for (const auto& e : fs::recursive_directory_iterator(dir)) n += e.is_regular_file() ? 1 : 0;
+    return n;
+  }
+};
+
+}  // namespace
+
+TEST_F(DurableStoreTest, StoresIndexesAndLeavesNothingInIncoming) {
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::Reject);
+  store.recover();
+  const StoreResult r = store.store(request(received(store, 0), 0));
+  EXPECT_EQ(r.outcome, StoreOutcome::Stored) << r.message;
+  EXPECT_EQ(dimseStatus(r.outcome), 0x0000);
+  EXPECT_EQ(r.seriesUid, series.seriesUid);
+  EXPECT_TRUE(fs::is_regular_file(archived(0)));
+  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+  const auto row = index.findInstance(series.sopUid(0));
+  ASSERT_TRUE(row);
+  EXPECT_EQ(archive.root / row->path, archived(0));
+  EXPECT_EQ(row->callingAe, "CT01");
+  EXPECT_EQ(row->transferSyntaxUid, "1.2.840.10008.1.2.1");
+  EXPECT_EQ(row->sha256.size(), 64u);
+  const auto s = index.findSeries(series.seriesUid);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->instanceCount, 1);
+  EXPECT_EQ(s->description, "plaster");
+}
+
+TEST_F(DurableStoreTest, StoredBytesAreTheReceivedBytes) {
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::Reject);
+  store.recover();
+  const fs::path file = received(store, 3);
+  const std::string bytes = divitor::testing::readFile(file);
+  ASSERT_EQ(store.store(request(file, 3)).outcome, StoreOutcome::Stored);
+  EXPECT_EQ(divitor::testing::readFile(archived(3)), bytes);
+}
+
+TEST_F(DurableStoreTest, IdenticalDuplicateIsAcknowledgedAndKeptOnce) {
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::Reject);
+  store.recover();
+  ASSERT_EQ(store.store(request(received(store, 1), 1)).outcome, StoreOutcome::Stored);
+  const StoreResult again = store.store(request(received(store, 1), 1));
+  EXPECT_EQ(again.outcome, StoreOutcome::DuplicateIdentical) << again.message;
+  EXPECT_EQ(dimseStatus(again.outcome), 0x0000);
+  EXPECT_EQ(filesUnder(archive.dicomDir()), 1u);
+  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+  EXPECT_EQ(index.findSeries(series.seriesUid)->instanceCount, 1);
+}
+
+TEST_F(DurableStoreTest, DifferentDuplicateRejectedWithWarningUnderRejectPolicy) {
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::Reject);
+  store.recover();
+  const fs::path first = received(store, 1, 1000);
+  const std::string firstBytes = divitor::testing::readFile(first);
+  ASSERT_EQ(store.store(request(first, 1)).outcome, StoreOutcome::Stored);
+  const StoreResult r = store.store(request(received(store, 1, 1500), 1));
+  EXPECT_EQ(r.outcome, StoreOutcome::DuplicateRejected);
+  EXPECT_EQ(dimseStatus(r.outcome), 0xB006);
+  EXPECT_EQ(divitor::testing::readFile(archived(1)), firstBytes);
+  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+}
+
+TEST_F(DurableStoreTest, DifferentDuplicateReplacesUnderKeepNewer) {
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::KeepNewer);
+  store.recover();
+  ASSERT_EQ(store.store(request(received(store, 1, 1000), 1)).outcome, StoreOutcome::Stored);
+  const std::string oldHash = index.findInstance(series.sopUid(1))->sha256;
+  const fs::path second = received(store, 1, 1500);
+  const std::string secondBytes = divitor::testing::readFile(second);
+  const StoreResult r = store.store(request(second, 1));
+  EXPECT_EQ(r.outcome, StoreOutcome::Replaced) << r.message;
+  EXPECT_EQ(dimseStatus(r.outcome), 0x0000);
+  EXPECT_EQ(divitor::testing::readFile(archived(1)), secondBytes);
+  EXPECT_NE(index.findInstance(series.sopUid(1))->sha256, oldHash);
+  EXPECT_EQ(filesUnder(archive.dicomDir()), 1u);
+}
+
+TEST_F(DurableStoreTest, HostileUidsNeverBecomePaths) {
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::Reject);
+  store.recover();
+  for (const std::string& bad : std::vector<std::string>{"../../../tmp/evil", "1.2..3", "1.2.3/4", std::string(70, '1')}) {
+    series.seriesUid = bad;
+    const StoreResult r = store.store(request(received(store, 0), 0));
+    EXPECT_EQ(r.outcome, StoreOutcome::CannotUnderstand) << bad;
+    EXPECT_EQ(dimseStatus(r.outcome), 0xC000);
+    EXPECT_NE(r.message.find("invalid UID"), std::string::npos) << r.message;
+  }
+  EXPECT_EQ(filesUnder(archive.dicomDir()), 0u);
+  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+  EXPECT_FALSE(fs::exists(tmp.path() / "tmp"));
+}
+
+TEST_F(DurableStoreTest, MismatchedRequestIsA900) {
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::Reject);
+  store.recover();
+  StoreRequest wrongSop = request(received(store, 0), 0);
+  wrongSop.sopInstanceUid = "1.2.3.4";
+  EXPECT_EQ(store.store(wrongSop).outcome, StoreOutcome::SopMismatch);
+  StoreRequest wrongClass = request(received(store, 0), 0);
+  wrongClass.sopClassUid = "1.2.840.10008.5.1.4.1.1.7";
+  const StoreResult r = store.store(wrongClass);
+  EXPECT_EQ(r.outcome, StoreOutcome::SopMismatch);
+  EXPECT_EQ(dimseStatus(r.outcome), 0xA900);
+  EXPECT_EQ(filesUnder(archive.dicomDir()), 0u);
+}
+
+TEST_F(DurableStoreTest, GarbageAndTruncatedFilesAreC000) {
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::Reject);
+  store.recover();
+  const fs::path garbage = store.newIncomingPath();
+  divitor::testing::writeFile(garbage, "this is not DICOM at all, just some bytes\n");
+  EXPECT_EQ(store.store(request(garbage, 0)).outcome, StoreOutcome::CannotUnderstand);
+  const fs::path good = received(store, 0);
+  const std::string bytes = divitor::testing::readFile(good);
+  for (size_t cut : {size_t{0}, size_t{10}, size_t{140}, size_t{400}, bytes.size() / 2, bytes.size() - 2}) {
+    const fs::path truncated = store.newIncomingPath();
+    divitor::testing::writeFile(truncated, bytes.substr(0, cut));
+    const StoreResult r = store.store(request(truncated, 0));
+    EXPECT_EQ(r.outcome, StoreOutcome::CannotUnderstand) << cut << ": " << r.message;
+  }
+  fs::remove(good);
+  EXPECT_EQ(filesUnder(archive.dicomDir()), 0u);
+  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+}
+
+TEST_F(DurableStoreTest, InjectedWriteFailureIsOutOfResourcesAndLeavesNothing) {
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::Reject, FaultPlan::parse("write-fail-after:1,write-fail-count:1"));
+  store.recover();
+  EXPECT_EQ(store.store(request(received(store, 0), 0)).outcome, StoreOutcome::Stored);
+  const StoreResult failed = store.store(request(received(store, 1), 1));
+  EXPECT_EQ(failed.outcome, StoreOutcome::OutOfResources);
+  EXPECT_EQ(dimseStatus(failed.outcome), 0xA700);
+  EXPECT_NE(failed.message.find("injected"), std::string::npos) << failed.message;
+  EXPECT_FALSE(fs::exists(archived(1)));
+  EXPECT_FALSE(index.findInstance(series.sopUid(1)));
+  EXPECT_EQ(store.store(request(received(store, 2), 2)).outcome, StoreOutcome::Stored);  // the disk is back
+  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+}
+
+TEST_F(DurableStoreTest, RecoveryRemovesLeftoversAndReconcilesIndexAndFiles) {
+  {
+    archive::SqliteIndex index(archive.indexPath());
+    DurableStore store(archive, index, config::DuplicatePolicy::Reject);
+    store.recover();
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(store.store(request(received(store, k), k)).outcome, StoreOutcome::Stored);
+    // A transfer cut off mid-way, a file whose row was lost, a row whose file was lost.
+    divitor::testing::writeFile(archive.incomingDir() / "123-9.part", "half a dataset");
+    fs::create_directories(archive.incomingDir() / "stray-dir");
+    fs::remove(archived(0));
+    testing::writeSyntheticInstance(series, 5, archived(5));
+    divitor::testing::writeFile(archived(0).parent_path() / "9.9.9.dcm", "not dicom");
+  }
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::Reject);
+  std::vector<std::string> warnings;
+  store.setWarningLogger([&](const std::string& w) { warnings.push_back(w); });
+  const RecoveryReport report = store.recover();
+  EXPECT_EQ(report.incomingRemoved, 2);
+  EXPECT_EQ(report.rowsRemoved, 1);
+  EXPECT_EQ(report.filesIndexed, 1);
+  EXPECT_EQ(report.filesRefused, 1);
+  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+  EXPECT_FALSE(index.findInstance(series.sopUid(0)));
+  EXPECT_TRUE(index.findInstance(series.sopUid(1)));
+  EXPECT_TRUE(index.findInstance(series.sopUid(5)));
+  EXPECT_EQ(warnings.size(), 3u);
+  // Idempotent: a second start finds nothing to do.
+  const RecoveryReport again = store.recover();
+  EXPECT_EQ(again.incomingRemoved + again.rowsRemoved + again.filesIndexed, 0);
+}
+
+}  // namespace divitor::ingest
