@@ -40,7 +40,7 @@ std::vector<double> curvatureOf(const std::vector<Vec2>& loop, double window) {
     const Vec2 after = pointAt(loop, s, s[i] + w, ha);
     const Vec2 d1 = loop[i] - before, d2 = after - loop[i];
     const double angle = std::atan2(std::abs(cross(d1, d2)), dot(d1, d2));
-    k[i] = angle / (2 * w);
+    k[i] = angle / w;  // each chord turns by half the arc angle w/R: their angle is w/R
   }
   return k;
 }

@@ -1,5 +1,6 @@
 #include "core/contour/marching_squares.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace divitor::contour {
@@ -17,6 +18,22 @@ class PaddedGrid {
   bool inImage(int I, int J) const { return I >= 1 && J >= 1 && I <= w_ && J <= h_; }
   double at(int I, int J) const { return static_cast<double>(v_[static_cast<size_t>(J - 1) * static_cast<size_t>(w_) + static_cast<size_t>(I - 1)]); }
   bool material(int I, int J, double iso) const { return inImage(I, J) && at(I, J) > iso; }
+  // Material flags of padded row J into row[0..width()), returns how many are set.
+  int materialRow(int J, double iso, unsigned char* row) const {
+    row[0] = row[w_ + 1] = 0;
+    if (J < 1 || J > h_) {
+      std::fill(row, row + w_ + 2, static_cast<unsigned char>(0));
+      return 0;
+    }
+    const T* src = v_ + static_cast<size_t>(J - 1) * static_cast<size_t>(w_);
+    int count = 0;
+    for (int i = 0; i < w_; ++i) {
+      const unsigned char m = static_cast<double>(src[i]) > iso;
+      row[i + 1] = m;
+      count += m;
+    }
+    return count;
+  }
 
  private:
   const T* v_;
@@ -59,8 +76,12 @@ Vec2 edgePoint(const PaddedGrid<T>& g, const EdgeIds& ids, int id, double iso) {
 template <class T>
 std::vector<std::vector<Vec2>> trace(const PaddedGrid<T>& g, double iso) {
   const EdgeIds ids{g.width(), g.height()};
-  std::vector<int> next(static_cast<size_t>(2 * ids.W * ids.H), -1);
-  std::vector<int> starts;
+  // One buffer per thread, reset only where used: slices are contoured one after another.
+  thread_local std::vector<int> next;
+  thread_local std::vector<int> starts;
+  const size_t edges = static_cast<size_t>(2 * ids.W * ids.H);
+  if (next.size() < edges) next.assign(edges, -1);
+  starts.clear();
   const int cornerI[4] = {0, 1, 1, 0}, cornerJ[4] = {0, 0, 1, 1};
   auto link = [&](int I, int J, int exitEdge, int entryEdge) {
     const int from = ids.of(I, J, exitEdge), to = ids.of(I, J, entryEdge);
@@ -68,10 +89,12 @@ std::vector<std::vector<Vec2>> trace(const PaddedGrid<T>& g, double iso) {
     starts.push_back(from);
   };
   std::vector<unsigned char> rowA(static_cast<size_t>(ids.W)), rowB(static_cast<size_t>(ids.W));
-  for (int I = 0; I < ids.W; ++I) rowB[static_cast<size_t>(I)] = g.material(I, 0, iso);
+  int countB = g.materialRow(0, iso, rowB.data());
   for (int J = 0; J + 1 < ids.H; ++J) {
     std::swap(rowA, rowB);
-    for (int I = 0; I < ids.W; ++I) rowB[static_cast<size_t>(I)] = g.material(I, J + 1, iso);
+    const int countA = countB;
+    countB = g.materialRow(J + 1, iso, rowB.data());
+    if (countA == 0 && countB == 0) continue;  // nothing crosses between two empty rows
     for (int I = 0; I + 1 < ids.W; ++I) {
       const bool in[4] = {rowA[static_cast<size_t>(I)] != 0, rowA[static_cast<size_t>(I + 1)] != 0,
                           rowB[static_cast<size_t>(I + 1)] != 0, rowB[static_cast<size_t>(I)] != 0};
@@ -110,6 +133,7 @@ std::vector<std::vector<Vec2>> trace(const PaddedGrid<T>& g, double iso) {
     }
     if (loop.size() >= 3) loops.push_back(std::move(loop));
   }
+  for (const int s : starts) next[static_cast<size_t>(s)] = -1;  // leave the buffer clean
   return loops;
 }
 

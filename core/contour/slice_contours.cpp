@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/contour/automatic_threshold.h"
+#include "core/contour/contour_crossings.h"
 #include "core/contour/marching_squares.h"
 #include "core/error/error.h"
 
@@ -65,7 +66,15 @@ Layer sliceLayer(const Volume& v, int k, double iso, const SliceContourOptions& 
   r.minSpacing *= px;
   r.maxSpacing *= px;
   r.curvatureWindow *= px;
+  Layer dense = layer;
   for (Contour& c : layer.contours) c.points = resampleAdaptive(c.points, r);
+  // Resampled contours that now cross (touching teeth) go back to their marching-squares
+  // points, which never cross; repeated because restoring one can leave its partner crossing.
+  for (int round = 0; round < 3; ++round) {
+    const std::vector<int> crossing = crossingContours(layer, 2 * r.maxSpacing);
+    if (crossing.empty()) break;
+    for (const int c : crossing) layer.contours[static_cast<size_t>(c)].points = dense.contours[static_cast<size_t>(c)].points;
+  }
   return layer;
 }
 

@@ -9,16 +9,24 @@ namespace {
 
 double dist2(Vec2 a, Vec2 b) { return dot(a - b, a - b); }
 
-// The closest pair (i, j) over both loops: where the walk starts.
+// The closest pair (i, j) over both loops: where the walk starts. A strided pass over p
+// then a full pass around the best stride point keeps it near O(n·64) on long loops.
 std::pair<int, int> closestPair(const std::vector<Vec2>& p, const std::vector<Vec2>& q) {
+  const int m = static_cast<int>(p.size());
+  const int stride = std::max(1, m / 64);
   double best = 1e300;
   std::pair<int, int> out{0, 0};
-  for (size_t i = 0; i < p.size(); ++i)
+  auto scan = [&](int i) {
+    const Vec2 pi = p[static_cast<size_t>(i)];
     for (size_t j = 0; j < q.size(); ++j)
-      if (const double d = dist2(p[i], q[j]); d < best) {
+      if (const double d = dist2(pi, q[j]); d < best) {
         best = d;
-        out = {static_cast<int>(i), static_cast<int>(j)};
+        out = {i, static_cast<int>(j)};
       }
+  };
+  for (int i = 0; i < m; i += stride) scan(i);
+  const int centre = out.first;
+  for (int k = -stride; k <= stride; ++k) scan(((centre + k) % m + m) % m);
   return out;
 }
 

@@ -62,7 +62,7 @@ std::optional<SeparatingCut> cutAtNarrowest(const Piece& piece, std::vector<Vec2
       loops.push_back(*ob);
       inside.push_back(ob);
     }
-  const double spacing = std::max(o.chordSpacing / 4, 1e-3);
+  const double spacing = std::max(o.chordSpacing / 2, 1e-3);
   const contour::MedialAxis axis = contour::medialAxis(loops, spacing);
   const std::vector<contour::MedialPoint> candidates = necks(axis);
   const size_t tries = std::min<size_t>(candidates.size(), 200);
@@ -72,6 +72,11 @@ std::optional<SeparatingCut> cutAtNarrowest(const Piece& piece, std::vector<Vec2
     if (auto cut = trySeparatingCut(piece.loop, a, b, points, inside, piece.children, children, o.chordSpacing, o.lineSpacing))
       return cut;
   }
+  // No neck separates them: the simple-division search between each pair of children.
+  for (size_t x = 0; x < piece.children.size(); ++x)
+    for (size_t y = x + 1; y < piece.children.size(); ++y)
+      if (auto cut = cutNearClosestPoints(piece.loop, points, inside, piece.children[x], piece.children[y], piece.children, children, o))
+        return cut;
   return std::nullopt;
 }
 

@@ -36,6 +36,7 @@ StackSurfaceStats& StackSurfaceStats::operator+=(const StackSurfaceStats& o) {
   fallbacks += o.fallbacks;
   unresolved += o.unresolved;
   capFailures += o.capFailures;
+  notes.insert(notes.end(), o.notes.begin(), o.notes.end());
   return *this;
 }
 
@@ -132,7 +133,82 @@ class SlabBuilder {
     return kExtra | static_cast<uint32_t>(out_.extra.size() - 1);
   }
 
-  void band(const std::vector<Vec2>& p, const IdLoop& pid, const std::vector<Vec2>& q, const IdLoop& qid) {
+  // A band, or where one loop lies well inside the other (a tooth meeting the base, a
+  // step), a vertical wall under the small loop and a flat ring on the big loop's layer:
+  // a ruled band there would lean across the whole ring (the "sheets" of naive tilings).
+  enum class Step { None, MidHeight, OnBigLayer };
+  void band(const std::vector<Vec2>& p, const IdLoop& pid, const std::vector<Vec2>& q, const IdLoop& qid,
+            Step mode = Step::MidHeight) {
+    if (mode != Step::None && o_.stepRatio > 0) {
+      const double ap = std::abs(contour::orientedArea(p)), aq = std::abs(contour::orientedArea(q));
+      if (ap > o_.stepRatio * aq && strictlyInside(q, p)) return step(p, pid, q, qid, true, mode == Step::MidHeight);
+      if (aq > o_.stepRatio * ap && strictlyInside(p, q)) return step(q, qid, p, pid, false, mode == Step::MidHeight);
+    }
+    ruledBand(p, pid, q, qid);
+  }
+
+  static bool strictlyInside(const std::vector<Vec2>& small, const std::vector<Vec2>& big) {
+    const contour::Box2 bs = contour::boundsOf(small), bb = contour::boundsOf(big);
+    if (bs.lo.x <= bb.lo.x || bs.lo.y <= bb.lo.y || bs.hi.x >= bb.hi.x || bs.hi.y >= bb.hi.y) return false;
+    for (const Vec2 v : small)
+      if (!contour::insideLoop(big, v)) return false;
+    for (const Vec2 v : big)
+      if (contour::insideLoop(small, v)) return false;
+    return true;
+  }
+
+  // big on its own layer, small on the other; bigBelow: big is the lower loop. At
+  // mid-height the enclosed volume is the trapezoid of the two areas; the parts of a
+  // division step on the father's layer instead, where the rings of the parts meet along
+  // their shared chord (walls up to mid-height there would coincide).
+  void step(const std::vector<Vec2>& big, const IdLoop& bigIds, const std::vector<Vec2>& small, const IdLoop& smallIds,
+            bool bigBelow, bool midHeight) {
+    if (!midHeight) return stepOnBigLayer(big, bigIds, small, smallIds, bigBelow);
+    const double zm = 0.5 * (lo_.z + hi_.z);
+    const size_t trianglesBefore = out_.triangles.size(), extraBefore = out_.extra.size();
+    IdLoop foot, rim;
+    for (const Vec2 v : small) foot.push_back(addExtra(v, zm));
+    for (const Vec2 v : big) rim.push_back(addExtra(v, zm));
+    try {
+      const auto ring = capTriangles({{&big, &rim}, {&small, &foot}}, bigBelow);
+      out_.triangles.insert(out_.triangles.end(), ring.begin(), ring.end());
+    } catch (const Error&) {
+      out_.triangles.resize(trianglesBefore);
+      out_.extra.resize(extraBefore);
+      if (bigBelow) ruledBand(big, bigIds, small, smallIds);
+      else ruledBand(small, smallIds, big, bigIds);
+      return;
+    }
+    if (bigBelow) {
+      ruledBand(big, bigIds, big, rim);
+      ruledBand(small, foot, small, smallIds);
+    } else {
+      ruledBand(small, smallIds, small, foot);
+      ruledBand(big, rim, big, bigIds);
+    }
+  }
+
+  void stepOnBigLayer(const std::vector<Vec2>& big, const IdLoop& bigIds, const std::vector<Vec2>& small,
+                      const IdLoop& smallIds, bool bigBelow) {
+    const double z = bigBelow ? lo_.z : hi_.z;
+    const size_t trianglesBefore = out_.triangles.size(), extraBefore = out_.extra.size();
+    IdLoop foot;
+    for (const Vec2 v : small) foot.push_back(addExtra(v, z));
+    try {
+      const auto ring = capTriangles({{&big, &bigIds}, {&small, &foot}}, bigBelow);
+      out_.triangles.insert(out_.triangles.end(), ring.begin(), ring.end());
+    } catch (const Error&) {
+      out_.triangles.resize(trianglesBefore);
+      out_.extra.resize(extraBefore);
+      if (bigBelow) ruledBand(big, bigIds, small, smallIds);
+      else ruledBand(small, smallIds, big, bigIds);
+      return;
+    }
+    if (bigBelow) ruledBand(small, foot, small, smallIds);
+    else ruledBand(small, smallIds, small, foot);
+  }
+
+  void ruledBand(const std::vector<Vec2>& p, const IdLoop& pid, const std::vector<Vec2>& q, const IdLoop& qid) {
     const int m = static_cast<int>(p.size());
     for (const auto& t : tileAdaptive(p, q)) {
       Triangle tri;
@@ -192,8 +268,8 @@ class SlabBuilder {
       const int child = children[k];
       const auto& cp = childLayer.contours[static_cast<size_t>(child)].points;
       const auto& cid = childIds[static_cast<size_t>(child)];
-      if (fatherBelow) band(part.points, part.ids, cp, cid);
-      else band(cp, cid, part.points, part.ids);
+      if (fatherBelow) band(part.points, part.ids, cp, cid, Step::OnBigLayer);
+      else band(cp, cid, part.points, part.ids, Step::OnBigLayer);
     }
     return true;
   }
@@ -233,7 +309,7 @@ class SlabBuilder {
       out_.triangles.resize(trianglesBefore);
       return false;
     }
-    for (const auto& [key, rings] : bands) band(rings.first.points, rings.first.ids, rings.second.points, rings.second.ids);
+    for (const auto& [key, rings] : bands) band(rings.first.points, rings.first.ids, rings.second.points, rings.second.ids, Step::None);
     return true;
   }
 
@@ -298,7 +374,11 @@ class SlabBuilder {
     }
     else ok = pairwiseParts(e);
     if (ok) return;
-    if (intermediateContour(e)) ++out_.stats.fallbacks;
+    const bool fell = intermediateContour(e);
+    out_.stats.notes.push_back(std::string(fell ? "fallback" : "unresolved") + " at z " + std::to_string(lo_.z) + "-" +
+                               std::to_string(hi_.z) + ": " + eventName(e.kind) + " " + std::to_string(e.lower.size()) +
+                               " -> " + std::to_string(e.upper.size()) + (lo_.contours[static_cast<size_t>(e.lower[0])].hole ? " (holes)" : ""));
+    if (fell) ++out_.stats.fallbacks;
     else unresolvable(e);
   }
 
@@ -308,7 +388,8 @@ class SlabBuilder {
       case EventKind::OneToOne: {
         ++s.oneToOne;
         const size_t a = static_cast<size_t>(e.lower[0]), b = static_cast<size_t>(e.upper[0]);
-        band(lo_.contours[a].points, loIds_[a], hi_.contours[b].points, hiIds_[b]);
+        const bool holes = !contour::childrenOf(lo_, e.lower[0]).empty() || !contour::childrenOf(hi_, e.upper[0]).empty();
+        band(lo_.contours[a].points, loIds_[a], hi_.contours[b].points, hiIds_[b], holes ? Step::None : Step::MidHeight);
         return;
       }
       case EventKind::Birth: {

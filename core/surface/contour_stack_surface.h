@@ -9,6 +9,7 @@
 // how often that happens is counted.
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "core/contour/contour.h"
 #include "core/mesh/mesh.h"
@@ -19,6 +20,9 @@ namespace divitor::surface {
 struct StackSurfaceOptions {
   DivisionOptions division;
   int threads = 0;  // 0 = hardware concurrency; slabs are independent
+  // A loop whose area exceeds stepRatio × its partner's and holds it strictly inside is
+  // joined by vertical walls and a flat ring at mid-height instead of a ruled band; 0 = never.
+  double stepRatio = 2.0;
   bool forceFallback = false;  // fault flag for tests: send every branching to the fallback
 };
 
@@ -29,6 +33,7 @@ struct StackSurfaceStats {
   size_t fallbacks = 0;       // events resolved by the intermediate-contour fallback
   size_t unresolved = 0;      // events even the fallback could not resolve: capped on both sides
   size_t capFailures = 0;     // caps the triangulation refused (the mesh is then open there)
+  std::vector<std::string> notes;  // one line per fallback / unresolved event: where and what
   StackSurfaceStats& operator+=(const StackSurfaceStats& o);
   std::string summary() const;
 };

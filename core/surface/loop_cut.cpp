@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/contour/medial_axis.h"
 #include "core/contour/polygon_overlap.h"
 
 namespace divitor::surface {
@@ -35,6 +36,8 @@ bool chordInside(const std::vector<Vec2>& loop, int i, int j, const std::vector<
     if (crossesLoop(*o, a, b, -1, -1)) return false;
   const Vec2 mid = (a + b) * 0.5;
   if (!contour::insideLoop(loop, mid)) return false;
+  // A chord along the boundary (e.g. on an earlier cut) would give an edge to three faces.
+  if (contour::distanceToLoops({loop}, mid) < 1e-3 * norm(b - a)) return false;
   for (const auto* o : obstacles)
     if (contour::insideLoop(*o, mid)) return false;
   return true;

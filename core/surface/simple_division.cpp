@@ -22,39 +22,46 @@ std::pair<Vec2, Vec2> closestPoints(const std::vector<Vec2>& a, const std::vecto
 
 }  // namespace
 
-std::optional<Division> simpleDivision(const std::vector<Vec2>& father, const std::vector<const std::vector<Vec2>*>& obstacles,
-                                       const std::vector<contour::Region>& children, const DivisionOptions& o) {
-  if (children.size() != 2 || father.size() < 4) return std::nullopt;
-  const auto [qa, qb] = closestPoints(*children[0][0], *children[1][0]);
+std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::vector<Vec2>& points,
+                                                  const std::vector<const std::vector<Vec2>*>& obstacles, int ca, int cb,
+                                                  const std::vector<int>& children, const std::vector<contour::Region>& regions,
+                                                  const DivisionOptions& o) {
+  const auto [qa, qb] = closestPoints(*regions[static_cast<size_t>(ca)][0], *regions[static_cast<size_t>(cb)][0]);
   const Vec2 mid = (qa + qb) * 0.5;
   double radius = std::max(o.roiFactor * norm(qa - qb), 2 * o.chordSpacing);
-  Division d;
-  d.points = father;
-  IndexLoop whole(father.size());
-  std::iota(whole.begin(), whole.end(), 0);
-  const std::vector<int> both{0, 1};
+  const std::vector<Vec2> poly = pointsOf(piece, points);
   for (int growth = 0; growth <= o.roiGrowthSteps; ++growth, radius *= 2) {
     std::vector<int> inRoi;
-    for (size_t i = 0; i < father.size(); ++i)
-      if (norm(father[i] - mid) <= radius) inRoi.push_back(static_cast<int>(i));
-    // Father points inside the region, paired; shortest chords first.
+    for (size_t i = 0; i < poly.size(); ++i)
+      if (norm(poly[i] - mid) <= radius) inRoi.push_back(static_cast<int>(i));
+    // Piece points inside the region, paired; shortest chords first.
     std::vector<std::pair<double, std::pair<int, int>>> chords;
     for (size_t x = 0; x < inRoi.size(); ++x)
       for (size_t y = x + 1; y < inRoi.size(); ++y) {
         const int a = inRoi[x], b = inRoi[y];
-        chords.push_back({norm(father[static_cast<size_t>(a)] - father[static_cast<size_t>(b)]), {a, b}});
+        chords.push_back({norm(poly[static_cast<size_t>(a)] - poly[static_cast<size_t>(b)]), {a, b}});
       }
     std::sort(chords.begin(), chords.end());
-    for (const auto& [len, ab] : chords) {
-      auto cut = trySeparatingCut(whole, ab.first, ab.second, d.points, obstacles, both, children, o.chordSpacing, o.lineSpacing);
-      if (!cut) continue;
-      d.parts = {std::move(cut->first), std::move(cut->second)};
-      d.childOfPart = {cut->firstChildren[0], cut->secondChildren[0]};
-      d.cuts = 1;
-      return d;
-    }
+    for (const auto& [len, ab] : chords)
+      if (auto cut = trySeparatingCut(piece, ab.first, ab.second, points, obstacles, children, regions, o.chordSpacing, o.lineSpacing))
+        return cut;
   }
   return std::nullopt;
+}
+
+std::optional<Division> simpleDivision(const std::vector<Vec2>& father, const std::vector<const std::vector<Vec2>*>& obstacles,
+                                       const std::vector<contour::Region>& children, const DivisionOptions& o) {
+  if (children.size() != 2 || father.size() < 4) return std::nullopt;
+  Division d;
+  d.points = father;
+  IndexLoop whole(father.size());
+  std::iota(whole.begin(), whole.end(), 0);
+  auto cut = cutNearClosestPoints(whole, d.points, obstacles, 0, 1, {0, 1}, children, o);
+  if (!cut) return std::nullopt;
+  d.parts = {std::move(cut->first), std::move(cut->second)};
+  d.childOfPart = {cut->firstChildren[0], cut->secondChildren[0]};
+  d.cuts = 1;
+  return d;
 }
 
 }  // namespace divitor::surface

@@ -26,4 +26,12 @@ struct DivisionOptions {
 std::optional<Division> simpleDivision(const std::vector<Vec2>& father, const std::vector<const std::vector<Vec2>*>& obstacles,
                                        const std::vector<contour::Region>& children, const DivisionOptions& options);
 
+// The search of simpleDivision on a piece of a father with several children: the region
+// of interest between children `a` and `b` (indices into regions), and the shortest chord
+// in it that leaves at least one of the piece's `children` on each side.
+std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::vector<Vec2>& points,
+                                                  const std::vector<const std::vector<Vec2>*>& obstacles, int a, int b,
+                                                  const std::vector<int>& children, const std::vector<contour::Region>& regions,
+                                                  const DivisionOptions& options);
+
 }  // namespace divitor::surface

@@ -14,7 +14,7 @@ VolumeSurface surfaceFromVolume(const Volume& volume, const VolumeSurfaceOptions
   const double px = std::min(volume.spacing.x, volume.spacing.y);
   const DivisionOptions defaults;
   if (so.division.chordSpacing == defaults.chordSpacing) so.division.chordSpacing = px;
-  if (so.division.lineSpacing == defaults.lineSpacing) so.division.lineSpacing = px / 4;
+  if (so.division.lineSpacing == defaults.lineSpacing) so.division.lineSpacing = px;
 
   const auto t0 = Clock::now();
   const contour::SliceContours sc = contour::sliceContours(volume, co);

@@ -22,7 +22,7 @@ struct VolumeSurface {
 
 // @pre volume with at least one slice, hu.size() == voxelCount().
 // Division chord spacing and overlap line spacing default from the pixel spacing
-// (1 and 1/4 pixel) when left at their defaults.
+// (1 pixel each) when left at their defaults.
 VolumeSurface surfaceFromVolume(const Volume& volume, const VolumeSurfaceOptions& options = {});
 
 }  // namespace divitor::surface

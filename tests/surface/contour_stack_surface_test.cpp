@@ -99,7 +99,9 @@ void expectSplit(int m, double arcRadius, bool merge) {
   EXPECT_EQ(merge ? s.stats.simpleMerges : s.stats.simpleDivisions, simple) << s.stats.summary();
   EXPECT_EQ(merge ? s.stats.complexMerges : s.stats.complexDivisions, complex) << s.stats.summary();
   EXPECT_EQ(s.stats.fallbacks, 0u) << s.stats.summary();
-  EXPECT_NEAR(r.volume, stackVolume(c), 0.03 * stackVolume(c));
+  // The parts step on the father's layer (wall + ring) where a lobe sits well inside its
+  // part, so the split slab holds the lobes' volume rather than the trapezoid's.
+  EXPECT_NEAR(r.volume, stackVolume(c), 0.06 * stackVolume(c));
 }
 
 TEST(ContourStackSurface, SplitOneToTwo) { expectSplit(2, 7, false); }
