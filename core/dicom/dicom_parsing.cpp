@@ -4,9 +4,11 @@
 #include <cstring>
 #include <fstream>
 
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <dcmtk/dcmdata/dcdatset.h>
 #include <dcmtk/dcmdata/dcdeftag.h>
-#include <dcmtk/dcmdata/dcistrmb.h>
 #include <dcmtk/dcmdata/dcmetinf.h>
 #include <dcmtk/dcmdata/dcxfer.h>
 
@@ -92,16 +94,30 @@ ParsedDicom parseDicomFile(const fs::path& path, PixelLoad load) {
   return parsed;
 }
 
-ParsedDicom parseDicomBuffer(std::span<const uint8_t> bytes, const std::string& name) {
+MemoryFile::MemoryFile(std::span<const uint8_t> bytes) {
+  fd_ = static_cast<int>(::memfd_create("divitor-dicom", MFD_CLOEXEC));
+  if (fd_ < 0) throwIo("memfd", "cannot create an in-memory file");
+  size_t written = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = ::write(fd_, bytes.data() + written, bytes.size() - written);
+    if (n <= 0) {
+      ::close(fd_);
+      throwIo("memfd", "cannot write the in-memory file");
+    }
+    written += static_cast<size_t>(n);
+  }
+  path_ = "/proc/self/fd/" + std::to_string(fd_);
+}
+
+MemoryFile::~MemoryFile() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+ParsedDicom parseDicomBuffer(std::span<const uint8_t> bytes, const MemoryFile& memory, const std::string& name) {
   const bool part10 = sniffPart10(bytes.subspan(0, std::min(bytes.size(), kSniffLength)), bytes.size(), name);
-  DcmInputBufferStream stream;
-  stream.setBuffer(bytes.data(), static_cast<offile_off_t>(bytes.size()));
-  stream.setEos();
   auto file = std::make_unique<DcmFileFormat>();
-  file->transferInit();
-  // A buffer stream cannot re-open itself later, so DCMTK reads every value now.
-  const OFCondition result = file->read(stream, EXS_Unknown, EGL_noChange, DCM_MaxReadLength);
-  file->transferEnd();
+  const OFCondition result = file->loadFile(OFFilename(memory.path().c_str()), EXS_Unknown, EGL_noChange,
+                                            kDeferredValueLength, ERM_autoDetect);
   return finish(std::move(file), part10, result, name);
 }
 

@@ -26,7 +26,26 @@ struct ParsedDicom {
 // Deferred: values longer than kDeferredValueLength (pixel data) stay on disk until
 // first used; the file must then stay in place while the object lives.
 ParsedDicom parseDicomFile(const std::filesystem::path& path, PixelLoad load);
-ParsedDicom parseDicomBuffer(std::span<const uint8_t> bytes, const std::string& name);
+
+// A buffer is parsed from an anonymous in-memory file (memfd) holding a copy of it, so
+// that DCMTK treats it as a file: values over kDeferredValueLength are skipped, not
+// allocated, and a declared length beyond the end fails without allocating it (from a
+// buffer stream DCMTK would allocate whatever length a hostile header declares).
+// The memory file must outlive the parsed object.
+class MemoryFile {
+ public:
+  explicit MemoryFile(std::span<const uint8_t> bytes);  // throws Io
+  ~MemoryFile();
+  MemoryFile(const MemoryFile&) = delete;
+  MemoryFile& operator=(const MemoryFile&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  int fd_ = -1;
+  std::filesystem::path path_;
+};
+
+ParsedDicom parseDicomBuffer(std::span<const uint8_t> bytes, const MemoryFile& file, const std::string& name);
 
 inline constexpr uint32_t kDeferredValueLength = 4096;
 

@@ -12,7 +12,7 @@ namespace divitor::dicom {
 
 struct InstanceFile::Impl {
   std::string name;
-  std::vector<uint8_t> bytes;  // the caller's buffer, owned here (fromBuffer only)
+  std::unique_ptr<MemoryFile> memory;  // fromBuffer only: the copy DCMTK reads, kept while file lives
   std::unique_ptr<DcmFileFormat> file;
   GenericHeader header;
   std::unique_ptr<FrameDecoder> decoder;
@@ -66,8 +66,8 @@ InstanceFile InstanceFile::fromBuffer(std::span<const uint8_t> bytes, const std:
   return guarded(name, [&] {
     auto impl = std::make_unique<Impl>();
     impl->name = name;
-    impl->bytes.assign(bytes.begin(), bytes.end());
-    ParsedDicom parsed = parseDicomBuffer(impl->bytes, name);
+    impl->memory = std::make_unique<MemoryFile>(bytes);
+    ParsedDicom parsed = parseDicomBuffer(bytes, *impl->memory, name);
     return InstanceFile(build(std::move(impl), std::move(parsed), ""));
   });
 }

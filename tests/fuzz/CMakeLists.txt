@@ -1,5 +1,8 @@
 # libFuzzer targets (configure with -DDIVITOR_FUZZ=ON and CXX=clang++). Run, e.g.:
-#   build/fuzz/tests/fuzz/dicom_reader_fuzz -max_total_time=60 -rss_limit_mb=2048 CORPUS_DIR ../shared/data/...
+#   mkdir -p /tmp/corpus && cp tests/fuzz/corpus/* /tmp/corpus/
+#   build/fuzz/tests/fuzz/dicom_reader_fuzz -max_total_time=60 -max_len=8192 /tmp/corpus
+# corpus/: 16x16 synthetic CT seeds (tests/dicom/dicom_test_support.h) in explicit/implicit
+# LE, BE, deflated, bare dataset, RLE, JPEG lossless (fragmented), JPEG-LS.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(WARNING "DIVITOR_FUZZ needs clang (CXX=clang++): fuzz targets not built")
   return()
