@@ -3,3 +3,7 @@ add_executable(divitor-scp main.cpp logging.cpp storage_service.cpp storage_work
                series_tracker_loop.cpp)
 target_link_libraries(divitor-scp PRIVATE divitor_ingest divitor_config divitor_archive spdlog::spdlog Threads::Threads)
 install(TARGETS divitor-scp RUNTIME DESTINATION bin)
+
+# The HTTP(S) XML query endpoint (scp/query, issue 7).
+add_subdirectory(query)
+target_link_libraries(divitor-scp PRIVATE divitor_query_server)

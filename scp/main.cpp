@@ -18,6 +18,7 @@
 #include "core/ingest/durable_store.h"
 #include "core/ingest/series_tracker.h"
 #include "scp/logging.h"
+#include "scp/query/query_server.h"
 #include "scp/series_tracker_loop.h"
 #include "scp/storage_server.h"
 
@@ -100,6 +101,9 @@ int run(const Arguments& args) {
   scp::SeriesTrackerLoop trackerLoop(tracker, scp::trackerInterval(cfg.scp.stable));
   trackerLoop.start();
 
+  // The HTTP(S) query endpoint (issue 7); nullptr when <query enabled="false">.
+  const std::unique_ptr<scp::QueryServer> query = scp::startQueryServer(cfg);
+
   scp::StorageService service(cfg.scp, store);
   scp::StorageServer server(service);
   server.start();
@@ -109,6 +113,7 @@ int run(const Arguments& args) {
   }
 
   const int signal = waitForStopSignal(stopSignals);
+  if (query) query->stop();
   spdlog::info("{} received: no new associations; waiting up to {} s for those in progress", strsignal(signal),
                cfg.scp.stopTimeout.count());
   const auto grace = std::min<std::chrono::milliseconds>(cfg.scp.networkTimeout, std::chrono::seconds(5));

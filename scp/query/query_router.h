@@ -1,0 +1,56 @@
+#pragma once
+// HTTP semantics of the query endpoint without the transport: which answer a request
+// gets. POST /v1/xml → one protocol response; GET (or HEAD) /v1/exams/{exam}/files/{name}
+// → the artifact, whole or one byte range. Denied accesses are logged here (spdlog).
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "core/protocol/exam_service.h"
+#include "scp/query/index_pool.h"
+
+namespace divitor::scp {
+
+struct HttpRequestView {
+  std::string_view method, target, authorization, range, remote;  // remote: "ip:port" for logs
+  std::string_view body;
+};
+
+struct FileSlice {
+  std::filesystem::path path;
+  std::uint64_t offset = 0, length = 0;
+};
+
+struct HttpReply {
+  int status = 200;
+  std::string contentType = "application/xml; charset=utf-8";
+  std::string body;
+  std::vector<std::pair<std::string, std::string>> headers;
+  std::optional<FileSlice> file;  // the body comes from this file instead of `body`
+  bool headOnly = false;          // HEAD: headers as for GET, no body
+};
+
+class QueryRouter {
+ public:
+  QueryRouter(IndexPool& pool, protocol::ServiceOptions options) : pool_(pool), options_(std::move(options)) {}
+
+  // Never throws: failures become 500 with an XML error.
+  HttpReply route(const HttpRequestView& request);
+
+  // An XML error document with the status of its code (also for transport-level refusals).
+  static HttpReply errorReply(protocol::ErrorCode code, const std::string& message);
+
+ private:
+  IndexPool& pool_;
+  protocol::ServiceOptions options_;
+
+  HttpReply postXml(const HttpRequestView& request);
+  HttpReply getArtifact(const HttpRequestView& request, std::string_view exam, std::string_view name);
+  std::optional<protocol::Caller> authenticate(protocol::ExamService& service, const HttpRequestView& request);
+};
+
+}  // namespace divitor::scp
