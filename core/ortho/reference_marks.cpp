@@ -1,0 +1,352 @@
+#include "core/ortho/reference_marks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <numbers>
+
+#include "core/error/error.h"
+
+namespace divitor::ortho {
+
+namespace {
+
+std::string fmt(double v, int decimals = 2) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+struct VoxelIndex {
+  int i, j, k;
+};
+
+// 26-connected components of the metal voxels (sorted linear indices: neighbour lookup by
+// binary search keeps memory at the metal voxels, not the volume).
+std::vector<std::vector<VoxelIndex>> metalComponents(const Volume& v, double threshold) {
+  std::vector<size_t> metal;
+  for (size_t n = 0; n < v.hu.size(); ++n)
+    if (v.hu[n] > threshold) metal.push_back(n);
+  std::vector<bool> seen(metal.size(), false);
+  std::vector<std::vector<VoxelIndex>> components;
+  const size_t nx = static_cast<size_t>(v.size[0]), ny = static_cast<size_t>(v.size[1]);
+  auto toIndex = [&](size_t n) {
+    return VoxelIndex{static_cast<int>(n % nx), static_cast<int>((n / nx) % ny), static_cast<int>(n / (nx * ny))};
+  };
+  for (size_t start = 0; start < metal.size(); ++start) {
+    if (seen[start]) continue;
+    std::vector<VoxelIndex> comp;
+    std::vector<size_t> stack{start};
+    seen[start] = true;
+    while (!stack.empty()) {
+      const VoxelIndex p = toIndex(metal[stack.back()]);
+      stack.pop_back();
+      comp.push_back(p);
+      for (int dk = -1; dk <= 1; ++dk)
+        for (int dj = -1; dj <= 1; ++dj)
+          for (int di = -1; di <= 1; ++di) {
+            const int i = p.i + di, j = p.j + dj, k = p.k + dk;
+            if (i < 0 || j < 0 || k < 0 || i >= v.size[0] || j >= v.size[1] || k >= v.size[2]) continue;
+            const auto it = std::lower_bound(metal.begin(), metal.end(), v.index(i, j, k));
+            if (it == metal.end() || *it != v.index(i, j, k)) continue;
+            const size_t q = static_cast<size_t>(it - metal.begin());
+            if (!seen[q]) {
+              seen[q] = true;
+              stack.push_back(q);
+            }
+          }
+    }
+    components.push_back(std::move(comp));
+  }
+  return components;
+}
+
+struct Line {  // i = i0 + di*k, j = j0 + dj*k (index space)
+  double i0 = 0, di = 0, j0 = 0, dj = 0;
+  double i(double k) const { return i0 + di * k; }
+  double j(double k) const { return j0 + dj * k; }
+};
+
+// Least squares of (i, j) against k; one point gives a vertical line.
+Line fitLine(const std::vector<double>& ks, const std::vector<double>& is, const std::vector<double>& js) {
+  const double n = static_cast<double>(ks.size());
+  double sk = 0, skk = 0, si = 0, ski = 0, sj = 0, skj = 0;
+  for (size_t a = 0; a < ks.size(); ++a) {
+    sk += ks[a], skk += ks[a] * ks[a], si += is[a], ski += ks[a] * is[a], sj += js[a], skj += ks[a] * js[a];
+  }
+  Line l;
+  const double den = n * skk - sk * sk;
+  if (ks.size() < 2 || std::fabs(den) < 1e-12) {
+    l.i0 = si / n, l.j0 = sj / n;
+    return l;
+  }
+  l.di = (n * ski - sk * si) / den, l.i0 = (si - l.di * sk) / n;
+  l.dj = (n * skj - sk * sj) / den, l.j0 = (sj - l.dj * sk) / n;
+  return l;
+}
+
+// One slice's view of the needle: excess HU over the local background inside a disc,
+// its centroid, and whether the background ring around the disc is uniform.
+struct SliceMass {
+  double mass = 0, ci = 0, cj = 0, background = 0;
+  bool uniform = false;
+};
+
+SliceMass sliceMass(const Volume& v, int k, double centreI, double centreJ, double radiusVox, double ringVox) {
+  SliceMass s;
+  const int r = static_cast<int>(std::ceil(radiusVox + ringVox));
+  const int ci = static_cast<int>(std::lround(centreI)), cj = static_cast<int>(std::lround(centreJ));
+  double ringSum = 0, ringSq = 0;
+  int ringCount = 0;
+  for (int j = cj - r; j <= cj + r; ++j)
+    for (int i = ci - r; i <= ci + r; ++i) {
+      if (i < 0 || j < 0 || i >= v.size[0] || j >= v.size[1]) continue;
+      const double d = std::hypot(i - centreI, j - centreJ);
+      if (d <= radiusVox || d > radiusVox + ringVox) continue;
+      const double h = v.at(i, j, k);
+      ringSum += h, ringSq += h * h, ++ringCount;
+    }
+  if (ringCount < 8) return s;
+  s.background = ringSum / ringCount;
+  const double sd = std::sqrt(std::max(0.0, ringSq / ringCount - s.background * s.background));
+  s.uniform = sd < 150;  // scanner noise is tens of HU; a plaster edge in the ring is hundreds
+  double m = 0, mi = 0, mj = 0;
+  for (int j = cj - r; j <= cj + r; ++j)
+    for (int i = ci - r; i <= ci + r; ++i) {
+      if (i < 0 || j < 0 || i >= v.size[0] || j >= v.size[1]) continue;
+      if (std::hypot(i - centreI, j - centreJ) > radiusVox) continue;
+      const double e = v.at(i, j, k) - s.background;
+      m += e, mi += e * i, mj += e * j;
+    }
+  s.mass = m;
+  s.ci = m > 0 ? mi / m : centreI;
+  s.cj = m > 0 ? mj / m : centreJ;
+  return s;
+}
+
+struct CastExtent {
+  int iLo = 0, iHi = -1, jLo = 0, jHi = -1;
+  bool contains(double i, double j) const { return i >= iLo && i <= iHi && j >= jLo && j <= jHi; }
+};
+
+CastExtent castExtent(const Volume& v, const MarkDetectionOptions& o) {
+  CastExtent e{v.size[0], -1, v.size[1], -1};
+  for (int k = 0; k < v.size[2]; ++k) {
+    const int16_t* s = v.slice(k);
+    for (int j = 0; j < v.size[1]; ++j)
+      for (int i = 0; i < v.size[0]; ++i) {
+        const double h = s[static_cast<size_t>(j) * static_cast<size_t>(v.size[0]) + static_cast<size_t>(i)];
+        if (h <= o.castThresholdHu || h > o.metalThresholdHu) continue;
+        e.iLo = std::min(e.iLo, i), e.iHi = std::max(e.iHi, i), e.jLo = std::min(e.jLo, j), e.jHi = std::max(e.jHi, j);
+      }
+  }
+  return e;
+}
+
+// +1 when slice index k grows towards patient superior (+z), -1 otherwise.
+int superiorSign(const Volume& v, const std::string& where) {
+  const double z = v.axes[2].z;
+  if (std::fabs(z) < 0.5)
+    throwUnsupported(where, "slices are not axial (slice direction " + fmt(v.axes[2].x, 3) + ", " + fmt(v.axes[2].y, 3) +
+                                ", " + fmt(z, 3) + "): the needle marks are found in axial series only");
+  return z > 0 ? 1 : -1;
+}
+
+std::string componentText(const std::vector<VoxelIndex>& c, const Volume& v) {
+  int kLo = v.size[2], kHi = -1;
+  double si = 0, sj = 0;
+  for (const VoxelIndex& p : c) kLo = std::min(kLo, p.k), kHi = std::max(kHi, p.k), si += p.i, sj += p.j;
+  const double n = static_cast<double>(c.size());
+  return std::to_string(c.size()) + " voxels, slices " + std::to_string(kLo) + "-" + std::to_string(kHi) +
+         " around column " + fmt(si / n, 1) + ", row " + fmt(sj / n, 1);
+}
+
+NeedleMark measureNeedle(const Volume& v, const std::vector<VoxelIndex>& comp, const CastExtent& cast, int superior,
+                         const std::string& where, const MarkDetectionOptions& o) {
+  const std::string what = "metal component (" + componentText(comp, v) + ")";
+  int kLo = v.size[2], kHi = -1;
+  for (const VoxelIndex& p : comp) kLo = std::min(kLo, p.k), kHi = std::max(kHi, p.k);
+  const double h = v.spacing.z, pixel = std::min(v.spacing.x, v.spacing.y);
+  const double extentMm = (kHi - kLo + 1) * h;
+  if (extentMm < o.minNeedleLengthMm)
+    throwBadInput(where, what + " spans " + fmt(extentMm) + " mm along the slices, less than a needle's " +
+                             fmt(o.minNeedleLengthMm) + " mm: not a reference mark");
+
+  // Rough axis from the thresholded voxels, and the needle's radius from its widest slice.
+  std::vector<double> ks, is, js;
+  size_t widest = 0;
+  for (int k = kLo; k <= kHi; ++k) {
+    double si = 0, sj = 0;
+    size_t n = 0;
+    for (const VoxelIndex& p : comp)
+      if (p.k == k) si += p.i, sj += p.j, ++n;
+    if (n == 0) continue;
+    widest = std::max(widest, n);
+    ks.push_back(k), is.push_back(si / static_cast<double>(n)), js.push_back(sj / static_cast<double>(n));
+  }
+  const Line rough = fitLine(ks, is, js);
+  const double radiusVox = std::sqrt(static_cast<double>(widest) / std::numbers::pi) + 1.2 / pixel;
+  const double ringVox = std::max(2.0, 0.8 / pixel);
+
+  // Which end stands in air: that is the tip.
+  const int probe = std::max(1, static_cast<int>(std::lround(1.0 / h)));
+  auto backgroundAt = [&](int k) { return sliceMass(v, k, rough.i(k), rough.j(k), radiusVox, ringVox).background; };
+  const double bgLo = backgroundAt(std::min(kHi, kLo + probe)), bgHi = backgroundAt(std::max(kLo, kHi - probe));
+  const bool airLo = bgLo < o.castThresholdHu, airHi = bgHi < o.castThresholdHu;
+  if (airLo == airHi)
+    throwBadInput(where, what + ": both ends are in " + std::string(airLo ? "air" : "plaster") +
+                             " (background " + fmt(bgLo, 0) + " and " + fmt(bgHi, 0) +
+                             " HU): a needle mark is set into the cast's base with its tip in air");
+  const int s = airHi ? 1 : -1;  // direction of k towards the tip
+  const bool tipSuperior = s == superior;
+
+  // Axis: centroids of the excess HU where the background is uniform.
+  std::vector<double> fk, fi, fj;
+  for (int k = kLo + 1; k <= kHi - 1; ++k) {
+    const SliceMass m = sliceMass(v, k, rough.i(k), rough.j(k), radiusVox, ringVox);
+    if (!m.uniform || m.mass <= 0) continue;
+    fk.push_back(k), fi.push_back(m.ci), fj.push_back(m.cj);
+  }
+  if (fk.size() < 3) throwBadInput(where, what + ": too few clean slices to fit the needle's axis");
+  const Line axis = fitLine(fk, fi, fj);
+
+  // Tip along the slices: metal volume beyond a reference plane inside the air part.
+  const int kEnd = s > 0 ? kHi : kLo;
+  const int offset = std::max(2, static_cast<int>(std::ceil(0.8 / h)));
+  const int fullCount = std::max(3, static_cast<int>(std::ceil(1.6 / h)));
+  const int k0 = kEnd - s * offset;
+  double full = 0;
+  for (int n = 0; n < fullCount; ++n) {
+    const int k = k0 - s * n;
+    const SliceMass m = (k >= kLo && k <= kHi) ? sliceMass(v, k, axis.i(k), axis.j(k), radiusVox, ringVox) : SliceMass{};
+    if (!m.uniform || m.background > o.castThresholdHu || m.mass <= 0)
+      throwBadInput(where, what + ": the needle's tip part in air is shorter than " +
+                               fmt((offset + fullCount) * h, 1) + " mm (slice " + std::to_string(k) +
+                               "): cannot place its tip");
+    full += m.mass;
+  }
+  full /= fullCount;
+  double beyond = 0;
+  for (int n = 1; n <= offset + 3; ++n) {  // three slices past the last metal voxel: the faint partial end
+    const int k = k0 + s * n;
+    if (k < 0 || k >= v.size[2]) break;
+    beyond += sliceMass(v, k, axis.i(k), axis.j(k), radiusVox, ringVox).mass / full;
+  }
+  NeedleMark mark;
+  mark.role = tipSuperior ? batch::Arch::Mandible : batch::Arch::Maxillary;
+  mark.sliceIndex = k0 + s * (0.5 + beyond);
+  mark.column = axis.i(mark.sliceIndex);
+  mark.row = axis.j(mark.sliceIndex);
+  mark.tip = v.toPatient(mark.column, mark.row, mark.sliceIndex);
+  const double back = mark.sliceIndex - s;
+  mark.toTip = normalized(mark.tip - v.toPatient(axis.i(back), axis.j(back), back));
+  const double tiltDeg = std::acos(std::min(1.0, std::fabs(mark.toTip.z))) * 180 / std::numbers::pi;
+  if (tiltDeg > o.maxNeedleTiltDeg)
+    throwBadInput(where, what + ": the needle leans " + fmt(tiltDeg, 1) + " degrees from the slice normal (more than " +
+                             fmt(o.maxNeedleTiltDeg, 0) + "): not an upright reference needle");
+  const double farK = s > 0 ? kLo - 0.5 : kHi + 0.5;
+  mark.lengthMm = norm(mark.tip - v.toPatient(axis.i(farK), axis.j(farK), farK));
+  if (!cast.contains(mark.column, mark.row))
+    throwBadInput(where, what + ": its tip (column " + fmt(mark.column, 1) + ", row " + fmt(mark.row, 1) +
+                             ") lies outside the cast's extent (columns " + std::to_string(cast.iLo) + "-" +
+                             std::to_string(cast.iHi) + ", rows " + std::to_string(cast.jLo) + "-" +
+                             std::to_string(cast.jHi) + ")");
+  return mark;
+}
+
+const char* roleText(batch::Arch a) { return batch::archName(a); }
+
+}  // namespace
+
+int NeedleMark::tipSlice() const { return static_cast<int>(std::lround(sliceIndex)); }
+
+std::vector<NeedleMark> detectReferenceMarks(const Volume& v, batch::Arch seriesRole, const std::string& where,
+                                             const MarkDetectionOptions& o) {
+  const int superior = superiorSign(v, where);
+  std::vector<std::vector<VoxelIndex>> comps;
+  for (auto& c : metalComponents(v, o.metalThresholdHu))
+    if (c.size() >= 3) comps.push_back(std::move(c));  // isolated hot voxels are noise, not metal objects
+  const size_t expected = seriesRole == batch::Arch::Both ? 2 : 1;
+  const std::string expectText = std::to_string(expected) + " needle mark" + (expected > 1 ? "s" : "") + " (HU > " +
+                                 fmt(o.metalThresholdHu, 0) + ") in a " + roleText(seriesRole) + " series";
+  if (comps.size() < expected)
+    throwBadInput(where, "reference mark missing: found " + std::to_string(comps.size()) + " metal components, expected " +
+                             expectText + "; give the mark by hand in the batch file's <reference-marks>");
+  if (comps.size() > expected) {
+    std::string list;
+    for (const auto& c : comps) list += "\n  " + componentText(c, v);
+    throwBadInput(where, "found " + std::to_string(comps.size()) + " metal components, expected " + expectText +
+                             ": cannot tell which is the mark; give it by hand in the batch file:" + list);
+  }
+  const CastExtent cast = castExtent(v, o);
+  std::vector<NeedleMark> marks;
+  for (const auto& c : comps) marks.push_back(measureNeedle(v, c, cast, superior, where, o));
+  if (seriesRole != batch::Arch::Both) {
+    if (marks[0].role != seriesRole)
+      throwBadInput(where, "the needle's tip (its end in air) points " +
+                               std::string(seriesRole == batch::Arch::Maxillary ? "up" : "down") + ", as on a " +
+                               roleText(marks[0].role) + " cast, but the series is the " + roleText(seriesRole) +
+                               " (roles swapped, or the box scanned upside down?)");
+  } else {
+    if (marks[0].role == marks[1].role)
+      throwBadInput(where, "both needles' tips point " + std::string(marks[0].role == batch::Arch::Maxillary ? "down" : "up") +
+                               ": expected one maxillary (tip down) and one mandible (tip up)");
+    if (marks[0].role != batch::Arch::Maxillary) std::swap(marks[0], marks[1]);
+  }
+  return marks;
+}
+
+NeedleMark manualReferenceMark(const Volume& v, const batch::ReferenceMark& m, const std::string& where,
+                               const MarkDetectionOptions& o) {
+  const std::string what = std::string("manual ") + roleText(m.role) + " mark (slice " + std::to_string(m.slice) +
+                           ", column " + fmt(m.column, 1) + ", row " + fmt(m.row, 1) + ")";
+  if (m.slice < 0 || m.slice >= v.size[2] || !(m.column >= 0) || m.column > v.size[0] - 1 || !(m.row >= 0) ||
+      m.row > v.size[1] - 1)
+    throwBadInput(where, what + " lies outside the volume (" + std::to_string(v.size[0]) + " columns, " +
+                             std::to_string(v.size[1]) + " rows, " + std::to_string(v.size[2]) + " slices)");
+  const int ri = static_cast<int>(std::ceil(1.0 / v.spacing.x)), rj = static_cast<int>(std::ceil(1.0 / v.spacing.y));
+  const int rk = static_cast<int>(std::ceil(1.0 / v.spacing.z));
+  const int ci = static_cast<int>(std::lround(m.column)), cj = static_cast<int>(std::lround(m.row));
+  bool metal = false;
+  for (int k = std::max(0, m.slice - rk); k <= std::min(v.size[2] - 1, m.slice + rk) && !metal; ++k)
+    for (int j = std::max(0, cj - rj); j <= std::min(v.size[1] - 1, cj + rj) && !metal; ++j)
+      for (int i = std::max(0, ci - ri); i <= std::min(v.size[0] - 1, ci + ri) && !metal; ++i)
+        metal = v.at(i, j, k) > o.metalThresholdHu;
+  if (!metal) throwBadInput(where, what + ": no metal (HU > " + fmt(o.metalThresholdHu, 0) + ") within 1 mm of it");
+  NeedleMark mark;
+  mark.role = m.role;
+  mark.manual = true;
+  mark.column = m.column, mark.row = m.row, mark.sliceIndex = m.slice;
+  mark.tip = v.toPatient(m.column, m.row, m.slice);
+  return mark;
+}
+
+std::vector<NeedleMark> seriesReferenceMarks(const Volume& v, batch::Arch seriesRole, const batch::ReferenceMarks& marks,
+                                             const std::string& where, const MarkDetectionOptions& o) {
+  std::vector<NeedleMark> manual;
+  for (const batch::ReferenceMark& m : marks.manual)
+    if (m.role == seriesRole) manual.push_back(manualReferenceMark(v, m, where, o));
+  const size_t expected = seriesRole == batch::Arch::Both ? 2 : 1;
+  if (manual.size() > expected)
+    throwBadInput(where, std::to_string(manual.size()) + " manual marks for the " + roleText(seriesRole) +
+                             " series, expected " + std::to_string(expected));
+  if (manual.size() == expected) {
+    if (seriesRole == batch::Arch::Both) {
+      // One series holds both casts: the maxillary's tip is the higher one.
+      const bool firstUpper = manual[0].tip.z > manual[1].tip.z;
+      manual[firstUpper ? 0 : 1].role = batch::Arch::Maxillary;
+      manual[firstUpper ? 1 : 0].role = batch::Arch::Mandible;
+      if (!firstUpper) std::swap(manual[0], manual[1]);
+    }
+    return manual;
+  }
+  if (!manual.empty())
+    throwBadInput(where, "one manual mark given for the both-jaws series, expected two (or none, to detect them)");
+  if (!marks.detect)
+    throwBadInput(where, std::string("reference mark missing: detection is off and no manual mark is given for the ") +
+                             roleText(seriesRole) + " series");
+  return detectReferenceMarks(v, seriesRole, where, o);
+}
+
+}  // namespace divitor::ortho

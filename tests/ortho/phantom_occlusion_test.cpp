@@ -1,0 +1,219 @@
+// Occlusion correction on phantom pairs, judged by the pair's true transform
+// (ground-truth.json "occlusion"), and the marks' failure modes on real volumes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "core/dicom/series.h"
+#include "core/error/error.h"
+#include "core/ortho/occlusion.h"
+#include "core/ortho/reference_marks.h"
+#include "core/phantom/phantom_writer.h"
+#include "tests/testing/testing.h"
+
+namespace divitor::ortho {
+namespace {
+
+using nlohmann::json;
+
+struct PairCase {
+  const char* name;
+  double tiltX, tiltY, shiftX, shiftY, gap;
+};
+
+struct Pair {
+  Volume maxillary, mandible;
+  json truth;
+};
+
+// Phantom pairs are seconds each: made once per process, kept for every test.
+const Pair& phantomPair(const PairCase& c) {
+  static testing::TempDir root("divitor-ortho");
+  static std::map<std::string, std::unique_ptr<Pair>> cache;
+  auto& slot = cache[c.name];
+  if (slot) return *slot;
+  phantom::PhantomRequest request;
+  request.exam.mode = phantom::ExamMode::Pair;
+  request.exam.tiltX = c.tiltX, request.exam.tiltY = c.tiltY;
+  request.exam.shiftX = c.shiftX, request.exam.shiftY = c.shiftY;
+  request.exam.gap = c.gap;
+  request.surfaceSpacing = 2;  // the true surface is not used here
+  request.out = root.path() / c.name;
+  phantom::writePhantom(request);
+  auto pair = std::make_unique<Pair>();
+  auto load = [](const std::filesystem::path& dir) {
+    return dicom::loadVolume(dicom::assembleSeries(dicom::collectFiles({dir})));
+  };
+  pair->maxillary = load(request.out / "maxillary");
+  pair->mandible = load(request.out / "mandible");
+  std::ifstream in(request.out / "ground-truth.json");
+  pair->truth = json::parse(in);
+  slot = std::move(pair);
+  return *slot;
+}
+
+Vec3 vec(const json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+
+Transform transform(const json& rows) {
+  Transform t;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) t(r, c) = rows[static_cast<size_t>(r)][static_cast<size_t>(c)].get<double>();
+  return t;
+}
+
+const json& castTruth(const json& truth, const char* jaw) {
+  for (const json& c : truth["casts"])
+    if (c["jaw"] == jaw) return c;
+  throw std::runtime_error("no cast in the ground truth");
+}
+
+double residualAngleDeg(const Transform& a, const Transform& b) {
+  return rotationAngleDeg(a.linear() * b.linear().transposed());
+}
+
+class PhantomOcclusion : public ::testing::TestWithParam<PairCase> {};
+
+TEST_P(PhantomOcclusion, MatchesTheTrueTransform) {
+  const PairCase& c = GetParam();
+  const Pair& p = phantomPair(c);
+  const std::vector<NeedleMark> up = detectReferenceMarks(p.maxillary, batch::Arch::Maxillary, "maxillary");
+  const std::vector<NeedleMark> low = detectReferenceMarks(p.mandible, batch::Arch::Mandible, "mandible");
+  ASSERT_EQ(up.size(), 1u);
+  ASSERT_EQ(low.size(), 1u);
+  const Vec3 trueUp = vec(castTruth(p.truth, "maxillary")["referenceMark"]["tip"]);
+  const Vec3 trueLow = vec(castTruth(p.truth, "mandible")["referenceMark"]["tip"]);
+  const double tipErrUp = norm(up[0].tip - trueUp), tipErrLow = norm(low[0].tip - trueLow);
+  EXPECT_LT(tipErrUp, 0.1);
+  EXPECT_LT(tipErrLow, 0.1);
+
+  const OcclusionCorrection o = computeOcclusion(up[0], low[0], c.name);
+  const json& occ = p.truth["occlusion"];
+  const Transform trueMand = transform(occ["mandibleToCorrectedOcclusion"]);
+  const Transform trueMax = transform(occ["maxillaryBedSlopeCorrection"]);
+  const double angleMand = residualAngleDeg(o.mandible, trueMand), angleMax = residualAngleDeg(o.maxillary, trueMax);
+  const double shiftMand = norm(o.mandible.translationPart() - trueMand.translationPart());
+  const double shiftMax = norm(o.maxillary.translationPart() - trueMax.translationPart());
+  std::printf("[%s] tip error %.3f / %.3f mm, dist_Z %.3f, |V| %.3f (gap %.1f), slope %.3f deg, "
+              "residual angle %.4f deg, residual translation %.4f mm, tilt x %.3f y %.3f\n",
+              c.name, tipErrUp, tipErrLow, o.distZ, norm(o.errorVector), c.gap, o.slopeDeg, angleMand, shiftMand,
+              o.tiltXDeg, o.tiltYDeg);
+  EXPECT_LE(angleMand, 0.1);
+  EXPECT_LE(angleMax, 0.1);
+  EXPECT_LE(shiftMand, 0.25);
+  EXPECT_LE(shiftMax, 0.25);
+  EXPECT_NEAR(o.mandible.determinant(), 1, 1e-9);
+  EXPECT_NEAR(o.maxillary.determinant(), 1, 1e-9);
+  EXPECT_NEAR(o.tiltXDeg, c.tiltX, 0.1);
+  EXPECT_NEAR(o.tiltYDeg, c.tiltY, 0.1);
+  // Not the upside-down reading: the correction is the small bed slope.
+  EXPECT_NEAR(o.slopeDeg, rotationAngleDeg(trueMax.linear()), 0.1);
+  // A point of the mandible (its needle's buried end) lands where the truth puts it.
+  const Vec3 far = vec(castTruth(p.truth, "mandible")["referenceMark"]["end"]);
+  EXPECT_LT(norm(o.mandible.applyToPoint(far) - trueMand.applyToPoint(far)), 0.25);
+}
+
+INSTANTIATE_TEST_SUITE_P(Pairs, PhantomOcclusion,
+                         ::testing::Values(PairCase{"level", 0, 0, 0, 0, 15}, PairCase{"x1_shifted", 1, 0, 4, -3, 12},
+                                           PairCase{"y3_gap20", 0, 3, 0, 0, 20},
+                                           PairCase{"xy3_shifted", 3, 3, -8, 6, 15},
+                                           PairCase{"x3_ym1", 3, -1, 0, 10, 10}),
+                         [](const auto& pairInfo) { return std::string(pairInfo.param.name); });
+
+const PairCase kBad{"xy3_shifted", 3, 3, -8, 6, 15};
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PhantomMarks, MissingNeedleIsAClearError) {
+  Volume v = phantomPair(kBad).mandible;
+  for (int16_t& h : v.hu)
+    if (h > 2500) h = 1800;  // the needle becomes plaster
+  const std::string e = errorOf([&] { detectReferenceMarks(v, batch::Arch::Mandible, "mandible/"); });
+  EXPECT_NE(e.find("mandible/: reference mark missing"), std::string::npos) << e;
+}
+
+TEST(PhantomMarks, ExtraMetalIsAClearError) {
+  Volume v = phantomPair(kBad).maxillary;
+  for (int k = 10; k < 40; ++k)
+    for (int j = 5; j < 8; ++j)
+      for (int i = 5; i < 8; ++i) v.hu[v.index(i, j, k)] = 3000;
+  const std::string e = errorOf([&] { detectReferenceMarks(v, batch::Arch::Maxillary, "maxillary/"); });
+  EXPECT_NE(e.find("maxillary/: found 2 metal components, expected 1"), std::string::npos) << e;
+}
+
+TEST(PhantomMarks, NeedleOutsideTheCastIsImplausible) {
+  // A lone metal rod in the air, the needle removed: its "tip" cannot be told (both ends in air).
+  Volume v = phantomPair(kBad).maxillary;
+  for (int16_t& h : v.hu)
+    if (h > 2500) h = 1800;
+  for (int k = 10; k < 40; ++k)
+    for (int j = 5; j < 8; ++j)
+      for (int i = 5; i < 8; ++i) v.hu[v.index(i, j, k)] = 3000;
+  const std::string e = errorOf([&] { detectReferenceMarks(v, batch::Arch::Maxillary, "maxillary/"); });
+  EXPECT_NE(e.find("both ends are in air"), std::string::npos) << e;
+}
+
+TEST(PhantomMarks, SeriesRolesSwappedAreAClearError) {
+  const Pair& p = phantomPair(kBad);
+  const std::string e = errorOf([&] { detectReferenceMarks(p.mandible, batch::Arch::Maxillary, "series 2"); });
+  EXPECT_NE(e.find("series 2: the needle's tip"), std::string::npos) << e;
+  EXPECT_NE(e.find("roles swapped"), std::string::npos) << e;
+}
+
+TEST(PhantomMarks, ManualOverrideReplacesDetection) {
+  const Pair& p = phantomPair(kBad);
+  const NeedleMark up = detectReferenceMarks(p.maxillary, batch::Arch::Maxillary, "maxillary")[0];
+  batch::ReferenceMarks marks;
+  marks.manual.push_back({batch::Arch::Maxillary, up.tipSlice(), up.column + 0.25, up.row});
+  const std::vector<NeedleMark> got = seriesReferenceMarks(p.maxillary, batch::Arch::Maxillary, marks, "maxillary");
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_TRUE(got[0].manual);
+  EXPECT_EQ(got[0].sliceIndex, up.tipSlice());
+  EXPECT_EQ(got[0].column, up.column + 0.25);
+  // Detection off and no manual mark for the mandible: missing, not guessed.
+  marks.detect = false;
+  const std::string e = errorOf([&] { seriesReferenceMarks(p.mandible, batch::Arch::Mandible, marks, "mandible"); });
+  EXPECT_NE(e.find("mandible: reference mark missing"), std::string::npos) << e;
+}
+
+TEST(PhantomMarks, ManualMarksSwappedAreAClearError) {
+  const Pair& p = phantomPair(kBad);
+  const NeedleMark up = detectReferenceMarks(p.maxillary, batch::Arch::Maxillary, "maxillary")[0];
+  const NeedleMark low = detectReferenceMarks(p.mandible, batch::Arch::Mandible, "mandible")[0];
+  // The maxillary series given the mandible's tip and the other way round.
+  batch::ReferenceMarks marks;
+  marks.detect = false;
+  marks.manual.push_back({batch::Arch::Maxillary, low.tipSlice(), low.column, low.row});
+  marks.manual.push_back({batch::Arch::Mandible, up.tipSlice(), up.column, up.row});
+  const std::string e = errorOf([&] {
+    const NeedleMark a = seriesReferenceMarks(p.maxillary, batch::Arch::Maxillary, marks, "maxillary")[0];
+    const NeedleMark b = seriesReferenceMarks(p.mandible, batch::Arch::Mandible, marks, "mandible")[0];
+    computeOcclusion(a, b, "exam");
+  });
+  EXPECT_FALSE(e.empty());
+  EXPECT_NE(e.find("mark"), std::string::npos) << e;
+}
+
+TEST(PhantomMarks, ManualMarkOutsideOrOffMetalIsAClearError) {
+  const Pair& p = phantomPair(kBad);
+  batch::ReferenceMark m{batch::Arch::Maxillary, p.maxillary.size[2] + 3, 10, 10};
+  EXPECT_NE(errorOf([&] { manualReferenceMark(p.maxillary, m, "maxillary"); }).find("outside the volume"),
+            std::string::npos);
+  m.slice = 5;
+  EXPECT_NE(errorOf([&] { manualReferenceMark(p.maxillary, m, "maxillary"); }).find("no metal"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace divitor::ortho
