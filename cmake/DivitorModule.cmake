@@ -25,6 +25,8 @@ function(divitor_test_folder name)
   endif()
   add_executable(test_${name} ${srcs})
   target_link_libraries(test_${name} PRIVATE ${T_DEPS} divitor_testing GTest::gtest_main GTest::gmock)
-  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "DIVITOR_SOURCE_DIR=${PROJECT_SOURCE_DIR};DIVITOR_BINARY_DIR=${PROJECT_BINARY_DIR};TCP_NODELAY=1")
+  # The source and build folders reach the tests as compile definitions of
+  # divitor_testing (tests/CMakeLists.txt): gtest_discover_tests would split an
+  # ENVIRONMENT list and keep only its first entry.
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60)
 endfunction()

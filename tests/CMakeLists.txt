@@ -3,6 +3,8 @@ include(GoogleTest)
 add_library(divitor_testing STATIC testing/testing.cpp)
 target_include_directories(divitor_testing PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(divitor_testing PUBLIC GTest::gtest)
+target_compile_definitions(divitor_testing PRIVATE
+  DIVITOR_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}" DIVITOR_BINARY_DIR_DEFAULT="${PROJECT_BINARY_DIR}")
 
 # One test binary per folder (tests/NAME/*_test.cpp → test_NAME), mirroring core/.
 divitor_test_folder(error DEPS divitor_error)

@@ -23,16 +23,21 @@ namespace divitor::testing {
 
 namespace fs = std::filesystem;
 
+namespace {
+// DCMTK clients and servers started by the tests wait ~40 ms per C-STORE on a delayed
+// ACK without it; set once for every child process.
+[[maybe_unused]] const bool kNoDelay = [] { return ::setenv("TCP_NODELAY", "1", 0) == 0; }();
+}  // namespace
+
+// The environment overrides the folders compiled in (e.g. to run a copied test binary).
 fs::path sourceDir() {
   const char* dir = std::getenv("DIVITOR_SOURCE_DIR");
-  if (!dir) throw std::runtime_error("DIVITOR_SOURCE_DIR is not set (run the tests through ctest)");
-  return dir;
+  return dir ? fs::path(dir) : fs::path(DIVITOR_SOURCE_DIR_DEFAULT);
 }
 
 fs::path binaryDir() {
   const char* dir = std::getenv("DIVITOR_BINARY_DIR");
-  if (!dir) throw std::runtime_error("DIVITOR_BINARY_DIR is not set (run the tests through ctest)");
-  return dir;
+  return dir ? fs::path(dir) : fs::path(DIVITOR_BINARY_DIR_DEFAULT);
 }
 
 fs::path binaryPath(const std::string& name) {
