@@ -212,7 +212,8 @@ TEST(SyntheticInstance, MissingGeometryStaysMissing) {
   s.orientation = "";
   s.pixelSpacing = "";
   auto file = makeCt(s);
-  const InstanceHeader& in = readBack(*file).header().instances.at(0);
+  const InstanceFile read = readBack(*file);
+  const InstanceHeader& in = read.header().instances.at(0);
   EXPECT_FALSE(in.position || in.orientation || in.pixelSpacing);
   EXPECT_EQ(in.positionSource, GeometrySource::Missing);
   EXPECT_EQ(in.orientationSource, GeometrySource::Missing);
