@@ -80,8 +80,10 @@ struct RenderDaemon::State {
   bool windowOpen() const { return options.once || config.renderd.window.allows(localMinuteOfDay()); }
 
   void intake(Timestamp now) {
-    const auto spool = config.archive.spoolPendingDir();
-    const auto result = render::takeSpoolFiles(spool, spool.parent_path() / "rejected", index, now);
+    // A daemon waits until a file has rested 2 s (the SCP adds its own job right after
+    // writing it); --now takes what is there.
+    const archive::Timestamp minAge = options.once ? 0 : 2000;
+    const auto result = render::takeSpoolFiles(render::spoolFolders(config.archive.spoolPendingDir()), index, now, minAge);
     for (const auto& exam : result.added) spdlog::info("exam={} job added from spool file", exam);
     for (const auto& file : result.rejected)
       spdlog::warn("spool file={} rejected: its name is not <exam>.render.xml with a valid exam code", file);

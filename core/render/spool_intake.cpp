@@ -1,6 +1,9 @@
 #include "core/render/spool_intake.h"
 
 #include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdio>
 
 #include <algorithm>
 
@@ -49,13 +52,25 @@ std::string examCodeOfBatchFile(const fs::path& file) {
   return name.substr(0, name.size() - kSuffix.size());
 }
 
-IntakeResult takeSpoolFiles(const fs::path& pendingDir, const fs::path& rejectedDir, archive::ArchiveIndex& index,
-                            archive::Timestamp now) {
+SpoolFolders spoolFolders(const fs::path& pendingDir) {
+  const fs::path spool = pendingDir.parent_path();
+  return {pendingDir, spool / "taken", spool / "rejected"};
+}
+
+namespace {
+// A unique name in taken/ for this take of the file.
+fs::path takenName(const fs::path& takenDir, const std::string& exam, archive::Timestamp now) {
+  return takenDir / (exam + "." + std::to_string(now) + "." + std::to_string(::getpid()) + ".render.xml");
+}
+}  // namespace
+
+IntakeResult takeSpoolFiles(const SpoolFolders& spool, archive::ArchiveIndex& index, archive::Timestamp now,
+                            archive::Timestamp minAgeMs) {
   IntakeResult result;
   std::error_code ec;
-  if (!fs::is_directory(pendingDir, ec)) return result;
+  if (!fs::is_directory(spool.pending, ec)) return result;
   std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(pendingDir, ec))
+  for (const auto& entry : fs::directory_iterator(spool.pending, ec))
     if (entry.is_regular_file() && entry.path().filename().string().ends_with(kSuffix)) files.push_back(entry.path());
   std::sort(files.begin(), files.end());
   if (files.empty()) return result;
@@ -63,14 +78,23 @@ IntakeResult takeSpoolFiles(const fs::path& pendingDir, const fs::path& rejected
   for (const auto& file : files) {
     const std::string exam = examCodeOfBatchFile(file);
     if (!batch::isValidExamCode(exam)) {
-      fs::create_directories(rejectedDir);
-      fs::rename(file, rejectedDir / file.filename(), ec);
+      fs::create_directories(spool.rejected);
+      fs::rename(file, spool.rejected / file.filename(), ec);
       result.rejected.push_back(file.filename().string());
       continue;
     }
-    if (hasJob(jobs, file, modifiedAt(file))) continue;
-    ensureExam(index, exam, file, now);
-    index.addRenderJob(exam, file.string(), now);
+    archive::Timestamp mtime = 0;
+    try {
+      mtime = modifiedAt(file);
+    } catch (const Error&) {
+      continue;  // taken by another daemon meanwhile
+    }
+    if (hasJob(jobs, file, mtime) || now - mtime < minAgeMs) continue;
+    fs::create_directories(spool.taken);
+    const fs::path taken = takenName(spool.taken, exam, now);
+    if (::rename(file.c_str(), taken.c_str()) != 0) continue;  // another daemon took it first
+    ensureExam(index, exam, taken, now);
+    index.addRenderJob(exam, taken.string(), now);
     result.added.push_back(exam);
   }
   return result;

@@ -1,7 +1,9 @@
 #pragma once
 // Taking batch files from spool/pending/ into render jobs. The SCP writes a batch file
-// and adds its job itself; a file dropped by hand has no job yet and gets one here. A
-// file is taken again when it changed after its last job was created (a re-scan).
+// and adds its job itself; a file dropped by hand has no job yet: it is moved to
+// spool/taken/ (one rename, so of two daemons scanning at once only one takes it) and
+// gets a job there. A file is taken again when it changed after its last job was
+// created (a re-scan).
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -15,12 +17,19 @@ struct IntakeResult {
   std::vector<std::string> rejected;  // files moved to spool/rejected/ (name not an exam code)
 };
 
-// Files named <exam>.render.xml in pendingDir. A name that is not a valid exam code is
-// moved to rejectedDir. A malformed file still gets its job: the worker fails it with
-// the parse error, which names the line. An exam unknown to the index is created from
-// the batch file's clinic (as a receipt).
-IntakeResult takeSpoolFiles(const std::filesystem::path& pendingDir, const std::filesystem::path& rejectedDir,
-                            archive::ArchiveIndex& index, archive::Timestamp now);
+struct SpoolFolders {
+  std::filesystem::path pending, taken, rejected;
+};
+// spool/pending, spool/taken, spool/rejected beside each other.
+SpoolFolders spoolFolders(const std::filesystem::path& pendingDir);
+
+// Files named <exam>.render.xml in pending that have not changed for minAgeMs (a file
+// still being copied, or one the SCP is about to add a job for, waits). A name that is
+// not a valid exam code is moved to rejected. A malformed file still gets its job: the
+// worker fails it with the parse error, which names the line. An exam unknown to the
+// index is created from the batch file's clinic (as a receipt).
+IntakeResult takeSpoolFiles(const SpoolFolders& spool, archive::ArchiveIndex& index, archive::Timestamp now,
+                            archive::Timestamp minAgeMs);
 
 // "<exam>.render.xml" → "<exam>", or "" when the name does not have that form.
 std::string examCodeOfBatchFile(const std::filesystem::path& file);

@@ -33,16 +33,44 @@ TEST(SpoolIntake, HandDroppedFileGetsOneJobAndItsExam) {
   const fs::path pending = dir / "pending";
   fs::create_directories(pending);
   writeFile(pending / "HAND1.render.xml", kBatch);
-  auto r = takeSpoolFiles(pending, dir / "rejected", index, archive::systemNow());
+  auto r = takeSpoolFiles(spoolFolders(pending), index, archive::systemNow(), 0);
   ASSERT_EQ(r.added, std::vector<std::string>{"HAND1"});
   const auto exam = index.findExam("HAND1");
   ASSERT_TRUE(exam);
   EXPECT_EQ(exam->clinic.value_or(""), "North");
-  EXPECT_EQ(index.listRenderJobs(archive::JobState::Pending).size(), 1u);
+  const auto jobs = index.listRenderJobs(archive::JobState::Pending);
+  ASSERT_EQ(jobs.size(), 1u);
+  EXPECT_EQ(fs::path(jobs[0].batchPath).parent_path(), dir / "taken");
+  EXPECT_TRUE(fs::exists(jobs[0].batchPath));
+  EXPECT_FALSE(fs::exists(pending / "HAND1.render.xml"));
   // Taken once: a second scan adds nothing.
-  r = takeSpoolFiles(pending, dir / "rejected", index, archive::systemNow());
+  r = takeSpoolFiles(spoolFolders(pending), index, archive::systemNow(), 0);
   EXPECT_TRUE(r.added.empty());
   EXPECT_EQ(index.listRenderJobs(std::nullopt).size(), 1u);
+}
+
+TEST(SpoolIntake, FileTheScpAlreadyQueuedStaysWhereItIs) {
+  TempDir dir;
+  archive::SqliteIndex index(dir / "index.sqlite");
+  const fs::path pending = dir / "pending";
+  fs::create_directories(pending);
+  writeFile(pending / "HAND1.render.xml", kBatch);
+  index.registerReceipt("HAND1", {}, archive::systemNow());
+  index.addRenderJob("HAND1", (pending / "HAND1.render.xml").string(), archive::systemNow() + 1);
+  const auto r = takeSpoolFiles(spoolFolders(pending), index, archive::systemNow() + 1, 0);
+  EXPECT_TRUE(r.added.empty());
+  EXPECT_TRUE(fs::exists(pending / "HAND1.render.xml"));
+}
+
+TEST(SpoolIntake, YoungFilesWaitUntilTheyRest) {
+  TempDir dir;
+  archive::SqliteIndex index(dir / "index.sqlite");
+  const fs::path pending = dir / "pending";
+  fs::create_directories(pending);
+  writeFile(pending / "HAND1.render.xml", kBatch);
+  const auto now = archive::systemNow();
+  EXPECT_TRUE(takeSpoolFiles(spoolFolders(pending), index, now, 2000).added.empty());
+  EXPECT_EQ(takeSpoolFiles(spoolFolders(pending), index, now + 2500, 2000).added, std::vector<std::string>{"HAND1"});
 }
 
 TEST(SpoolIntake, ChangedFileAfterItsJobFinishedIsTakenAgain) {
@@ -51,13 +79,13 @@ TEST(SpoolIntake, ChangedFileAfterItsJobFinishedIsTakenAgain) {
   const fs::path pending = dir / "pending";
   fs::create_directories(pending);
   writeFile(pending / "HAND1.render.xml", kBatch);
-  takeSpoolFiles(pending, dir / "rejected", index, archive::systemNow());
+  takeSpoolFiles(spoolFolders(pending), index, archive::systemNow(), 0);
   auto job = index.claimRenderJob("me:1", archive::systemNow(), std::chrono::seconds(60));
   ASSERT_TRUE(job);
   ASSERT_TRUE(index.finishRenderJob(job->id, "me:1", archive::systemNow()));
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  writeFile(pending / "HAND1.render.xml", kBatch);  // re-written: a re-scan of the exam
-  const auto r = takeSpoolFiles(pending, dir / "rejected", index, archive::systemNow());
+  writeFile(pending / "HAND1.render.xml", kBatch);  // dropped again: a re-scan of the exam
+  const auto r = takeSpoolFiles(spoolFolders(pending), index, archive::systemNow(), 0);
   EXPECT_EQ(r.added, std::vector<std::string>{"HAND1"});
   EXPECT_EQ(index.listRenderJobs(archive::JobState::Pending).size(), 1u);
 }
@@ -70,7 +98,7 @@ TEST(SpoolIntake, BadNamesAreRejectedAndMalformedFilesStillGetAJob) {
   writeFile(pending / "-bad name.render.xml", kBatch);
   writeFile(pending / "BROKEN.render.xml", "<render-batch");
   writeFile(pending / "notes.txt", "ignored");
-  const auto r = takeSpoolFiles(pending, dir / "rejected", index, archive::systemNow());
+  const auto r = takeSpoolFiles(spoolFolders(pending), index, archive::systemNow(), 0);
   EXPECT_EQ(r.rejected, std::vector<std::string>{"-bad name.render.xml"});
   EXPECT_TRUE(fs::exists(dir / "rejected" / "-bad name.render.xml"));
   EXPECT_EQ(r.added, std::vector<std::string>{"BROKEN"});

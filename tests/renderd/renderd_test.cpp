@@ -94,7 +94,9 @@ TEST(Renderd, MalformedBatchAndCorruptSeriesFailOnlyTheirOwnJobs) {
   ASSERT_TRUE(bad1);
   EXPECT_EQ(bad1->state, JobState::Failed);
   EXPECT_EQ(bad1->attempts, 1) << "bad input is not retried";
-  EXPECT_NE(bad1->lastError.find("BAD1.render.xml:"), std::string::npos) << bad1->lastError;
+  // The error names the batch file (moved to spool/taken/ when taken) and its line.
+  EXPECT_NE(bad1->lastError.find("spool/taken/BAD1."), std::string::npos) << bad1->lastError;
+  EXPECT_NE(bad1->lastError.find(".render.xml:"), std::string::npos) << bad1->lastError;
   const auto b2 = jobOf(a, "BAD2");
   ASSERT_TRUE(b2);
   EXPECT_EQ(b2->state, JobState::Failed);
