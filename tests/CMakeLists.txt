@@ -37,6 +37,11 @@ foreach(folder cli scp renderd query)
   endif()
 endforeach()
 
+# The occlusion tests also run `divitor occlude`.
+if(TARGET test_ortho)
+  add_dependencies(test_ortho divitor)
+endif()
+
 if(DIVITOR_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()

@@ -2,6 +2,7 @@
 // (ground-truth.json "occlusion"), and the marks' failure modes on real volumes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -12,6 +13,7 @@
 
 #include "core/dicom/series.h"
 #include "core/error/error.h"
+#include "core/mesh/mesh_file.h"
 #include "core/ortho/occlusion.h"
 #include "core/ortho/reference_marks.h"
 #include "core/phantom/phantom_writer.h"
@@ -30,6 +32,7 @@ struct PairCase {
 struct Pair {
   Volume maxillary, mandible;
   json truth;
+  std::filesystem::path dir;
 };
 
 // Phantom pairs are seconds each: made once per process, kept for every test.
@@ -54,6 +57,7 @@ const Pair& phantomPair(const PairCase& c) {
   pair->mandible = load(request.out / "mandible");
   std::ifstream in(request.out / "ground-truth.json");
   pair->truth = json::parse(in);
+  pair->dir = request.out;
   slot = std::move(pair);
   return *slot;
 }
@@ -213,6 +217,67 @@ TEST(PhantomMarks, ManualMarkOutsideOrOffMetalIsAClearError) {
             std::string::npos);
   m.slice = 5;
   EXPECT_NE(errorOf([&] { manualReferenceMark(p.maxillary, m, "maxillary"); }).find("no metal"), std::string::npos);
+}
+
+TEST(PhantomMarks, BothJawsInOneSeries) {
+  testing::TempDir dir("divitor-ortho-both");
+  phantom::PhantomRequest request;
+  request.exam.mode = phantom::ExamMode::SingleSeries;
+  request.exam.tiltX = 1, request.exam.tiltY = -2, request.exam.gap = 14;
+  request.surfaceSpacing = 2;
+  request.out = dir.path();
+  phantom::writePhantom(request);
+  const Volume v = dicom::loadVolume(dicom::assembleSeries(dicom::collectFiles({dir.path() / "both"})));
+  std::ifstream in(dir.path() / "ground-truth.json");
+  const json truth = json::parse(in);
+  const std::vector<NeedleMark> marks = detectReferenceMarks(v, batch::Arch::Both, "both");
+  ASSERT_EQ(marks.size(), 2u);
+  EXPECT_EQ(marks[0].role, batch::Arch::Maxillary);
+  EXPECT_EQ(marks[1].role, batch::Arch::Mandible);
+  EXPECT_LT(norm(marks[0].tip - vec(castTruth(truth, "maxillary")["referenceMark"]["tip"])), 0.1);
+  EXPECT_LT(norm(marks[1].tip - vec(castTruth(truth, "mandible")["referenceMark"]["tip"])), 0.1);
+  const OcclusionCorrection o = computeOcclusion(marks[0], marks[1], "both");
+  const Transform trueMand = transform(truth["occlusion"]["mandibleToCorrectedOcclusion"]);
+  EXPECT_LE(residualAngleDeg(o.mandible, trueMand), 0.1);
+  EXPECT_LE(norm(o.mandible.translationPart() - trueMand.translationPart()), 0.25);
+  // A single-arch reading of it sees one needle too many.
+  EXPECT_NE(errorOf([&] { detectReferenceMarks(v, batch::Arch::Maxillary, "both"); }).find("found 2 metal components"),
+            std::string::npos);
+}
+
+TEST(OccludeCommand, PrintsTheCorrectionAndWritesTheModel) {
+  const Pair& p = phantomPair(kBad);
+  const std::string out = (p.dir / "occluded.stl").string();
+  const auto r = testing::run({testing::binaryPath("divitor").string(), "occlude", "--maxillary",
+                               (p.dir / "maxillary").string(), "--mandible", (p.dir / "mandible").string(), "-o", out});
+  ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("det R: 1.000000000"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bed slope: 4.2"), std::string::npos) << r.out;  // Ry(3)·Rx(3): 4.24 degrees
+  EXPECT_NE(r.out.find("maxillary mark: slice"), std::string::npos) << r.out;
+  // By content: the two needle tip faces meet at the common tip point, and the model is
+  // more compact than the pair as scanned (the gap closed).
+  const Mesh model = readMeshFile(out);
+  ASSERT_GT(model.triangles.size(), 1000u);
+  const NeedleMark up = detectReferenceMarks(p.maxillary, batch::Arch::Maxillary, "maxillary")[0];
+  const NeedleMark low = detectReferenceMarks(p.mandible, batch::Arch::Mandible, "mandible")[0];
+  const Vec3 meet = computeOcclusion(up, low).maxillary.applyToPoint(up.tip);
+  bool above = false, below = false;
+  double zLo = INFINITY, zHi = -INFINITY;
+  for (const Vec3& q : model.vertices) {
+    zLo = std::min(zLo, q.z), zHi = std::max(zHi, q.z);
+    if (std::hypot(q.x - meet.x, q.y - meet.y) < 0.8 && std::fabs(q.z - meet.z) < 0.6) {
+      above = above || q.z > meet.z;
+      below = below || q.z < meet.z;
+    }
+  }
+  EXPECT_TRUE(above && below);
+  const double scanned = p.maxillary.toPatient(0, 0, p.maxillary.size[2] - 1).z - p.mandible.origin.z;
+  EXPECT_LT(zHi - zLo, scanned - 0.8 * kBad.gap);
+  // Swapped series: a clear error, exit 1.
+  const auto bad = testing::run({testing::binaryPath("divitor").string(), "occlude", "--maxillary",
+                                 (p.dir / "mandible").string(), "--mandible", (p.dir / "maxillary").string()});
+  EXPECT_EQ(bad.exitCode, 1);
+  EXPECT_NE(bad.err.find("roles swapped"), std::string::npos) << bad.err;
 }
 
 }  // namespace
