@@ -1,7 +1,7 @@
 # divitor-scp: the Storage SCP daemon, a thin shell around core/ingest.
-add_executable(divitor-scp main.cpp logging.cpp storage_service.cpp storage_worker.cpp storage_server.cpp
+add_executable(divitor-scp main.cpp storage_service.cpp storage_worker.cpp storage_server.cpp
                series_tracker_loop.cpp)
-target_link_libraries(divitor-scp PRIVATE divitor_ingest divitor_config divitor_archive spdlog::spdlog Threads::Threads)
+target_link_libraries(divitor-scp PRIVATE divitor_ingest divitor_config divitor_archive divitor_logging spdlog::spdlog Threads::Threads)
 install(TARGETS divitor-scp RUNTIME DESTINATION bin)
 
 # The HTTP(S) XML query endpoint (scp/query, issue 7).

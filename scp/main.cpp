@@ -17,7 +17,7 @@
 #include "core/error/error.h"
 #include "core/ingest/durable_store.h"
 #include "core/ingest/series_tracker.h"
-#include "scp/logging.h"
+#include "core/logging/log_setup.h"
 #include "scp/query/query_server.h"
 #include "scp/series_tracker_loop.h"
 #include "scp/storage_server.h"
@@ -78,7 +78,7 @@ int run(const Arguments& args) {
   pthread_sigmask(SIG_BLOCK, &stopSignals, nullptr);
   ::signal(SIGPIPE, SIG_IGN);
 
-  scp::setupLogging(cfg.log);
+  logging::setupLogging(cfg.log, "divitor-scp");
   const ingest::FaultPlan faults = ingest::FaultPlan::fromEnvironment();
   if (faults.any()) spdlog::warn("fault injection active (DIVITOR_FAULT={})", std::getenv("DIVITOR_FAULT"));
 

@@ -80,7 +80,19 @@ void writeMidSagittalCut(const Mesh& mesh, bool closed, const std::string& role,
     hi = std::max(hi, v.x);
   }
   const Plane plane{{0.5 * (lo + hi), 0, 0}, {-1, 0, 0}};
-  const PlaneCut cut = cutByPlane(mesh, plane, closed);
+  // The cap needs section loops that neither cross nor touch; where the surface
+  // self-intersects they may, and the cut is then written open (the section lines are
+  // what shows the contacts) with the reason in cuts.xml.
+  std::string capFailure;
+  PlaneCut cut;
+  try {
+    cut = cutByPlane(mesh, plane, closed);
+  } catch (const Error& e) {
+    if (!closed) throw;
+    capFailure = e.what();
+    cut = cutByPlane(mesh, plane, false);
+  }
+  const bool capped = closed && capFailure.empty();
   const std::string name = "cuts/" + role + "-midsagittal.stl";
   writeStl(cut.kept, outDir / name);
   files.push_back(name);
@@ -88,7 +100,8 @@ void writeMidSagittalCut(const Mesh& mesh, bool closed, const std::string& role,
   node.append_attribute("arch") = role.c_str();
   node.append_attribute("file") = name.c_str();
   node.append_attribute("plane-x-mm") = plane.point.x;
-  node.append_attribute("capped") = closed;
+  node.append_attribute("capped") = capped;
+  if (!capFailure.empty()) node.append_attribute("cap-failure") = capFailure.c_str();
   for (const auto& s : cut.sections) {
     auto sec = node.append_child("section");
     sec.append_attribute("length-mm") = s.length;
