@@ -107,10 +107,6 @@ int run(const Arguments& args) {
   scp::StorageService service(cfg.scp, store);
   scp::StorageServer server(service);
   server.start();
-  if (cfg.scp.bind != "0.0.0.0" && cfg.scp.bind != "::") {
-    spdlog::warn("bind={}: DCMTK 3.6.7 listens on every interface; restrict the port with <allow host=...> or a firewall",
-                 cfg.scp.bind);
-  }
 
   const int signal = waitForStopSignal(stopSignals);
   if (query) query->stop();

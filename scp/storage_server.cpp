@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "core/error/error.h"
+#include "scp/listen_address.h"
 
 namespace divitor::scp {
 
@@ -68,8 +69,11 @@ void StorageServer::start() {
     network_ = nullptr;
     throwIo("port " + std::to_string(service_.scp().port), std::string("cannot listen: ") + cond.text());
   }
+  if (!restrictListenerToAddress(service_.scp().port, service_.scp().bind) && service_.scp().bind != "0.0.0.0")
+    spdlog::warn("bind={}: not an IPv4 address; listening on every interface", service_.scp().bind);
   listener_ = std::thread([this] { listen(); });
-  spdlog::info("listening as AE '{}' on port {} (max-associations {})", service_.scp().aet, service_.scp().port,
+  spdlog::info("listening as AE '{}' on {}:{} (max-associations {})", service_.scp().aet, service_.scp().bind,
+               service_.scp().port,
                service_.scp().maxAssociations);
 }
 

@@ -7,6 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
 #include <algorithm>
 #include <chrono>
 #include <future>
@@ -72,6 +76,37 @@ TEST(Scp, CheckConfigValidatesAndRefuses) {
   EXPECT_NE(bad.err.find("bad.xml:1"), std::string::npos) << bad.err;
   const RunResult usage = divitor::testing::run({divitor::testing::binaryPath("divitor-scp").string()});
   EXPECT_EQ(usage.exitCode, 2);
+}
+
+namespace {
+// The local addresses on which this machine listens on TCP `port` (from /proc/net/tcp
+// and tcp6: hex "0100007F" is 127.0.0.1, "00000000" every interface).
+std::vector<std::string> listeningAddresses(int port) {
+  std::vector<std::string> out;
+  char portHex[8];
+  std::snprintf(portHex, sizeof portHex, "%04X", port);
+  for (const char* table : {"/proc/net/tcp", "/proc/net/tcp6"}) {
+    std::ifstream in(table);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::istringstream fields(line);
+      std::string slot, local, remote, state;
+      fields >> slot >> local >> remote >> state;
+      const auto colon = local.rfind(':');
+      if (state == "0A" && colon != std::string::npos && local.substr(colon + 1) == portHex)
+        out.push_back(local.substr(0, colon));
+    }
+  }
+  return out;
+}
+}  // namespace
+
+TEST(Scp, ListensOnlyOnTheConfiguredAddress) {
+  ScpUnderTest scp;
+  scp.start();
+  EXPECT_EQ(listeningAddresses(scp.port()), std::vector<std::string>{"0100007F"}) << "bind=127.0.0.1 must not listen elsewhere";
+  EXPECT_EQ(scp.echoscu().exitCode, 0);
 }
 
 TEST(Scp, EchoAndStoreRoundTripAsReceived) {
