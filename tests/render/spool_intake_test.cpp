@@ -21,6 +21,14 @@ const char* kBatch = R"(<render-batch version="1">
 )";
 }
 
+// A temporary spool/pending folder beside an empty index.
+struct Spool {
+  TempDir dir;
+  archive::SqliteIndex index{dir / "index.sqlite"};
+  fs::path pending = dir / "pending";
+  Spool() { fs::create_directories(pending); }
+};
+
 TEST(SpoolIntake, ExamCodeComesFromTheFileName) {
   EXPECT_EQ(examCodeOfBatchFile("/x/E-1.render.xml"), "E-1");
   EXPECT_EQ(examCodeOfBatchFile("/x/.render.xml"), "");
@@ -28,10 +36,8 @@ TEST(SpoolIntake, ExamCodeComesFromTheFileName) {
 }
 
 TEST(SpoolIntake, HandDroppedFileGetsOneJobAndItsExam) {
-  TempDir dir;
-  archive::SqliteIndex index(dir / "index.sqlite");
-  const fs::path pending = dir / "pending";
-  fs::create_directories(pending);
+  Spool spool;
+  auto& [dir, index, pending] = spool;
   writeFile(pending / "HAND1.render.xml", kBatch);
   auto r = takeSpoolFiles(spoolFolders(pending), index, archive::systemNow(), 0);
   ASSERT_EQ(r.added, std::vector<std::string>{"HAND1"});
@@ -50,10 +56,8 @@ TEST(SpoolIntake, HandDroppedFileGetsOneJobAndItsExam) {
 }
 
 TEST(SpoolIntake, FileTheScpAlreadyQueuedStaysWhereItIs) {
-  TempDir dir;
-  archive::SqliteIndex index(dir / "index.sqlite");
-  const fs::path pending = dir / "pending";
-  fs::create_directories(pending);
+  Spool spool;
+  auto& [dir, index, pending] = spool;
   writeFile(pending / "HAND1.render.xml", kBatch);
   index.registerReceipt("HAND1", {}, archive::systemNow());
   index.addRenderJob("HAND1", (pending / "HAND1.render.xml").string(), archive::systemNow() + 1);
@@ -63,10 +67,8 @@ TEST(SpoolIntake, FileTheScpAlreadyQueuedStaysWhereItIs) {
 }
 
 TEST(SpoolIntake, YoungFilesWaitUntilTheyRest) {
-  TempDir dir;
-  archive::SqliteIndex index(dir / "index.sqlite");
-  const fs::path pending = dir / "pending";
-  fs::create_directories(pending);
+  Spool spool;
+  auto& [dir, index, pending] = spool;
   writeFile(pending / "HAND1.render.xml", kBatch);
   const auto now = archive::systemNow();
   EXPECT_TRUE(takeSpoolFiles(spoolFolders(pending), index, now, 2000).added.empty());
@@ -74,10 +76,8 @@ TEST(SpoolIntake, YoungFilesWaitUntilTheyRest) {
 }
 
 TEST(SpoolIntake, ChangedFileAfterItsJobFinishedIsTakenAgain) {
-  TempDir dir;
-  archive::SqliteIndex index(dir / "index.sqlite");
-  const fs::path pending = dir / "pending";
-  fs::create_directories(pending);
+  Spool spool;
+  auto& [dir, index, pending] = spool;
   writeFile(pending / "HAND1.render.xml", kBatch);
   takeSpoolFiles(spoolFolders(pending), index, archive::systemNow(), 0);
   auto job = index.claimRenderJob("me:1", archive::systemNow(), std::chrono::seconds(60));
@@ -91,10 +91,8 @@ TEST(SpoolIntake, ChangedFileAfterItsJobFinishedIsTakenAgain) {
 }
 
 TEST(SpoolIntake, BadNamesAreRejectedAndMalformedFilesStillGetAJob) {
-  TempDir dir;
-  archive::SqliteIndex index(dir / "index.sqlite");
-  const fs::path pending = dir / "pending";
-  fs::create_directories(pending);
+  Spool spool;
+  auto& [dir, index, pending] = spool;
   writeFile(pending / "-bad name.render.xml", kBatch);
   writeFile(pending / "BROKEN.render.xml", "<render-batch");
   writeFile(pending / "notes.txt", "ignored");
