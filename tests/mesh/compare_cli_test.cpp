@@ -1,4 +1,4 @@
-// `divitor compare` end to end (skipped when the divitor binary has not been built).
+// `divitor compare` end to end (test_mesh depends on the divitor binary: tests/CMakeLists.txt).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -13,7 +13,6 @@ namespace {
 
 TEST(CompareCli, PrintsSymmetricDistances) {
   const auto divitor = testing::binaryPath("divitor");
-  if (!std::filesystem::exists(divitor)) GTEST_SKIP() << divitor << " not built";
   testing::TempDir dir;
   writeStl(makeBox({0, 0, 0}, {10, 10, 10}), dir / "a.stl");
   writePly(makeBox({-0.5, -0.5, -0.5}, {10.5, 10.5, 10.5}), dir / "b.ply");
