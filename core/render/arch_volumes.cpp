@@ -48,7 +48,7 @@ std::vector<ArchVolume> loadArchVolumes(const batch::RenderBatch& batch, const f
     const fs::path dir = resolveSeriesDirectory(series, archiveRoot);
     Volume volume = loadSeries(series, dir, threads);
     if (series.role != batch::Arch::Both) {
-      out.push_back({series.role, std::move(volume), dir});
+      out.push_back({series.role, std::move(volume), dir, 0});
       continue;
     }
     const auto gap = ingest::findAirGap(volume);
@@ -58,8 +58,8 @@ std::vector<ArchVolume> loadArchVolumes(const batch::RenderBatch& batch, const f
     volume = Volume{};
     const auto lowArch = gap->lowSideIsMandible ? batch::Arch::Mandible : batch::Arch::Maxillary;
     const auto highArch = gap->lowSideIsMandible ? batch::Arch::Maxillary : batch::Arch::Mandible;
-    out.push_back({lowArch, std::move(low), dir});
-    out.push_back({highArch, std::move(high), dir});
+    out.push_back({lowArch, std::move(low), dir, 0});
+    out.push_back({highArch, std::move(high), dir, gap->splitSlice});
   }
   std::sort(out.begin(), out.end(), [](const ArchVolume& a, const ArchVolume& b) { return a.arch < b.arch; });
   for (size_t i = 1; i < out.size(); ++i)

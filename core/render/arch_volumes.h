@@ -14,6 +14,7 @@ struct ArchVolume {
   batch::Arch arch = batch::Arch::Maxillary;  // never Both
   Volume volume;
   std::filesystem::path seriesDirectory;
+  int firstSlice = 0;  // its first slice in the series' volume (> 0 for the upper part of a both-jaws series)
 };
 
 // A series folder of the batch, resolved against the archive root when relative.

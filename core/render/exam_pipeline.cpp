@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <pugixml.hpp>
 
@@ -11,13 +12,14 @@
 #include "core/error/error.h"
 #include "core/image/nrrd.h"
 #include "core/image/png_preview.h"
-#include "core/mesh/plane_cut.h"
 #include "core/mesh/ply.h"
-#include "core/mesh/snapshot.h"
 #include "core/mesh/stl.h"
 #include "core/mesh/validation.h"
 #include "core/protocol/exam_manifest.h"
+#include "core/ortho/occlusion.h"
 #include "core/render/arch_volumes.h"
+#include "core/render/model_views.h"
+#include "core/render/occlusion_stage.h"
 #include "core/surface/volume_surface.h"
 
 namespace divitor::render {
@@ -70,57 +72,21 @@ surface::VolumeSurfaceOptions surfaceOptions(const batch::RenderBatch& b, const 
   return o;
 }
 
-// The mid-sagittal cut of an arch: the plane x = centre of the mesh's extent, the
-// patient's left half kept, capped when the mesh is closed.
-void writeMidSagittalCut(const Mesh& mesh, bool closed, const std::string& role, const fs::path& outDir,
-                         pugi::xml_node cuts, std::vector<std::string>& files) {
-  double lo = std::numeric_limits<double>::max(), hi = std::numeric_limits<double>::lowest();
-  for (const auto& v : mesh.vertices) {
-    lo = std::min(lo, v.x);
-    hi = std::max(hi, v.x);
-  }
-  const Plane plane{{0.5 * (lo + hi), 0, 0}, {-1, 0, 0}};
-  // The cap needs section loops that neither cross nor touch; where the surface
-  // self-intersects they may, and the cut is then written open (the section lines are
-  // what shows the contacts) with the reason in cuts.xml.
-  std::string capFailure;
-  PlaneCut cut;
-  try {
-    cut = cutByPlane(mesh, plane, closed);
-  } catch (const Error& e) {
-    if (!closed) throw;
-    capFailure = e.what();
-    cut = cutByPlane(mesh, plane, false);
-  }
-  const bool capped = closed && capFailure.empty();
-  const std::string name = "cuts/" + role + "-midsagittal.stl";
-  writeStl(cut.kept, outDir / name);
-  files.push_back(name);
-  auto node = cuts.append_child("cut");
-  node.append_attribute("arch") = role.c_str();
-  node.append_attribute("file") = name.c_str();
-  node.append_attribute("plane-x-mm") = plane.point.x;
-  node.append_attribute("capped") = capped;
-  if (!capFailure.empty()) node.append_attribute("cap-failure") = capFailure.c_str();
-  for (const auto& s : cut.sections) {
-    auto sec = node.append_child("section");
-    sec.append_attribute("length-mm") = s.length;
-    sec.append_attribute("closed") = s.closed;
-    sec.append_attribute("points") = static_cast<unsigned long long>(s.points.size());
-  }
+// The occlusion stage needs both arches and runs for the outputs that use it.
+bool needsOcclusion(const batch::RenderBatch& b, const std::vector<ArchVolume>& arches) {
+  const bool both = arches.size() == 2 && arches[0].arch == batch::Arch::Maxillary && arches[1].arch == batch::Arch::Mandible;
+  return both && wants(b, batch::Output::OccludedModel);
 }
 
-void writeSnapshots(const Mesh& mesh, const std::string& role, const std::string& exam, const fs::path& outDir,
-                    std::vector<std::string>& files) {
-  for (auto view : {StandardView::Occlusal, StandardView::Frontal, StandardView::Left, StandardView::Right}) {
-    SnapshotOptions o;
-    o.label = exam + " " + role;
-    const Snapshot s = renderSnapshot(mesh, standardView(view), o);
-    const std::string name = "snapshots/" + role + "-" + standardViewName(view) + ".png";
-    writePng(s.image, outDir / name);
-    files.push_back(name);
-  }
-}
+const std::vector<StandardView> kArchViews{StandardView::Occlusal, StandardView::Frontal, StandardView::Left, StandardView::Right};
+const std::vector<StandardView> kOccludedViews{StandardView::Frontal, StandardView::Left, StandardView::Right};
+
+struct ArchModel {
+  std::string role;
+  Mesh mesh;
+  bool closed = false;
+  std::optional<ortho::NeedleMark> mark;
+};
 
 }  // namespace
 
@@ -131,13 +97,18 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
   for (const char* sub : {"cuts", "snapshots", "volume", "previews"}) fs::create_directories(outDir / sub);
 
   auto arches = timer.run("volumes", [&] { return loadArchVolumes(b, options.archiveRoot, options.threads); });
+  const bool occlusion = needsOcclusion(b, arches);
   pugi::xml_document cutsDoc;
   auto cuts = cutsDoc.append_child("cuts");
   cuts.append_attribute("exam") = b.examCode.c_str();
 
+  std::vector<ArchModel> models;
   for (auto& av : arches) {
-    const std::string role = batch::archName(av.arch);
-    const auto s = timer.run(role + "/surface", [&] {
+    ArchModel model;
+    model.role = batch::archName(av.arch);
+    const std::string& role = model.role;
+    if (occlusion) model.mark = timer.run(role + "/marks", [&] { return archReferenceMark(av, b.referenceMarks); });
+    auto s = timer.run(role + "/surface", [&] {
       return surface::surfaceFromVolume(av.volume, surfaceOptions(b, av.volume, options.threads));
     });
     if (s.mesh.triangles.empty()) throwBadInput(av.seriesDirectory.string(), "no plaster surface found in the " + role + " series");
@@ -146,6 +117,7 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
       vo.checkSelfIntersections = false;  // checked by the tests; too slow for every night's exam
       return validateMesh(s.mesh, vo);
     });
+    model.closed = report.closed();
     result.arches.push_back({role, report.faces, report.vertices, report.components, report.closed(),
                              static_cast<int>(s.stats.fallbacks + s.stats.unresolved)});
     timer.run(role + "/meshes", [&] {
@@ -161,12 +133,11 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
     });
     if (wants(b, batch::Output::Cuts))
       timer.run(role + "/cuts", [&] {
-        writeMidSagittalCut(s.mesh, report.closed(), role, outDir, cuts, result.files);
-        return 0;
+        return writeCut(s.mesh, midSagittalPlane(s.mesh), model.closed, role + "-midsagittal", outDir, cuts, result.files);
       });
     if (wants(b, batch::Output::Snapshots))
       timer.run(role + "/snapshots", [&] {
-        writeSnapshots(s.mesh, role, b.examCode, outDir, result.files);
+        writeSnapshots(s.mesh, kArchViews, role, b.examCode, outDir, result.files);
         return 0;
       });
     timer.run(role + "/volume-files", [&] {
@@ -183,7 +154,32 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
       return 0;
     });
     av.volume = Volume{};  // free it before the next arch
+    model.mesh = std::move(s.mesh);
+    models.push_back(std::move(model));
   }
+
+  if (occlusion)
+    timer.run("occlusion", [&] {
+      const ArchModel &upper = models[0], &lower = models[1];
+      const auto correction = ortho::computeOcclusion(*upper.mark, *lower.mark, b.examCode);
+      writeOcclusionXml(*upper.mark, *lower.mark, correction, b.examCode, outDir / "occlusion.xml");
+      result.files.push_back("occlusion.xml");
+      const Mesh occluded = ortho::occludedModel(upper.mesh, lower.mesh, correction);
+      writeStl(occluded, outDir / "occluded.stl");
+      writePly(occluded, outDir / "occluded.ply");
+      result.files.push_back("occluded.stl");
+      result.files.push_back("occluded.ply");
+      // The occluded model's mid-sagittal section shows where the incisors meet.
+      const bool closed = upper.closed && lower.closed;
+      if (wants(b, batch::Output::Cuts)) {
+        const Mesh kept = writeCut(occluded, midSagittalPlane(occluded), closed, "occluded-midsagittal", outDir, cuts,
+                                   result.files);
+        if (wants(b, batch::Output::Snapshots))
+          writeSnapshots(kept, {StandardView::Right}, "occluded-midsagittal-cut", b.examCode, outDir, result.files);
+      }
+      if (wants(b, batch::Output::Snapshots)) writeSnapshots(occluded, kOccludedViews, "occluded", b.examCode, outDir, result.files);
+      return 0;
+    });
 
   timer.run("manifest", [&] {
     if (cuts.first_child()) {

@@ -16,7 +16,7 @@ const fs::path& phantomPair() {
   static std::once_flag once;
   std::call_once(once, [] {
     const auto r = run({binaryPath("divitor").string(), "phantom", "--pair", "--out", (dir.path() / "pair").string(),
-                        "--seed", "7"});
+                        "--seed", "7", "--tilt-x", "2"});
     if (r.exitCode != 0) throw std::runtime_error("divitor phantom --pair failed: " + r.err);
   });
   static const fs::path pair = dir.path() / "pair";

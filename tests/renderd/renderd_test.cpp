@@ -2,6 +2,7 @@
 #include <signal.h>
 
 #include <gtest/gtest.h>
+#include <pugixml.hpp>
 
 #include <chrono>
 #include <set>
@@ -55,8 +56,25 @@ TEST(Renderd, RendersAPendingExamWithEveryOutputAndAVerifiedManifest) {
   for (const char* expected : {"maxillary.stl", "maxillary.ply", "mandible.stl", "mandible.ply", "render.xml",
                                "cuts/cuts.xml", "cuts/maxillary-midsagittal.stl", "snapshots/maxillary-occlusal.png",
                                "snapshots/mandible-frontal.png", "volume/maxillary.nrrd", "volume/mandible.nrrd",
-                               "previews/maxillary.png"})
+                               "previews/maxillary.png", "occlusion.xml", "occluded.stl", "occluded.ply",
+                               "cuts/occluded-midsagittal.stl", "snapshots/occluded-frontal.png",
+                               "snapshots/occluded-midsagittal-cut-right.png"})
     EXPECT_TRUE(got.count(expected)) << "missing " << expected;
+  // The occlusion record finds the phantom's bed slope (2° about x) and both marks.
+  pugi::xml_document occlusion;
+  ASSERT_TRUE(occlusion.load_file((a.examDir("E100") / "occlusion.xml").c_str()));
+  const auto root = occlusion.child("occlusion");
+  EXPECT_NEAR(root.attribute("tilt-x-deg").as_double(), 2.0, 0.1);
+  EXPECT_NEAR(root.attribute("tilt-y-deg").as_double(), 0.0, 0.1);
+  EXPECT_EQ(std::distance(root.children("mark").begin(), root.children("mark").end()), 2);
+  // The occluded model's mid-sagittal cut has closed sections (the two casts).
+  pugi::xml_document cuts;
+  ASSERT_TRUE(cuts.load_file((a.examDir("E100") / "cuts/cuts.xml").c_str()));
+  const auto occludedCut = cuts.child("cuts").find_child_by_attribute("cut", "name", "occluded-midsagittal");
+  ASSERT_TRUE(occludedCut);
+  int closedSections = 0;
+  for (auto sec : occludedCut.children("section")) closedSections += sec.attribute("closed").as_bool() ? 1 : 0;
+  EXPECT_GE(closedSections, 2);
   const auto job = jobOf(a, "E100");
   ASSERT_TRUE(job);
   EXPECT_EQ(job->state, JobState::Finished);
