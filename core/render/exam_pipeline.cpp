@@ -172,10 +172,14 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
       // The occluded model's mid-sagittal section shows where the incisors meet.
       const bool closed = upper.closed && lower.closed;
       if (wants(b, batch::Output::Cuts)) {
-        const Mesh kept = writeCut(occluded, midSagittalPlane(occluded), closed, "occluded-midsagittal", outDir, cuts,
-                                   result.files);
-        if (wants(b, batch::Output::Snapshots))
-          writeSnapshots(kept, {StandardView::Right}, "occluded-midsagittal-cut", b.examCode, outDir, result.files);
+        const Plane plane = midSagittalPlane(occluded);
+        const Mesh kept = writeCut(occluded, plane, closed, "occluded-midsagittal", outDir, cuts, result.files);
+        if (wants(b, batch::Output::Snapshots)) {
+          SnapshotOptions so;
+          so.label = b.examCode + " occluded mid-sagittal cut";
+          writePng(renderSnapshot(kept, viewOfCut(plane), so).image, outDir / "snapshots/occluded-midsagittal-cut.png");
+          result.files.push_back("snapshots/occluded-midsagittal-cut.png");
+        }
       }
       if (wants(b, batch::Output::Snapshots)) writeSnapshots(occluded, kOccludedViews, "occluded", b.examCode, outDir, result.files);
       return 0;

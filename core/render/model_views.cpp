@@ -1,6 +1,7 @@
 #include "core/render/model_views.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "core/error/error.h"
@@ -17,6 +18,12 @@ Plane midSagittalPlane(const Mesh& mesh) {
     hi = std::max(hi, v.x);
   }
   return Plane{{0.5 * (lo + hi), 0, 0}, {-1, 0, 0}};
+}
+
+ViewDirection viewOfCut(const Plane& plane) {
+  const Vec3 look = normalized(plane.normal) * -1.0;
+  const bool horizontal = std::abs(look.z) > 0.9;
+  return {look, horizontal ? Vec3{0, -1, 0} : Vec3{0, 0, 1}};
 }
 
 Mesh writeCut(const Mesh& mesh, const Plane& plane, bool closed, const std::string& name, const fs::path& outDir,

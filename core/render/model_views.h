@@ -16,6 +16,10 @@ namespace divitor::render {
 // The plane x = centre of the mesh's extent, the patient's right half cut away (normal −x).
 Plane midSagittalPlane(const Mesh& mesh);
 
+// The view of a cut's face: from the side cut away, looking at the kept part (against the
+// plane's normal), superior up (anterior up when the plane is horizontal).
+ViewDirection viewOfCut(const Plane& plane);
+
 // Cuts `mesh` by `plane`, writes cuts/<name>.stl and appends a <cut> to `cuts` with each
 // section's length and closedness. A closed mesh is capped; when the cap cannot be
 // triangulated (sections that touch where the surface self-intersects) the cut is written

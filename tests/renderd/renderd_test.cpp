@@ -58,7 +58,7 @@ TEST(Renderd, RendersAPendingExamWithEveryOutputAndAVerifiedManifest) {
                                "snapshots/mandible-frontal.png", "volume/maxillary.nrrd", "volume/mandible.nrrd",
                                "previews/maxillary.png", "occlusion.xml", "occluded.stl", "occluded.ply",
                                "cuts/occluded-midsagittal.stl", "snapshots/occluded-frontal.png",
-                               "snapshots/occluded-midsagittal-cut-right.png"})
+                               "snapshots/occluded-midsagittal-cut.png"})
     EXPECT_TRUE(got.count(expected)) << "missing " << expected;
   // The occlusion record finds the phantom's bed slope (2° about x) and both marks.
   pugi::xml_document occlusion;
