@@ -75,17 +75,20 @@ std::vector<Vec2> pointsOf(const IndexLoop& loop, const std::vector<Vec2>& point
 }
 
 std::vector<int> partOfChildren(const std::vector<std::vector<Vec2>>& parts, const std::vector<contour::Region>& children,
-                                double lineSpacing) {
+                                double lineSpacing, std::vector<double>* stray) {
   std::vector<int> out(children.size(), -1);
+  if (stray) stray->assign(children.size(), 0.0);
   for (size_t c = 0; c < children.size(); ++c) {
-    double best = 0;
+    double best = 0, total = 0;
     for (size_t p = 0; p < parts.size(); ++p) {
       const double a = contour::overlapArea(contour::Region{&parts[p]}, children[c], lineSpacing);
+      total += a;
       if (a > best) {
         best = a;
         out[c] = static_cast<int>(p);
       }
     }
+    if (stray) (*stray)[c] = total - best;
   }
   return out;
 }
@@ -93,7 +96,7 @@ std::vector<int> partOfChildren(const std::vector<std::vector<Vec2>>& parts, con
 std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int b, std::vector<Vec2>& points,
                                               const std::vector<const std::vector<Vec2>*>& obstacles,
                                               const std::vector<int>& children, const std::vector<contour::Region>& regions,
-                                              double chordSpacing, double lineSpacing) {
+                                              double chordSpacing, double lineSpacing, bool clean) {
   const int n = static_cast<int>(piece.size());
   const int gap = std::abs(a - b);
   if (a == b || std::min(gap, n - gap) < 2) return std::nullopt;
@@ -104,7 +107,15 @@ std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int
   const std::vector<std::vector<Vec2>> parts{pointsOf(first, points), pointsOf(second, points)};
   std::vector<contour::Region> childRegions;
   for (const int c : children) childRegions.push_back(regions[static_cast<size_t>(c)]);
-  const std::vector<int> side = partOfChildren(parts, childRegions, lineSpacing);
+  std::vector<double> stray;
+  const std::vector<int> side = partOfChildren(parts, childRegions, lineSpacing, &stray);
+  // A clean chord may cut a sliver off a child (a wall leaning over the chord), one
+  // scanline wide along the chord at most.
+  const double sliver = norm(poly[static_cast<size_t>(a)] - poly[static_cast<size_t>(b)]) * lineSpacing;
+  if (clean && std::any_of(stray.begin(), stray.end(), [&](double s) { return s > sliver; })) {
+    points.resize(before);
+    return std::nullopt;
+  }
   SeparatingCut cut{std::move(first), std::move(second), {}, {}};
   for (size_t c = 0; c < children.size(); ++c) {
     if (side[c] == 0) cut.firstChildren.push_back(children[c]);

@@ -26,13 +26,19 @@ std::pair<IndexLoop, IndexLoop> cutLoop(const IndexLoop& loop, int a, int b, std
 std::vector<Vec2> pointsOf(const IndexLoop& loop, const std::vector<Vec2>& points);
 
 // For each child region the part it overlaps most (-1 if none); children are regions
-// (an outer loop with its holes, even-odd).
+// (an outer loop with its holes, even-odd). `stray` (optional) receives, per child, its
+// area in the other parts.
 std::vector<int> partOfChildren(const std::vector<std::vector<Vec2>>& parts,
-                                const std::vector<contour::Region>& children, double lineSpacing);
+                                const std::vector<contour::Region>& children, double lineSpacing,
+                                std::vector<double>* stray = nullptr);
 
 // A cut of `piece` at its positions a, b that leaves at least one of `children` on each
 // side (children given by index into `regions`); nullopt (and `points` unchanged) when
-// the chord leaves the piece, crosses an obstacle, or does not separate the children.
+// the chord leaves the piece, crosses an obstacle, does not separate the children, or,
+// when `clean`, leaves more than a sliver (chord length × lineSpacing) of some child in
+// the other part: a chord through a child instead of between children leaves a piece of
+// it in the other part, whose band then leans across the whole gap to a child it does
+// not hold.
 struct SeparatingCut {
   IndexLoop first, second;
   std::vector<int> firstChildren, secondChildren;
@@ -40,7 +46,7 @@ struct SeparatingCut {
 std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int b, std::vector<Vec2>& points,
                                               const std::vector<const std::vector<Vec2>*>& obstacles,
                                               const std::vector<int>& children, const std::vector<contour::Region>& regions,
-                                              double chordSpacing, double lineSpacing);
+                                              double chordSpacing, double lineSpacing, bool clean = false);
 
 // The result of a division: the father split into one part per child.
 struct Division {
