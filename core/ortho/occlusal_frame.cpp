@@ -1,0 +1,272 @@
+#include "core/ortho/occlusal_frame.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "core/error/error.h"
+
+namespace divitor::ortho {
+
+namespace {
+
+// Cervical faces: triangles facing away from the crown by less than this angle.
+constexpr double kCervicalMaxTiltDeg = 35;
+// ... and lying within this distance of the tooth's lowest point along the axis.
+constexpr double kCervicalBand = 1.5;
+constexpr int kMaxPasses = 8;
+
+struct TriangleGeometry {
+  Vec3 centroid, areaNormal;  // areaNormal: outward normal times area
+};
+
+TriangleGeometry triangleGeometry(const Mesh& m, const Triangle& t) {
+  const Vec3 a = m.vertices[t[0]], b = m.vertices[t[1]], c = m.vertices[t[2]];
+  return {(a + b + c) / 3.0, cross(b - a, c - a) * 0.5};
+}
+
+Vec3 surfaceCentroid(const Mesh& m) {
+  Vec3 sum{};
+  double area = 0;
+  for (const Triangle& t : m.triangles) {
+    const TriangleGeometry g = triangleGeometry(m, t);
+    const double a = norm(g.areaNormal);
+    sum += g.centroid * a;
+    area += a;
+  }
+  return area > 0 ? sum / area : m.vertices.front();
+}
+
+// Eigenvector of the smallest eigenvalue of a symmetric 3x3 matrix (cyclic Jacobi), and
+// the two largest eigenvalues.
+struct SmallestAxis {
+  Vec3 vector;
+  double largest = 0, middle = 0;
+};
+
+SmallestAxis smallestEigenvector(std::array<std::array<double, 3>, 3> a) {
+  std::array<std::array<double, 3>, 3> v{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+  for (int sweep = 0; sweep < 50; ++sweep) {
+    const double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+    if (off < 1e-30) break;
+    for (int p = 0; p < 2; ++p)
+      for (int q = p + 1; q < 3; ++q) {
+        if (std::fabs(a[p][q]) < 1e-300) continue;
+        const double theta = (a[q][q] - a[p][p]) / (2 * a[p][q]);
+        const double t = (theta >= 0 ? 1.0 : -1.0) / (std::fabs(theta) + std::sqrt(theta * theta + 1));
+        const double c = 1 / std::sqrt(t * t + 1), s = t * c;
+        for (int k = 0; k < 3; ++k) {  // A ← A·J
+          const double akp = a[k][p], akq = a[k][q];
+          a[k][p] = c * akp - s * akq;
+          a[k][q] = s * akp + c * akq;
+        }
+        for (int k = 0; k < 3; ++k) {  // A ← Jᵀ·A
+          const double apk = a[p][k], aqk = a[q][k];
+          a[p][k] = c * apk - s * aqk;
+          a[q][k] = s * apk + c * aqk;
+        }
+        for (int k = 0; k < 3; ++k) {
+          const double vkp = v[k][p], vkq = v[k][q];
+          v[k][p] = c * vkp - s * vkq;
+          v[k][q] = s * vkp + c * vkq;
+        }
+      }
+  }
+  std::array<int, 3> order{0, 1, 2};
+  std::sort(order.begin(), order.end(), [&](int i, int j) { return a[i][i] < a[j][j]; });
+  const int s = order[0];
+  return {{v[0][s], v[1][s], v[2][s]}, a[order[2]][order[2]], a[order[1]][order[1]]};
+}
+
+struct CervicalCut {
+  Vec3 centroid, areaNormal;
+  double area = 0;
+};
+
+// The faces of one tooth's mesh facing away from the crown near its lowest point.
+CervicalCut cervicalCut(const Mesh& m, Vec3 crown) {
+  double lowest = std::numeric_limits<double>::max();
+  for (const Vec3& p : m.vertices) lowest = std::min(lowest, dot(p, crown));
+  const double cosMax = std::cos(kCervicalMaxTiltDeg * 3.14159265358979323846 / 180);
+  CervicalCut cut;
+  Vec3 weighted{};
+  for (const Triangle& t : m.triangles) {
+    const TriangleGeometry g = triangleGeometry(m, t);
+    const double a = norm(g.areaNormal);
+    if (a <= 0 || dot(g.areaNormal, crown) > -cosMax * a) continue;
+    if (dot(g.centroid, crown) > lowest + kCervicalBand) continue;
+    weighted += g.centroid * a;
+    cut.areaNormal += g.areaNormal;
+    cut.area += a;
+  }
+  if (cut.area > 0) cut.centroid = weighted / cut.area;
+  return cut;
+}
+
+// One fitting pass: the new axis from the cervical cuts seen along `crown`.
+std::optional<Vec3> refitAxis(const std::vector<ToothMesh>& teeth, Vec3 crown, bool& byPlane) {
+  std::vector<CervicalCut> cuts;
+  Vec3 normalSum{};
+  for (const ToothMesh& t : teeth) {
+    const CervicalCut c = cervicalCut(t.mesh, crown);
+    if (c.area <= 0) continue;
+    cuts.push_back(c);
+    normalSum += c.areaNormal;
+  }
+  if (cuts.empty()) return std::nullopt;
+  if (cuts.size() >= 3) {
+    Vec3 mean{};
+    for (const CervicalCut& c : cuts) mean += c.centroid;
+    mean = mean / static_cast<double>(cuts.size());
+    std::array<std::array<double, 3>, 3> cov{};
+    for (const CervicalCut& c : cuts) {
+      const Vec3 d = c.centroid - mean;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) cov[static_cast<size_t>(i)][static_cast<size_t>(j)] += d[i] * d[j];
+    }
+    const SmallestAxis axis = smallestEigenvector(cov);
+    const double n = static_cast<double>(cuts.size());
+    // The centres must span the plane (at least 2 mm in both directions), not a line.
+    if (axis.middle / n > 4.0) {
+      byPlane = true;
+      const Vec3 v = normalized(axis.vector);
+      return dot(v, crown) >= 0 ? v : -v;
+    }
+  }
+  byPlane = false;
+  return normalized(-normalSum);
+}
+
+}  // namespace
+
+Vec3 crownSide(const std::vector<ToothMesh>& teeth, Vec3 axis) {
+  axis = normalized(axis);
+  double balance = 0;
+  for (const ToothMesh& t : teeth) {
+    if (t.mesh.vertices.empty()) continue;
+    const double c = dot(surfaceCentroid(t.mesh), axis);
+    double lo = std::numeric_limits<double>::max(), hi = -lo;
+    for (const Vec3& p : t.mesh.vertices) {
+      lo = std::min(lo, dot(p, axis));
+      hi = std::max(hi, dot(p, axis));
+    }
+    balance += (hi - c) - (c - lo);
+  }
+  return balance >= 0 ? axis : -axis;
+}
+
+OcclusalAxis fitOcclusalAxis(const std::vector<ToothMesh>& teeth, std::optional<Vec3> given) {
+  OcclusalAxis out;
+  if (given) {
+    if (!(norm(*given) > 0) || !std::isfinite(norm(*given))) throwBadInput("occlusal axis", "must be a finite non-zero vector");
+    out.crown = crownSide(teeth, *given);
+    out.source = "given";
+    return out;
+  }
+  Vec3 crown = crownSide(teeth, {0, 0, 1});
+  bool byPlane = false;
+  for (int pass = 1; pass <= kMaxPasses; ++pass) {
+    const std::optional<Vec3> next = refitAxis(teeth, crown, byPlane);
+    out.iterations = pass;
+    if (!next) break;
+    const double change = norm(*next - crown);
+    crown = *next;
+    if (change < 1e-7) break;
+  }
+  out.crown = crown;
+  out.source = byPlane ? "fitted to the cervical cuts" : "fitted to the cervical faces' normals";
+  return out;
+}
+
+namespace {
+
+// Least-squares polynomial coefficients c0..cd of w(u) (normal equations, partial pivoting).
+std::vector<double> fitPolynomial(const std::vector<double>& u, const std::vector<double>& w, int degree) {
+  const size_t n = static_cast<size_t>(degree) + 1;
+  std::vector<std::vector<double>> a(n, std::vector<double>(n + 1, 0.0));
+  for (size_t k = 0; k < u.size(); ++k) {
+    std::vector<double> pw(2 * n, 1.0);
+    for (size_t i = 1; i < pw.size(); ++i) pw[i] = pw[i - 1] * u[k];
+    for (size_t i = 0; i < n; ++i) {
+      for (size_t j = 0; j < n; ++j) a[i][j] += pw[i + j];
+      a[i][n] += pw[i] * w[k];
+    }
+  }
+  for (size_t col = 0; col < n; ++col) {
+    size_t pivot = col;
+    for (size_t r = col + 1; r < n; ++r)
+      if (std::fabs(a[r][col]) > std::fabs(a[pivot][col])) pivot = r;
+    std::swap(a[col], a[pivot]);
+    if (std::fabs(a[col][col]) < 1e-12) return {};  // degenerate: caller lowers the degree
+    for (size_t r = 0; r < n; ++r) {
+      if (r == col) continue;
+      const double f = a[r][col] / a[col][col];
+      for (size_t c = col; c <= n; ++c) a[r][c] -= f * a[col][c];
+    }
+  }
+  std::vector<double> coef(n);
+  for (size_t i = 0; i < n; ++i) coef[i] = a[i][n] / a[i][i];
+  return coef;
+}
+
+double derivative(const std::vector<double>& c, double u, int order) {
+  double sum = 0;
+  for (size_t i = static_cast<size_t>(order); i < c.size(); ++i) {
+    double f = 1;
+    for (int k = 0; k < order; ++k) f *= static_cast<double>(i - static_cast<size_t>(k));
+    sum += c[i] * f * std::pow(u, static_cast<double>(i - static_cast<size_t>(order)));
+  }
+  return sum;
+}
+
+bool rightSide(int fdi) { return fdi / 10 == 1 || fdi / 10 == 4; }
+
+Vec3 inPlane(Vec3 v, Vec3 crown) { return v - crown * dot(v, crown); }
+
+}  // namespace
+
+std::vector<ToothDirections> archDirections(const std::vector<Vec3>& centres, const std::vector<int>& fdis, Vec3 crown) {
+  // u: across the arch, from the right side's teeth to the left side's (else patient +x).
+  Vec3 right{}, left{};
+  int nr = 0, nl = 0;
+  for (size_t i = 0; i < centres.size(); ++i) (rightSide(fdis[i]) ? (++nr, right += centres[i]) : (++nl, left += centres[i]));
+  Vec3 across{};
+  if (nr > 0 && nl > 0) across = inPlane(left / nl - right / nr, crown);
+  if (norm(across) < 1.0) across = inPlane({1, 0, 0}, crown);
+  if (norm(across) < 1e-6) across = inPlane({0, 1, 0}, crown);
+  across = normalized(across);
+  const Vec3 depth = normalized(cross(crown, across));
+
+  std::vector<double> u, w;
+  double mean = 0;
+  for (const Vec3& c : centres) mean += dot(c, across);
+  mean /= static_cast<double>(centres.size());
+  constexpr double kScale = 20;  // mm: keeps the normal equations well conditioned
+  for (const Vec3& c : centres) {
+    u.push_back((dot(c, across) - mean) / kScale);
+    w.push_back(dot(c, depth) / kScale);
+  }
+  std::vector<double> coef;
+  for (int degree = std::min<int>(4, static_cast<int>(centres.size()) - 1); degree >= 1 && coef.empty(); --degree)
+    coef = fitPolynomial(u, w, degree);
+
+  // The side the curve opens to, from its mean curvature; posterior (+y) when straight.
+  double curvature = 0;
+  for (double x : u) curvature += coef.empty() ? 0 : derivative(coef, x, 2);
+  Vec3 opens = curvature > 1e-3 * static_cast<double>(u.size()) ? depth
+               : curvature < -1e-3 * static_cast<double>(u.size()) ? -depth
+                                                                   : normalized(inPlane({0, 1, 0}, crown));
+  std::vector<ToothDirections> out;
+  for (size_t i = 0; i < centres.size(); ++i) {
+    const double slope = coef.empty() ? 0 : derivative(coef, u[i], 1);
+    Vec3 tangent = normalized(across + depth * slope);
+    const Vec3 distal = rightSide(fdis[i]) ? -tangent : tangent;
+    Vec3 buccal = normalized(cross(crown, distal));
+    if (dot(buccal, opens) > 0) buccal = -buccal;
+    out.push_back({distal, buccal, crown});
+  }
+  return out;
+}
+
+}  // namespace divitor::ortho

@@ -1,0 +1,111 @@
+#include "core/ortho/tooth_landmarks.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace divitor::ortho {
+
+namespace {
+
+constexpr double kSummitDepth = 0.25;   // mm below a cusp's highest point
+constexpr double kContactDepth = 0.15;  // mm inside an extreme plane (contacts, buccal/lingual, cervical)
+constexpr double kLowest = -std::numeric_limits<double>::max();
+constexpr double kHighest = std::numeric_limits<double>::max();
+
+int position(int fdi) { return fdi % 10; }
+
+// The summit over the vertices with keep[v]: heights[v] is each vertex along the direction.
+std::optional<Vec3> summitOf(const Mesh& mesh, Vec3 up, const std::vector<double>& heights, const std::vector<char>* keep,
+                             double depth) {
+  double top = kLowest;
+  for (size_t v = 0; v < heights.size(); ++v)
+    if (!keep || (*keep)[v]) top = std::max(top, heights[v]);
+  if (top == kLowest) return std::nullopt;
+  const double floor = top - depth;
+  Vec3 sum{};
+  double area = 0;
+  for (const Triangle& t : mesh.triangles) {
+    bool all = true;
+    for (uint32_t v : t) all = all && heights[v] >= floor && (!keep || (*keep)[v]);
+    if (!all) continue;
+    const Vec3 a = mesh.vertices[t[0]], b = mesh.vertices[t[1]], c = mesh.vertices[t[2]];
+    const double ar = 0.5 * norm(cross(b - a, c - a));
+    sum += (a + b + c) / 3.0 * ar;
+    area += ar;
+  }
+  if (area <= 0) return std::nullopt;
+  const Vec3 centroid = sum / area;
+  return centroid + up * (top - dot(centroid, up));
+}
+
+std::vector<double> heightsAlong(const Mesh& mesh, Vec3 dir) {
+  std::vector<double> h(mesh.vertices.size());
+  for (size_t v = 0; v < h.size(); ++v) h[v] = dot(mesh.vertices[v], dir);
+  return h;
+}
+
+}  // namespace
+
+std::optional<Vec3> surfaceSummit(const Mesh& mesh, Vec3 up, double depth, const std::function<bool(Vec3)>& inRegion) {
+  std::vector<char> keep(mesh.vertices.size());
+  for (size_t v = 0; v < keep.size(); ++v) keep[v] = inRegion(mesh.vertices[v]);
+  return summitOf(mesh, up, heightsAlong(mesh, up), &keep, depth);
+}
+
+ToothLandmarks toothLandmarks(int fdi, const Mesh& mesh, const ToothDirections& d) {
+  ToothLandmarks t;
+  t.fdi = fdi;
+  t.directions = d;
+  const std::vector<double> md = heightsAlong(mesh, d.distal), vl = heightsAlong(mesh, d.buccal),
+                            up = heightsAlong(mesh, d.crown);
+  const auto [mdLo, mdHi] = std::minmax_element(md.begin(), md.end());
+  const auto [vlLo, vlHi] = std::minmax_element(vl.begin(), vl.end());
+  const auto [upLo, upHi] = std::minmax_element(up.begin(), up.end());
+  t.mesiodistalWidth = *mdHi - *mdLo;
+  t.vestibulolingualWidth = *vlHi - *vlLo;
+  t.crownHeight = *upHi - *upLo;
+  const double cm = (*mdLo + *mdHi) / 2, cb = (*vlLo + *vlHi) / 2;
+  t.centre = d.distal * cm + d.buccal * cb + d.crown * ((*upLo + *upHi) / 2);
+
+  // The extreme vertex alone wanders over a flat or gently curved extreme: take the
+  // centre of the surface just inside the extreme plane, set onto that plane.
+  auto extreme = [&](Vec3 dir, const std::vector<double>& along, bool negative, double depth) {
+    std::vector<double> h = along;
+    if (negative)
+      for (double& x : h) x = -x;
+    const auto best = std::max_element(h.begin(), h.end());
+    const Vec3 fallback = mesh.vertices[static_cast<size_t>(best - h.begin())];
+    return summitOf(mesh, negative ? -dir : dir, h, nullptr, depth).value_or(fallback);
+  };
+  t.mesialContact = extreme(d.distal, md, true, kContactDepth);
+  t.distalContact = extreme(d.distal, md, false, kContactDepth);
+  t.lingualPoint = extreme(d.buccal, vl, true, kContactDepth);
+  t.buccalPoint = extreme(d.buccal, vl, false, kContactDepth);
+  t.cervicalPoint = extreme(d.crown, up, true, kContactDepth);
+  t.highestPoint = extreme(d.crown, up, false, kSummitDepth);
+
+  const int pos = position(fdi);
+  if (pos == 3) {
+    t.cuspTip = t.highestPoint;
+  } else if (pos == 6 || pos == 7) {
+    std::vector<char> quarter(mesh.vertices.size());
+    for (size_t v = 0; v < quarter.size(); ++v) quarter[v] = md[v] < cm && vl[v] > cb;
+    t.cuspTip = summitOf(mesh, d.crown, up, &quarter, kSummitDepth);
+  }
+  return t;
+}
+
+
+Vec3 footprintCentre(const Mesh& mesh, const ToothDirections& d) {
+  double lo[3] = {kHighest, kHighest, kHighest}, hi[3] = {kLowest, kLowest, kLowest};
+  const Vec3 axes[3] = {d.distal, d.buccal, d.crown};
+  for (const Vec3& p : mesh.vertices)
+    for (int k = 0; k < 3; ++k) {
+      const double h = dot(p, axes[k]);
+      lo[k] = std::min(lo[k], h);
+      hi[k] = std::max(hi[k], h);
+    }
+  return axes[0] * ((lo[0] + hi[0]) / 2) + axes[1] * ((lo[1] + hi[1]) / 2) + axes[2] * ((lo[2] + hi[2]) / 2);
+}
+
+}  // namespace divitor::ortho
