@@ -1,6 +1,8 @@
 #include "scp/storage_worker.h"
 
+#include <dcmtk/dcmdata/dcostrmf.h>
 #include <dcmtk/dcmnet/cond.h>
+#include <dcmtk/dcmnet/dimse.h>
 #include <dcmtk/dcmnet/diutil.h>
 #include <spdlog/spdlog.h>
 
@@ -8,6 +10,7 @@
 #include <system_error>
 
 #include "core/ingest/association_policy.h"
+#include "scp/hashing_output_stream.h"
 #include "scp/storage_service.h"
 
 namespace divitor::scp {
@@ -24,6 +27,11 @@ DcmRefuseReasonType refuseReason(ingest::Refusal refusal) {
 }
 
 }  // namespace
+
+OFCondition StorageWorker::run(T_ASC_Association* incomingAssoc) {
+  assoc_ = incomingAssoc;
+  return DcmThreadSCP::run(incomingAssoc);
+}
 
 std::string StorageWorker::tag() const { return "assoc " + std::to_string(id_) + " " + callingAe_ + "@" + peer_; }
 
@@ -81,7 +89,8 @@ OFCondition StorageWorker::handleIncomingCommand(T_DIMSE_Message* message, const
 OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId) {
   ingest::DurableStore& store = StorageService::current().store();
   const std::filesystem::path incoming = store.newIncomingPath();
-  const OFCondition received = receiveSTORERequest(request, presId, OFString(incoming.c_str()));
+  std::string datasetSha256;
+  const OFCondition received = receiveIntoFile(request, presId, incoming.string(), datasetSha256);
   if (received.bad()) {
     std::error_code ec;
     std::filesystem::remove(incoming, ec);
@@ -96,7 +105,7 @@ OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_Present
     return received;
   }
   const ingest::StoreResult result =
-      store.store({incoming, request.AffectedSOPClassUID, request.AffectedSOPInstanceUID, callingAe_});
+      store.store({incoming, request.AffectedSOPClassUID, request.AffectedSOPInstanceUID, callingAe_, datasetSha256});
   const std::uint16_t status = ingest::dimseStatus(result.outcome);
   if (!result.seriesUid.empty()) lastSeries_ = result.seriesUid;
   switch (result.outcome) {
@@ -123,6 +132,50 @@ OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_Present
       break;
   }
   return sendSTOREResponse(presId, request, status);
+}
+
+OFCondition StorageWorker::receiveIntoFile(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId,
+                                           const std::string& file, std::string& datasetSha256) {
+  if (assoc_ == nullptr) return DIMSE_ILLEGALASSOCIATION;
+  if (request.DataSetType == DIMSE_DATASET_NULL) {
+    spdlog::warn("{}: C-STORE {} announces no dataset", tag(), request.AffectedSOPInstanceUID);
+    return DIMSE_BADMESSAGE;
+  }
+  const T_DIMSE_BlockingMode blocking = getDIMSEBlockingMode();
+  const int timeout = static_cast<int>(getDIMSETimeout());
+  DcmOutputFileStream* fileStream = nullptr;
+  if (DIMSE_createFilestream(file.c_str(), &request, assoc_, presId, OFTrue, &fileStream).bad()) {
+    delete fileStream;
+    // As DcmSCP does: drain the dataset so that the association can carry the A700.
+    DIC_UL bytes = 0, pdvs = 0;
+    const OFCondition drained = DIMSE_ignoreDataSet(assoc_, blocking, timeout, &bytes, &pdvs);
+    if (drained.bad()) return drained;
+    return makeDcmnetCondition(DIMSEC_OUTOFRESOURCES, OF_error, ("cannot create file " + file).c_str());
+  }
+  T_ASC_PresentationContextID datasetPresId = presId;
+  const offile_off_t metaBytes = fileStream->tell();
+  offile_off_t datasetBytes = 0;
+  OFCondition cond = EC_Normal;
+  {
+    HashingOutputStream hashing(*fileStream);
+    cond = DIMSE_receiveDataSetInFile(assoc_, blocking, timeout, &datasetPresId, &hashing, nullptr, nullptr);
+    datasetBytes = hashing.bytes();
+    if (cond.good()) datasetSha256 = hashing.hexDigest();
+  }
+  delete fileStream;  // flushes and closes: the bytes are in the file before it is synced
+  if (cond.bad()) return cond;
+  if (datasetPresId != presId) {
+    return makeDcmnetCondition(DIMSEC_INVALIDPRESENTATIONCONTEXTID, OF_error,
+                               "DIMSE: Presentation Contexts of Command and Data Set differ");
+  }
+  // DCMTK ignores a failing close (the last buffered bytes lost to a full disk): the size says.
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(file, ec);
+  if (ec || size != static_cast<std::uintmax_t>(metaBytes + datasetBytes)) {
+    return makeDcmnetCondition(DIMSEC_OUTOFRESOURCES, OF_error,
+                               ("incomplete write of " + file + " (disk full?)").c_str());
+  }
+  return cond;
 }
 
 }  // namespace divitor::scp

@@ -2,7 +2,8 @@
 // One association, on one of DcmSCPPool's worker threads: admission (max-associations,
 // called AE, allow list, each refusal logged with its reason), C-ECHO, and C-STORE
 // received straight into an incoming/ file (bit-preserving: the dataset as sent, in the
-// transfer syntax sent) and handed to the durable store before the response goes out.
+// transfer syntax sent, hashed on the way) and handed to the durable store before the
+// response goes out.
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/dcmnet/scpthrd.h>
 
@@ -14,6 +15,7 @@ namespace divitor::scp {
 class StorageWorker : public DcmThreadSCP {
  public:
   StorageWorker() = default;
+  OFCondition run(T_ASC_Association* incomingAssoc) override;  // keeps the association for receiving
 
  protected:
   OFCondition processAssociationRQ() override;
@@ -25,8 +27,13 @@ class StorageWorker : public DcmThreadSCP {
 
  private:
   OFCondition handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId);
+  // DcmSCP::receiveSTORERequest(filename) with the dataset hashed while it is written;
+  // the same conditions (DIMSEC_OUTOFRESOURCES once the rest was drained).
+  OFCondition receiveIntoFile(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId,
+                              const std::string& file, std::string& datasetSha256);
   std::string tag() const;  // "assoc 12 CT01@127.0.0.1" for every log line
 
+  T_ASC_Association* assoc_ = nullptr;  // DcmSCP's own is private
   std::uint64_t id_ = 0;
   std::string callingAe_, peer_;
   bool admitted_ = false;

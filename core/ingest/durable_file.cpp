@@ -47,8 +47,12 @@ void createDirectoriesDurably(const fs::path& root, const fs::path& relative) {
   }
 }
 
-void renameDurably(const fs::path& from, const fs::path& to) {
+void renameFile(const fs::path& from, const fs::path& to) {
   if (::rename(from.c_str(), to.c_str()) != 0) throwIo(to.string(), "cannot rename " + from.string() + " to it");
+}
+
+void renameDurably(const fs::path& from, const fs::path& to) {
+  renameFile(from, to);
   syncDirectory(to.parent_path());
 }
 

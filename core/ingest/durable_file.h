@@ -13,6 +13,10 @@ void syncDirectory(const std::filesystem::path& directory);
 // by syncing its parent. Precondition: root exists.
 void createDirectoriesDurably(const std::filesystem::path& root, const std::filesystem::path& relative);
 
+// rename(2) from → to (same file system) only; the caller makes it durable by syncing to's
+// directory. Throws Io on failure.
+void renameFile(const std::filesystem::path& from, const std::filesystem::path& to);
+
 // rename(2) from → to (same file system), then syncs to's directory. from's directory
 // is not synced: a name left behind there (incoming/) is removed at the next start.
 // Throws Io on failure.

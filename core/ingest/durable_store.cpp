@@ -103,6 +103,8 @@ StoreResult DurableStore::store(const StoreRequest& request) {
 
 StoreResult DurableStore::commit(const StoreRequest& request) {
   const fs::path& file = request.receivedFile;
+  // The disk works on the file's bytes while this thread reads and hashes them (page cache).
+  PendingCall fileSynced = pool_.run([file] { syncFile(file); });
   ReceivedInstance instance;
   try {
     instance = readReceivedInstance(file);
@@ -124,11 +126,12 @@ StoreResult DurableStore::commit(const StoreRequest& request) {
     errno = ENOSPC;
     throwIo(file.string(), "injected write failure (DIVITOR_FAULT)");
   }
-  const std::string sha256 = datasetSha256(file, instance.datasetOffset);
+  const std::string sha256 =
+      request.datasetSha256.empty() ? datasetSha256(file, instance.datasetOffset) : request.datasetSha256;
 
   std::lock_guard lock(lockFor(instance.sopInstanceUid));
   const std::optional<archive::InstanceRecord> existing = index_.findInstance(instance.sopInstanceUid);
-  if (!existing) return placeNew(request, instance, sha256);
+  if (!existing) return placeNew(request, instance, sha256, fileSynced, false);
   if (existing->sha256 == sha256) {
     StoreResult out = result(StoreOutcome::DuplicateIdentical, "SOP " + instance.sopInstanceUid + ": identical duplicate, kept once", &instance);
     out.path = existing->path;
@@ -139,7 +142,7 @@ StoreResult DurableStore::commit(const StoreRequest& request) {
                   "SOP " + instance.sopInstanceUid + ": a different dataset with this UID is already stored; new one rejected",
                   &instance);
   }
-  StoreResult out = placeNew(request, instance, sha256);
+  StoreResult out = placeNew(request, instance, sha256, fileSynced, true);
   if (out.outcome == StoreOutcome::Stored) {
     out.outcome = StoreOutcome::Replaced;
     out.message = "SOP " + instance.sopInstanceUid + ": replaced by a newer, different dataset (was " + existing->path + ")";
@@ -149,26 +152,58 @@ StoreResult DurableStore::commit(const StoreRequest& request) {
 }
 
 StoreResult DurableStore::placeNew(const StoreRequest& request, const ReceivedInstance& instance,
-                                   const std::string& sha256) {
+                                   const std::string& sha256, PendingCall& fileSynced, bool replacing) {
   const fs::path& file = request.receivedFile;
   const fs::path relative = relativeInstancePath(instance);
   const fs::path target = archive_.root / relative;
+  const fs::path folder = target.parent_path();
   const auto size = static_cast<std::int64_t>(fs::file_size(file));
-  syncFile(file);
+  const archive::InstanceArrival arrival =
+      arrivalOf(instance, relative, size, sha256, request.callingAe, archive::systemNow());
+  fileSynced.get();  // the bytes are durable before any name under dicom/ points at them
   createDirectoriesDurably(archive_.root, relative.parent_path());
-  renameDurably(file, target);
-  try {
-    const archive::ArrivalResult arrival =
-        index_.recordArrival(arrivalOf(instance, relative, size, sha256, request.callingAe, archive::systemNow()),
-                             archive::DuplicateAction::Replace);
-    (void)arrival;
-  } catch (...) {
-    removeQuietly(target);  // not acknowledged: do not leave an unindexed file behind
-    throw;
+  renameFile(file, target);
+  if (replacing) {
+    // The row already names a stored instance: rewrite it only once the new file is durable.
+    directorySync_.sync(folder);
+    try {
+      index_.recordArrival(arrival, archive::DuplicateAction::Replace);
+    } catch (...) {
+      removeQuietly(target);  // not acknowledged: do not leave an unindexed file behind
+      throw;
+    }
+  } else {
+    // A new row may be written before the rename is durable: until the outcome is returned
+    // nothing is acknowledged, and a crash in between leaves a row without its file, which
+    // recover() removes.
+    PendingCall folderSynced = pool_.run([this, folder] { directorySync_.sync(folder); });
+    try {
+      index_.recordArrival(arrival, archive::DuplicateAction::Replace);
+    } catch (...) {
+      folderSynced.wait();
+      removeQuietly(target);
+      throw;
+    }
+    try {
+      folderSynced.get();
+    } catch (...) {
+      unindexQuietly(instance.sopInstanceUid);
+      removeQuietly(target);
+      throw;
+    }
   }
   StoreResult out = result(StoreOutcome::Stored, "SOP " + instance.sopInstanceUid + " stored", &instance);
   out.path = relative;
   return out;
+}
+
+void DurableStore::unindexQuietly(const std::string& sopInstanceUid) {
+  try {
+    index_.removeInstance(sopInstanceUid);
+  } catch (const std::exception& e) {
+    warn("SOP " + sopInstanceUid + ": cannot remove the index row of a store that failed (" + e.what() +
+         "); the next start removes it");
+  }
 }
 
 RecoveryReport DurableStore::recover() {

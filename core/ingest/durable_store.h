@@ -3,7 +3,10 @@
 // renamed to archive/dicom/<StudyUID>/<SeriesUID>/<SOPInstanceUID>.dcm, its directory
 // fsynced and its index row inserted, all before the outcome is returned (and so before
 // the C-STORE response goes out). Nothing half-written is ever visible under dicom/.
-// Thread-safe: one store serves every association.
+// Thread-safe: one store serves every association. The disk waits overlap the CPU work:
+// the file's fdatasync runs while the dataset is parsed and hashed, the directory's fsync
+// (shared by concurrent stores into one folder) while the index row is inserted; the
+// outcome still waits for both.
 #include <array>
 #include <atomic>
 #include <cstdint>
@@ -14,6 +17,8 @@
 
 #include "core/archive/archive_index.h"
 #include "core/config/config.h"
+#include "core/ingest/blocking_call_pool.h"
+#include "core/ingest/directory_group_sync.h"
 #include "core/ingest/fault_injection.h"
 #include "core/ingest/received_instance.h"
 #include "core/ingest/store_outcome.h"
@@ -24,6 +29,7 @@ struct StoreRequest {
   std::filesystem::path receivedFile;       // in incoming/; always consumed (moved or removed)
   std::string sopClassUid, sopInstanceUid;  // as the C-STORE request announced them
   std::string callingAe;
+  std::string datasetSha256{};  // hex, when the network layer hashed the dataset as it arrived; empty: hashed here
 };
 
 struct StoreResult {
@@ -62,9 +68,12 @@ class DurableStore {
 
  private:
   StoreResult commit(const StoreRequest& request);
-  StoreResult placeNew(const StoreRequest& request, const ReceivedInstance& instance,
-                       const std::string& sha256);
+  // fileSynced: the received file's fdatasync, started by commit(). replacing: a row for
+  // this SOP exists (keep-newer), so the index is only written once the rename is durable.
+  StoreResult placeNew(const StoreRequest& request, const ReceivedInstance& instance, const std::string& sha256,
+                       PendingCall& fileSynced, bool replacing);
   std::mutex& lockFor(const std::string& sopInstanceUid);
+  void unindexQuietly(const std::string& sopInstanceUid);
   void warn(const std::string& line) const;
   void indexOrphanFile(const std::filesystem::path& file, RecoveryReport& report);
 
@@ -75,6 +84,8 @@ class DurableStore {
   Logger warn_;
   std::atomic<std::uint64_t> incomingCounter_{0};
   std::array<std::mutex, 64> sopLocks_;  // one SOP UID is committed by one thread at a time
+  DirectoryGroupSync directorySync_;
+  BlockingCallPool pool_;  // last: its destructor waits for calls that use the members above
 };
 
 }  // namespace divitor::ingest

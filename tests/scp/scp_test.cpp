@@ -142,6 +142,11 @@ TEST(Scp, EchoAndStoreRoundTripAsReceived) {
 
   auto index = scp.openIndex();
   EXPECT_EQ(index->listSeriesInstances(s.seriesUid).size(), 6u);
+  // The hash taken while receiving is the hash of the stored dataset, for every syntax.
+  for (const auto& row : index->listInstances(0, 100)) {
+    const fs::path stored = scp.archive() / row.path;
+    EXPECT_EQ(row.sha256, ingest::datasetSha256(stored, ingest::readReceivedInstance(stored).datasetOffset)) << row.path;
+  }
   EXPECT_EQ(countFiles(scp.archive() / "incoming"), 0u);
   EXPECT_EQ(scp.stop(), 0) << scp.log();
   EXPECT_NE(scp.log().find("assoc 2 CT01@127.0.0.1"), std::string::npos) << scp.log();
