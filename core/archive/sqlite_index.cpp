@@ -228,7 +228,28 @@ struct SqliteIndex::Impl {
         .run();
   }
 
+  // The common arrival (patient and study already known, nothing to fill in) only reads:
+  // an upsert would rewrite their pages into the WAL for every instance.
+  std::optional<RowId> knownPatient(const InstanceArrival& a) {
+    Statement q = db.prepare(
+        "SELECT id FROM patients WHERE patient_id = ?1 AND (name != '' OR ?2 = '') AND "
+        "(birth_date != '' OR ?3 = '') AND (sex != '' OR ?4 = '')");
+    q.bind(1, a.patientId).bind(2, a.patientName).bind(3, a.patientBirthDate).bind(4, a.patientSex);
+    if (!q.step()) return std::nullopt;
+    return q.int64(0);
+  }
+
+  std::optional<RowId> knownStudy(const InstanceArrival& a) {
+    Statement q = db.prepare(
+        "SELECT id FROM studies WHERE study_uid = ?1 AND (date != '' OR ?2 = '') AND (time != '' OR ?3 = '') AND "
+        "(accession != '' OR ?4 = '') AND (description != '' OR ?5 = '')");
+    q.bind(1, a.studyUid).bind(2, a.studyDate).bind(3, a.studyTime).bind(4, a.accessionNumber).bind(5, a.studyDescription);
+    if (!q.step()) return std::nullopt;
+    return q.int64(0);
+  }
+
   RowId upsertPatient(const InstanceArrival& a) {
+    if (auto known = knownPatient(a)) return *known;
     Statement q = db.prepare(
         "INSERT INTO patients (patient_id, name, birth_date, sex) VALUES (?, ?, ?, ?) "
         "ON CONFLICT (patient_id) DO UPDATE SET "
@@ -241,6 +262,7 @@ struct SqliteIndex::Impl {
   }
 
   RowId upsertStudy(const InstanceArrival& a, RowId patient) {
+    if (auto known = knownStudy(a)) return *known;
     Statement q = db.prepare(
         "INSERT INTO studies (patient_id, study_uid, date, time, accession, description) VALUES (?, ?, ?, ?, ?, ?) "
         "ON CONFLICT (study_uid) DO UPDATE SET "
