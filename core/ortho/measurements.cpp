@@ -215,6 +215,10 @@ ArchMeasurements measureArch(const std::vector<ToothMesh>& teeth, batch::Arch ar
 }
 
 ExamMeasurements measureExam(std::optional<ArchMeasurements> maxillary, std::optional<ArchMeasurements> mandible) {
+  if (maxillary && maxillary->arch != batch::Arch::Maxillary)
+    throwBadInput("measurements", "the maxillary measurements are of another arch");
+  if (mandible && mandible->arch != batch::Arch::Mandible)
+    throwBadInput("measurements", "the mandible measurements are of another arch");
   ExamMeasurements e;
   e.maxillary = std::move(maxillary);
   e.mandible = std::move(mandible);

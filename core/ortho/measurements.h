@@ -71,6 +71,7 @@ void checkToothMesh(const ToothMesh& tooth, batch::Arch arch, const std::string&
 ArchMeasurements measureArch(const std::vector<ToothMesh>& teeth, batch::Arch arch, const MeasureOptions& options = {});
 
 // The Bolton ratios from both arches' mesiodistal widths; either arch may be absent.
+// @throws BadInput when an arch's measurements are of the other jaw.
 ExamMeasurements measureExam(std::optional<ArchMeasurements> maxillary, std::optional<ArchMeasurements> mandible);
 
 }  // namespace divitor::ortho
