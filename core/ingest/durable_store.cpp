@@ -3,6 +3,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstdio>
 #include <functional>
 #include <system_error>
 
@@ -97,7 +99,8 @@ StoreResult DurableStore::store(const StoreRequest& request) {
   } catch (const std::exception& e) {
     out = result(StoreOutcome::OutOfResources, std::string("store failed: ") + e.what());
   }
-  removeQuietly(request.receivedFile);  // consumed: moved away, or not kept
+  const bool moved = out.outcome == StoreOutcome::Stored || out.outcome == StoreOutcome::Replaced;
+  if (!moved) removeQuietly(request.receivedFile);  // consumed: moved away, or not kept
   return out;
 }
 
@@ -161,8 +164,12 @@ StoreResult DurableStore::placeNew(const StoreRequest& request, const ReceivedIn
   const archive::InstanceArrival arrival =
       arrivalOf(instance, relative, size, sha256, request.callingAe, archive::systemNow());
   fileSynced.get();  // the bytes are durable before any name under dicom/ points at them
-  createDirectoriesDurably(archive_.root, relative.parent_path());
-  renameFile(file, target);
+  // The series folder exists for all but its first instance: try the rename before mkdir.
+  if (::rename(file.c_str(), target.c_str()) != 0) {
+    if (errno != ENOENT) throwIo(target.string(), "cannot rename " + file.string() + " to it");
+    createDirectoriesDurably(archive_.root, relative.parent_path());
+    renameFile(file, target);
+  }
   if (replacing) {
     // The row already names a stored instance: rewrite it only once the new file is durable.
     directorySync_.sync(folder);
