@@ -14,6 +14,7 @@
 #include "core/mesh/plane_cut.h"
 #include "core/mesh/snapshot.h"
 #include "core/mesh/validation.h"
+#include "core/ortho/section_contacts.h"
 #include "core/render/model_views.h"
 
 namespace divitor::cli {
@@ -34,7 +35,11 @@ const char* kUsage =
     "  -o, --out OUT                  the kept part (.stl binary, .ply, .obj)\n"
     "  --sections OUT.csv             the section polylines: section,closed,point,x,y,z (mm)\n"
     "  --snapshot OUT.png             the cut face seen from the side cut away\n"
-    "  --label TEXT                   the snapshot's label (default: the model's file name)\n";
+    "  --label TEXT                   the snapshot's label (default: the model's file name)\n"
+    "Contacts (on two arches in occlusion, e.g. from divitor occlude):\n"
+    "  --against OTHER                the opposing arch in the same frame: prints where MODEL's and\n"
+    "                                 OTHER's sections come within the tolerance, and their closest approach\n"
+    "  --contact-tolerance MM         default 0.3\n";
 
 std::vector<double> parseNumbers(const std::string& text, const std::string& option) {
   std::vector<double> out;
@@ -98,7 +103,7 @@ void writeSectionsCsv(const PlaneCut& cut, const std::string& path) {
 }
 
 int runCut(const std::vector<std::string>& argv) {
-  const Args args(argv, {"out", "axis", "at", "keep", "plane", "sections", "snapshot", "label"},
+  const Args args(argv, {"out", "axis", "at", "keep", "plane", "sections", "snapshot", "label", "against", "contact-tolerance"},
                   {"help", "midsagittal", "open"});
   if (args.has("help")) {
     std::fputs(kUsage, stdout);
@@ -126,6 +131,23 @@ int runCut(const std::vector<std::string>& argv) {
     std::printf("  section %zu: %s, %zu points, length %.3f mm\n", s, cut.sections[s].closed ? "closed" : "open",
                 cut.sections[s].points.size(), cut.sections[s].length);
   std::printf("wrote: %s\n", outPath.c_str());
+  if (const auto other = args.value("against")) {
+    const double tolerance = args.number("contact-tolerance", 0.3);
+    if (!(tolerance >= 0)) throwUsage("option --contact-tolerance must be >= 0");
+    const Mesh opposing = readMeshFile(*other);
+    const auto c = ortho::findSectionContacts(cut.sections, cutByPlane(opposing, plane, false).sections, tolerance);
+    std::printf("contacts with %s (within %.3f mm): %zu\n", other->c_str(), tolerance, c.contacts.size());
+    for (const auto& x : c.contacts)
+      std::printf("  contact: %.3f mm apart over %.3f mm, at (%.3f, %.3f, %.3f) / (%.3f, %.3f, %.3f)\n", x.distance,
+                  x.length, x.maxillaryPoint.x, x.maxillaryPoint.y, x.maxillaryPoint.z, x.mandiblePoint.x,
+                  x.mandiblePoint.y, x.mandiblePoint.z);
+    if (std::isfinite(c.closest.distance))
+      std::printf("closest approach: %.3f mm, at (%.3f, %.3f, %.3f) / (%.3f, %.3f, %.3f)\n", c.closest.distance,
+                  c.closest.maxillaryPoint.x, c.closest.maxillaryPoint.y, c.closest.maxillaryPoint.z,
+                  c.closest.mandiblePoint.x, c.closest.mandiblePoint.y, c.closest.mandiblePoint.z);
+    else
+      std::printf("closest approach: none (%s has no section in this plane)\n", other->c_str());
+  }
   if (const auto csv = args.value("sections")) {
     writeSectionsCsv(cut, *csv);
     std::printf("wrote: %s\n", csv->c_str());

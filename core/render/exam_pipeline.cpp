@@ -14,6 +14,7 @@
 #include "core/image/png_preview.h"
 #include "core/mesh/ply.h"
 #include "core/mesh/stl.h"
+#include "core/mesh/rigid_transform.h"
 #include "core/mesh/validation.h"
 #include "core/protocol/exam_manifest.h"
 #include "core/ortho/occlusion.h"
@@ -77,6 +78,10 @@ bool needsOcclusion(const batch::RenderBatch& b, const std::vector<ArchVolume>& 
   const bool both = arches.size() == 2 && arches[0].arch == batch::Arch::Maxillary && arches[1].arch == batch::Arch::Mandible;
   return both && wants(b, batch::Output::OccludedModel);
 }
+
+// Sections closer than this in a cut of the occluded model count as a contact: about the
+// reconstruction's own accuracy, so touching teeth are not missed nor near ones invented.
+constexpr double kContactToleranceMm = 0.3;
 
 const std::vector<StandardView> kArchViews{StandardView::Occlusal, StandardView::Frontal, StandardView::Left, StandardView::Right};
 const std::vector<StandardView> kOccludedViews{StandardView::Frontal, StandardView::Left, StandardView::Right};
@@ -164,6 +169,9 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
       const auto correction = ortho::computeOcclusion(*upper.mark, *lower.mark, b.examCode);
       writeOcclusionXml(*upper.mark, *lower.mark, correction, b.examCode, outDir / "occlusion.xml");
       result.files.push_back("occlusion.xml");
+      Mesh upperInOcclusion = upper.mesh, lowerInOcclusion = lower.mesh;
+      transformMesh(upperInOcclusion, correction.maxillary);
+      transformMesh(lowerInOcclusion, correction.mandible);
       const Mesh occluded = ortho::occludedModel(upper.mesh, lower.mesh, correction);
       writeStl(occluded, outDir / "occluded.stl");
       writePly(occluded, outDir / "occluded.ply");
@@ -174,6 +182,7 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
       if (wants(b, batch::Output::Cuts)) {
         const Plane plane = midSagittalPlane(occluded);
         const Mesh kept = writeCut(occluded, plane, closed, "occluded-midsagittal", outDir, cuts, result.files);
+        appendSectionContacts(cuts.last_child(), upperInOcclusion, lowerInOcclusion, plane, kContactToleranceMm);
         if (wants(b, batch::Output::Snapshots)) {
           SnapshotOptions so;
           so.label = b.examCode + " occluded mid-sagittal cut";

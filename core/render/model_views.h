@@ -27,6 +27,11 @@ ViewDirection viewOfCut(const Plane& plane);
 Mesh writeCut(const Mesh& mesh, const Plane& plane, bool closed, const std::string& name, const std::filesystem::path& outDir,
               pugi::xml_node cuts, std::vector<std::string>& files);
 
+// Appends to a <cut> node the contacts of the maxillary's and the mandible's sections in
+// its plane (ortho/section_contacts.h): each within `toleranceMm`, and the closest approach.
+void appendSectionContacts(pugi::xml_node cut, const Mesh& maxillary, const Mesh& mandible, const Plane& plane,
+                           double toleranceMm);
+
 // snapshots/<name>-<view>.png for each view, labelled "<exam> <name>".
 void writeSnapshots(const Mesh& mesh, const std::vector<StandardView>& views, const std::string& name,
                     const std::string& exam, const std::filesystem::path& outDir, std::vector<std::string>& files);

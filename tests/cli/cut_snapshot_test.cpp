@@ -132,6 +132,24 @@ TEST_F(CutSnapshot, AllViewsWriteOnePicturePerView) {
   }
 }
 
+TEST_F(CutSnapshot, AgainstAnOpposingModelReportsTheContactAndTheClosestApproach) {
+  // Two spheres stacked along z, 0.2 mm apart: cut by the plane y = -3 through both centres.
+  const fs::path lower = dir_.path() / "lower.stl";
+  writeMeshFile(makeUvSphere({5, -3, 2 - 2 * kRadius - 0.2}, kRadius, 96, 192), lower);
+  const std::vector<std::string> base{"cut", sphere_.string(), "-o", (dir_.path() / "c.stl").string(), "--axis", "y",
+                                      "--at", "-3", "--against", lower.string()};
+  auto r = divitor(base);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("(within 0.300 mm): 1\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("closest approach: 0.200 mm, at (5.000, -3.000, -8.000)"), std::string::npos) << r.out;
+  auto tight = base;
+  tight.insert(tight.end(), {"--contact-tolerance", "0.1"});
+  r = divitor(tight);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("(within 0.100 mm): 0\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("closest approach: 0.200 mm"), std::string::npos) << r.out;
+}
+
 TEST_F(CutSnapshot, BadPlanesOpenModelsAndMissingFilesAreClearErrors) {
   const std::string s = sphere_.string(), o = (dir_.path() / "o.stl").string();
   struct Case {

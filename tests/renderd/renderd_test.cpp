@@ -75,6 +75,19 @@ TEST(Renderd, RendersAPendingExamWithEveryOutputAndAVerifiedManifest) {
   int closedSections = 0;
   for (auto sec : occludedCut.children("section")) closedSections += sec.attribute("closed").as_bool() ? 1 : 0;
   EXPECT_GE(closedSections, 2);
+  // Its contacts record the arches' closest approach in that plane: the phantom's teeth
+  // never touch (each stops short of the occlusal plane), so no contact, and the closest
+  // pair lies between the base faces (19 mm apart), the maxillary point above.
+  const auto contacts = occludedCut.child("contacts");
+  EXPECT_EQ(contacts.attribute("count").as_int(-1), 0);
+  const auto closest = contacts.child("closest");
+  ASSERT_TRUE(closest);
+  EXPECT_GT(closest.attribute("distance-mm").as_double(), 0.3);
+  EXPECT_LT(closest.attribute("distance-mm").as_double(), 19.0);
+  double ux = 0, uy = 0, uz = 0, lx = 0, ly = 0, lz = 0;
+  ASSERT_EQ(std::sscanf(closest.attribute("maxillary").value(), "%lf %lf %lf", &ux, &uy, &uz), 3);
+  ASSERT_EQ(std::sscanf(closest.attribute("mandible").value(), "%lf %lf %lf", &lx, &ly, &lz), 3);
+  EXPECT_GT(uz, lz);
   const auto job = jobOf(a, "E100");
   ASSERT_TRUE(job);
   EXPECT_EQ(job->state, JobState::Finished);
