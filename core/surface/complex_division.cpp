@@ -67,19 +67,19 @@ std::optional<SeparatingCut> cutAtNarrowest(const Piece& piece, std::vector<Vec2
   const std::vector<contour::MedialPoint> candidates = necks(axis);
   const size_t tries = std::min<size_t>(candidates.size(), 200);
   // Strict first (the chord passes between the children), then any separating chord.
-  for (const bool clean : {true, false}) {
+  for (const double width : strayWidths(o.lineSpacing)) {
     for (size_t c = 0; c < tries; ++c) {
       const auto [a, b] = circleChord(poly, candidates[c].centre);
       if (a < 0 || b < 0) continue;
       if (auto cut = trySeparatingCut(piece.loop, a, b, points, inside, piece.children, children, o.chordSpacing, o.lineSpacing,
-                                      clean))
+                                      width))
         return cut;
     }
     // No neck separates them: the simple-division search between each pair of children.
     for (size_t x = 0; x < piece.children.size(); ++x)
       for (size_t y = x + 1; y < piece.children.size(); ++y)
         if (auto cut = cutNearClosestPoints(piece.loop, points, inside, piece.children[x], piece.children[y], piece.children,
-                                            children, o, clean))
+                                            children, o, width))
           return cut;
   }
   return std::nullopt;

@@ -137,14 +137,30 @@ class SlabBuilder {
   // step), a vertical wall under the small loop and a flat ring on the big loop's layer:
   // a ruled band there would lean across the whole ring (the "sheets" of naive tilings).
   enum class Step { None, MidHeight, OnBigLayer };
+  // bigZ: the height of the big loop's ring for OnBigLayer when it was raised off its layer.
   void band(const std::vector<Vec2>& p, const IdLoop& pid, const std::vector<Vec2>& q, const IdLoop& qid,
-            Step mode = Step::MidHeight) {
-    if (mode != Step::None && o_.stepRatio > 0) {
-      const double ap = std::abs(contour::orientedArea(p)), aq = std::abs(contour::orientedArea(q));
-      if (ap > o_.stepRatio * aq && strictlyInside(q, p)) return step(p, pid, q, qid, true, mode == Step::MidHeight);
-      if (aq > o_.stepRatio * ap && strictlyInside(p, q)) return step(q, qid, p, pid, false, mode == Step::MidHeight);
+            Step mode = Step::MidHeight, std::optional<double> bigZ = std::nullopt) {
+    if (mode != Step::None) {
+      if (stepsInto(p, q)) return step(p, pid, q, qid, true, mode == Step::MidHeight, bigZ);
+      if (stepsInto(q, p)) return step(q, qid, p, pid, false, mode == Step::MidHeight, bigZ);
     }
     ruledBand(p, pid, q, qid);
+  }
+
+  bool stepsInto(const std::vector<Vec2>& big, const std::vector<Vec2>& small) const {
+    return o_.stepRatio > 0 && std::abs(contour::orientedArea(big)) > o_.stepRatio * std::abs(contour::orientedArea(small)) &&
+           strictlyInside(small, big);
+  }
+
+  // The face offset from the layer at z towards `direction`, 0 without an estimator.
+  double offsetOf(const contour::Region& region, double z, int direction) const {
+    return o_.faceOffset ? o_.faceOffset(region, z, direction) : 0.0;
+  }
+
+  IdLoop copyAt(const std::vector<Vec2>& loop, double z) {
+    IdLoop ids;
+    for (const Vec2 v : loop) ids.push_back(addExtra(v, z));
+    return ids;
   }
 
   static bool strictlyInside(const std::vector<Vec2>& small, const std::vector<Vec2>& big) {
@@ -162,9 +178,12 @@ class SlabBuilder {
   // division step on the father's layer instead, where the rings of the parts meet along
   // their shared chord (walls up to mid-height there would coincide).
   void step(const std::vector<Vec2>& big, const IdLoop& bigIds, const std::vector<Vec2>& small, const IdLoop& smallIds,
-            bool bigBelow, bool midHeight) {
-    if (!midHeight) return stepOnBigLayer(big, bigIds, small, smallIds, bigBelow);
-    const double zm = 0.5 * (lo_.z + hi_.z);
+            bool bigBelow, bool midHeight, std::optional<double> bigZ) {
+    if (!midHeight) return stepOnBigLayer(big, bigIds, small, smallIds, bigBelow, bigZ.value_or(bigBelow ? lo_.z : hi_.z));
+    // The ring where the volume puts the face (the columns inside big that end between
+    // the layers), else at mid-height.
+    const double h = offsetOf({&big}, bigBelow ? lo_.z : hi_.z, bigBelow ? 1 : -1);
+    const double zm = h > 0 ? (bigBelow ? lo_.z + h : hi_.z - h) : 0.5 * (lo_.z + hi_.z);
     const size_t trianglesBefore = out_.triangles.size(), extraBefore = out_.extra.size();
     IdLoop foot, rim;
     for (const Vec2 v : small) foot.push_back(addExtra(v, zm));
@@ -189,8 +208,7 @@ class SlabBuilder {
   }
 
   void stepOnBigLayer(const std::vector<Vec2>& big, const IdLoop& bigIds, const std::vector<Vec2>& small,
-                      const IdLoop& smallIds, bool bigBelow) {
-    const double z = bigBelow ? lo_.z : hi_.z;
+                      const IdLoop& smallIds, bool bigBelow, double z) {
     const size_t trianglesBefore = out_.triangles.size(), extraBefore = out_.extra.size();
     IdLoop foot;
     for (const Vec2 v : small) foot.push_back(addExtra(v, z));
@@ -261,15 +279,37 @@ class SlabBuilder {
   bool divide(const std::vector<Vec2>& father, const IdLoop& fatherIds, double fatherZ,
               const std::vector<const std::vector<Vec2>*>& obstacles, const Layer& childLayer,
               const std::vector<IdLoop>& childIds, const std::vector<int>& children, bool fatherBelow) {
-    const auto rings = divideInto(father, fatherIds, fatherZ, obstacles, childLayer, children);
+    const size_t extraBefore = out_.extra.size();
+    auto rings = divideInto(father, fatherIds, fatherZ, obstacles, childLayer, children);
     if (!rings) return false;
+    auto childPoints = [&](size_t k) -> const std::vector<Vec2>& {
+      return childLayer.contours[static_cast<size_t>(children[k])].points;
+    };
+    // Every part steps onto its child (teeth standing on the base): the rings are one
+    // flat face, raised with the whole father to where the volume puts it. The division
+    // is redone on the raised copy (the same cut in the plane).
+    std::optional<double> ringZ;
+    bool allStep = o_.faceOffset && obstacles.empty();
+    for (size_t k = 0; allStep && k < children.size(); ++k) allStep = stepsInto((*rings)[k].points, childPoints(k));
+    if (allStep) {
+      const int direction = fatherBelow ? 1 : -1;
+      if (const double h = offsetOf({&father}, fatherZ, direction); h > 0) {
+        out_.extra.resize(extraBefore);
+        ringZ = fatherZ + direction * h;
+        const IdLoop raised = copyAt(father, *ringZ);
+        rings = divideInto(father, raised, *ringZ, obstacles, childLayer, children);
+        if (!rings) return false;
+        if (fatherBelow) ruledBand(father, fatherIds, father, raised);
+        else ruledBand(father, raised, father, fatherIds);
+      }
+    }
     for (size_t k = 0; k < children.size(); ++k) {
       const Ring& part = (*rings)[k];
       const int child = children[k];
-      const auto& cp = childLayer.contours[static_cast<size_t>(child)].points;
+      const auto& cp = childPoints(k);
       const auto& cid = childIds[static_cast<size_t>(child)];
-      if (fatherBelow) band(part.points, part.ids, cp, cid, Step::OnBigLayer);
-      else band(cp, cid, part.points, part.ids, Step::OnBigLayer);
+      if (fatherBelow) band(part.points, part.ids, cp, cid, Step::OnBigLayer, ringZ);
+      else band(cp, cid, part.points, part.ids, Step::OnBigLayer, ringZ);
     }
     return true;
   }
@@ -313,17 +353,37 @@ class SlabBuilder {
     return true;
   }
 
+  // A cap closes material below it (top) or above it; with a face estimator it is
+  // lifted off the layer to where the material really ends, joined by a vertical wall.
   void cap(const Layer& layer, const std::vector<IdLoop>& ids, int index, bool top, bool withHoles) {
-    std::vector<CapLoop> loops{{&layer.contours[static_cast<size_t>(index)].points, &ids[static_cast<size_t>(index)]}};
+    std::vector<int> members{index};
     if (withHoles)
-      for (const int c : contour::childrenOf(layer, index))
-        loops.push_back({&layer.contours[static_cast<size_t>(c)].points, &ids[static_cast<size_t>(c)]});
+      for (const int c : contour::childrenOf(layer, index)) members.push_back(c);
+    contour::Region region;
+    for (const int m : members) region.push_back(&layer.contours[static_cast<size_t>(m)].points);
+    const size_t extraBefore = out_.extra.size();
+    const double h = offsetOf(region, layer.z, top ? 1 : -1);
+    std::vector<IdLoop> lifted;
+    for (const int m : members)
+      lifted.push_back(h > 0 ? copyAt(layer.contours[static_cast<size_t>(m)].points, layer.z + (top ? h : -h))
+                             : ids[static_cast<size_t>(m)]);
+    std::vector<CapLoop> loops;
+    for (size_t k = 0; k < members.size(); ++k) loops.push_back({region[k], &lifted[k]});
     try {
       const auto tris = capTriangles(loops, top);
       out_.triangles.insert(out_.triangles.end(), tris.begin(), tris.end());
     } catch (const Error&) {
+      out_.extra.resize(extraBefore);
       ++out_.stats.capFailures;
+      return;
     }
+    if (h > 0)
+      for (size_t k = 0; k < members.size(); ++k) {
+        const auto& pts = *region[k];
+        const IdLoop& own = ids[static_cast<size_t>(members[k])];
+        if (top) ruledBand(pts, own, pts, lifted[k]);
+        else ruledBand(pts, lifted[k], pts, own);
+      }
   }
 
   // The fallback: the union of the event's regions as an intermediate contour at mid-height.

@@ -13,6 +13,7 @@
 
 #include "core/contour/contour.h"
 #include "core/mesh/mesh.h"
+#include "core/surface/face_offset.h"
 #include "core/surface/simple_division.h"
 
 namespace divitor::surface {
@@ -24,6 +25,11 @@ struct StackSurfaceOptions {
   // joined by vertical walls and a flat ring at mid-height instead of a ruled band; 0 = never.
   double stepRatio = 2.0;
   bool forceFallback = false;  // fault flag for tests: send every branching to the fallback
+  // Where the flat faces lie between layers (face_offset.h). Given, caps are lifted off
+  // their layer by a vertical wall to that height, step rings placed there, and a father
+  // whose parts all step onto it is raised to it; empty: caps on the layers, rings at
+  // mid-height or on the father's layer.
+  FaceOffset faceOffset;
 };
 
 struct StackSurfaceStats {

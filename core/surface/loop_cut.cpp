@@ -93,10 +93,12 @@ std::vector<int> partOfChildren(const std::vector<std::vector<Vec2>>& parts, con
   return out;
 }
 
+std::vector<double> strayWidths(double lineSpacing) { return {0.0, lineSpacing, 1e300}; }
+
 std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int b, std::vector<Vec2>& points,
                                               const std::vector<const std::vector<Vec2>*>& obstacles,
                                               const std::vector<int>& children, const std::vector<contour::Region>& regions,
-                                              double chordSpacing, double lineSpacing, bool clean) {
+                                              double chordSpacing, double lineSpacing, double strayWidth) {
   const int n = static_cast<int>(piece.size());
   const int gap = std::abs(a - b);
   if (a == b || std::min(gap, n - gap) < 2) return std::nullopt;
@@ -109,10 +111,8 @@ std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int
   for (const int c : children) childRegions.push_back(regions[static_cast<size_t>(c)]);
   std::vector<double> stray;
   const std::vector<int> side = partOfChildren(parts, childRegions, lineSpacing, &stray);
-  // A clean chord may cut a sliver off a child (a wall leaning over the chord), one
-  // scanline wide along the chord at most.
-  const double sliver = norm(poly[static_cast<size_t>(a)] - poly[static_cast<size_t>(b)]) * lineSpacing;
-  if (clean && std::any_of(stray.begin(), stray.end(), [&](double s) { return s > sliver; })) {
+  const double allowed = norm(poly[static_cast<size_t>(a)] - poly[static_cast<size_t>(b)]) * std::max(strayWidth, 1e-6 * lineSpacing);
+  if (std::any_of(stray.begin(), stray.end(), [&](double s) { return s > allowed; })) {
     points.resize(before);
     return std::nullopt;
   }

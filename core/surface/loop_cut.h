@@ -34,11 +34,11 @@ std::vector<int> partOfChildren(const std::vector<std::vector<Vec2>>& parts,
 
 // A cut of `piece` at its positions a, b that leaves at least one of `children` on each
 // side (children given by index into `regions`); nullopt (and `points` unchanged) when
-// the chord leaves the piece, crosses an obstacle, does not separate the children, or,
-// when `clean`, leaves more than a sliver (chord length × lineSpacing) of some child in
-// the other part: a chord through a child instead of between children leaves a piece of
-// it in the other part, whose band then leans across the whole gap to a child it does
-// not hold.
+// the chord leaves the piece, crosses an obstacle, does not separate the children, or
+// leaves more than chord length × `strayWidth` of some child's area in the other part: a
+// chord through a child instead of between children leaves a piece of it in the other
+// part, whose band then leans across the whole gap to a child it does not hold, and
+// even a sliver makes the bands of the two children cross above the chord.
 struct SeparatingCut {
   IndexLoop first, second;
   std::vector<int> firstChildren, secondChildren;
@@ -46,7 +46,11 @@ struct SeparatingCut {
 std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int b, std::vector<Vec2>& points,
                                               const std::vector<const std::vector<Vec2>*>& obstacles,
                                               const std::vector<int>& children, const std::vector<contour::Region>& regions,
-                                              double chordSpacing, double lineSpacing, bool clean = false);
+                                              double chordSpacing, double lineSpacing, double strayWidth = 1e300);
+
+// The stray widths tried in turn: a chord clear of every child, one that cuts at most a
+// scanline-wide sliver off a child, any separating chord.
+std::vector<double> strayWidths(double lineSpacing);
 
 // The result of a division: the father split into one part per child.
 struct Division {

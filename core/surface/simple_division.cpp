@@ -25,7 +25,7 @@ std::pair<Vec2, Vec2> closestPoints(const std::vector<Vec2>& a, const std::vecto
 std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::vector<Vec2>& points,
                                                   const std::vector<const std::vector<Vec2>*>& obstacles, int ca, int cb,
                                                   const std::vector<int>& children, const std::vector<contour::Region>& regions,
-                                                  const DivisionOptions& o, bool clean) {
+                                                  const DivisionOptions& o, double strayWidth) {
   const auto [qa, qb] = closestPoints(*regions[static_cast<size_t>(ca)][0], *regions[static_cast<size_t>(cb)][0]);
   const Vec2 mid = (qa + qb) * 0.5;
   double radius = std::max(o.roiFactor * norm(qa - qb), 2 * o.chordSpacing);
@@ -44,7 +44,7 @@ std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::v
     std::sort(chords.begin(), chords.end());
     for (const auto& [len, ab] : chords)
       if (auto cut = trySeparatingCut(piece, ab.first, ab.second, points, obstacles, children, regions, o.chordSpacing, o.lineSpacing,
-                                      clean))
+                                      strayWidth))
         return cut;
   }
   return std::nullopt;
@@ -58,8 +58,9 @@ std::optional<Division> simpleDivision(const std::vector<Vec2>& father, const st
   IndexLoop whole(father.size());
   std::iota(whole.begin(), whole.end(), 0);
   // A chord between the children first, then any that separates them.
-  auto cut = cutNearClosestPoints(whole, d.points, obstacles, 0, 1, {0, 1}, children, o, true);
-  if (!cut) cut = cutNearClosestPoints(whole, d.points, obstacles, 0, 1, {0, 1}, children, o, false);
+  std::optional<SeparatingCut> cut;
+  for (const double width : strayWidths(o.lineSpacing))
+    if (!cut) cut = cutNearClosestPoints(whole, d.points, obstacles, 0, 1, {0, 1}, children, o, width);
   if (!cut) return std::nullopt;
   d.parts = {std::move(cut->first), std::move(cut->second)};
   d.childOfPart = {cut->firstChildren[0], cut->secondChildren[0]};

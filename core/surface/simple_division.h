@@ -28,11 +28,11 @@ std::optional<Division> simpleDivision(const std::vector<Vec2>& father, const st
 
 // The search of simpleDivision on a piece of a father with several children: the region
 // of interest between children `a` and `b` (indices into regions), and the shortest chord
-// in it that leaves at least one of the piece's `children` on each side (and, when
-// `clean`, cuts no more than a sliver off any child).
+// in it that leaves at least one of the piece's `children` on each side and no more than
+// chord length × strayWidth of any child on the wrong side.
 std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::vector<Vec2>& points,
                                                   const std::vector<const std::vector<Vec2>*>& obstacles, int a, int b,
                                                   const std::vector<int>& children, const std::vector<contour::Region>& regions,
-                                                  const DivisionOptions& options, bool clean);
+                                                  const DivisionOptions& options, double strayWidth);
 
 }  // namespace divitor::surface

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <chrono>
 
+#include "core/contour/automatic_threshold.h"
+#include "core/error/error.h"
+
 namespace divitor::surface {
 
 VolumeSurface surfaceFromVolume(const Volume& volume, const VolumeSurfaceOptions& options) {
@@ -18,6 +21,19 @@ VolumeSurface surfaceFromVolume(const Volume& volume, const VolumeSurfaceOptions
 
   const auto t0 = Clock::now();
   const contour::SliceContours sc = contour::sliceContours(volume, co);
+  if (!so.faceOffset) {
+    // The grey levels of air and material for the face heights: the histogram's peaks
+    // around the iso value; without two such peaks the faces stay on the layers.
+    try {
+      const contour::HistogramPeaks peaks = contour::histogramPeaks(volume);
+      const GreyLevels levels{peaks.air, peaks.material, sc.isoValue};
+      if (levels.air < levels.iso && levels.iso < levels.material)
+        so.faceOffset = [&volume, levels](const contour::Region& region, double z, int direction) {
+          return faceOffset(volume, levels, region, z, direction);
+        };
+    } catch (const Error&) {
+    }
+  }
   const auto t1 = Clock::now();
   StackSurface s = surfaceFromContours(sc.container, so);
   const auto t2 = Clock::now();

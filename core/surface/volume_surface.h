@@ -22,7 +22,9 @@ struct VolumeSurface {
 
 // @pre volume with at least one slice, hu.size() == voxelCount().
 // Division chord spacing and overlap line spacing default from the pixel spacing
-// (1 pixel each) when left at their defaults.
+// (1 pixel each) when left at their defaults. Without a face estimator in the options, the
+// flat faces are placed from the grey values (face_offset.h) between the histogram's air
+// and material peaks.
 VolumeSurface surfaceFromVolume(const Volume& volume, const VolumeSurfaceOptions& options = {});
 
 }  // namespace divitor::surface
