@@ -1,0 +1,389 @@
+#include "core/ortho/tooth_labelling.h"
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <limits>
+
+namespace divitor::ortho {
+
+namespace {
+
+// A cell clipped to the image as half-open integer pixel bounds.
+struct PixelBox {
+  int i0 = 0, i1 = 0, j0 = 0, j1 = 0;
+  bool contains(int i, int j) const { return i >= i0 && i < i1 && j >= j0 && j < j1; }
+  size_t pixels() const {
+    return i1 > i0 && j1 > j0 ? static_cast<size_t>(i1 - i0) * static_cast<size_t>(j1 - j0) : 0;
+  }
+  double centreI() const { return 0.5 * (i0 + i1 - 1); }
+  double centreJ() const { return 0.5 * (j0 + j1 - 1); }
+};
+
+PixelBox clipped(const CellRect& r, int columns, int rows) {
+  auto lower = [](double v, int n) { return std::clamp(static_cast<int>(std::ceil(v)), 0, n); };
+  return {lower(r.column, columns), lower(r.column + r.width, columns), lower(r.row, rows),
+          lower(r.row + r.height, rows)};
+}
+
+struct Track {
+  int fdi = 0;
+  double di = 0, dj = 0;  // re-anchoring shift of the predicted cell, pixels
+  bool active = true, seen = false, hasCentroid = false, reanchored = false;
+  double ci = 0, cj = 0;  // centroid on the previous slice
+  int faceSlice = -1;
+  int steady = 0;            // consecutive slices whose area held still
+  int growthLimit = 1;       // pixels it may grow beyond its pixels of the slice above
+  std::vector<size_t> area;  // per processed slice
+  PixelBox box;              // this slice's cell
+};
+
+class SliceLabeller {
+ public:
+  SliceLabeller(const Volume& volume, int plasterHu, std::vector<Track>& tracks)
+      : volume_(volume), plasterHu_(plasterHu), tracks_(tracks), columns_(volume.size[0]), rows_(volume.size[1]),
+        cur_(volume.sliceVoxels(), 0), prev_(volume.sliceVoxels(), 0), dist_(volume.sliceVoxels(), 0),
+        metal_(volume.sliceVoxels(), 0), stamp_(volume.sliceVoxels(), 0) {}
+
+  void setMetal(int metalHu) { metalHu_ = metalHu; }
+
+  // Labels slice k into cur(); the tracks' boxes must be set for k.
+  void label(int k) {
+    hu_ = volume_.slice(k);
+    std::fill(cur_.begin(), cur_.end(), uint8_t{0});
+    markMetal();
+    queue_ = {};
+    pushed_ = 0;
+    for (size_t t = 0; t < tracks_.size(); ++t) {
+      if (!tracks_[t].active) continue;
+      const uint8_t l = static_cast<uint8_t>(t + 1);
+      forEach(tracks_[t].box, [&](int, int, size_t p) {
+        if (prev_[p] == l && cur_[p] == 0 && plaster(p)) cur_[p] = l, dist_[p] = 0;
+      });
+    }
+    pushFrontier();
+    race();
+    seedNewPlaster();
+    race();
+  }
+
+  void endSlice() { std::swap(prev_, cur_); }
+  const std::vector<uint8_t>& current() const { return cur_; }
+  std::vector<uint8_t>& current() { return cur_; }
+  bool plaster(size_t p) const { return hu_[p] >= plasterHu_ && !metal_[p]; }
+  size_t index(int i, int j) const { return static_cast<size_t>(j) * static_cast<size_t>(columns_) + static_cast<size_t>(i); }
+
+  template <typename F>
+  void forEach(const PixelBox& b, F&& f) const {
+    for (int j = b.j0; j < b.j1; ++j)
+      for (int i = b.i0; i < b.i1; ++i) f(i, j, index(i, j));
+  }
+
+ private:
+  struct Pixel {
+    int i, j;
+  };
+
+  void claim(int i, int j, size_t p, uint8_t l, uint16_t d) {
+    cur_[p] = l;
+    dist_[p] = d;
+    queue_.push({hu_[p], ++pushed_, i, j});
+  }
+
+  // The claimed pixels next to unclaimed plaster of their own cell start the race.
+  void pushFrontier() {
+    static constexpr int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
+    for (size_t t = 0; t < tracks_.size(); ++t) {
+      if (!tracks_[t].active) continue;
+      const uint8_t l = static_cast<uint8_t>(t + 1);
+      const PixelBox& box = tracks_[t].box;
+      forEach(box, [&](int i, int j, size_t p) {
+        if (cur_[p] != l) return;
+        for (int n = 0; n < 4; ++n) {
+          const int ni = i + di[n], nj = j + dj[n];
+          if (!box.contains(ni, nj)) continue;
+          const size_t q = index(ni, nj);
+          if (cur_[q] == 0 && plaster(q)) {
+            queue_.push({hu_[p], ++pushed_, i, j});
+            return;
+          }
+        }
+      });
+    }
+  }
+
+  // A needle and its partial-volume rim are never tooth.
+  void markMetal() {
+    std::fill(metal_.begin(), metal_.end(), uint8_t{0});
+    for (int j = 0; j < rows_; ++j)
+      for (int i = 0; i < columns_; ++i) {
+        if (hu_[index(i, j)] < metalHu_) continue;
+        for (int dj = -2; dj <= 2; ++dj)
+          for (int di = -2; di <= 2; ++di)
+            if (i + di >= 0 && j + dj >= 0 && i + di < columns_ && j + dj < rows_) metal_[index(i + di, j + dj)] = 1;
+      }
+  }
+
+  bool inActiveCell(int i, int j) const {
+    for (const Track& t : tracks_)
+      if (t.active && t.box.contains(i, j)) return true;
+    return false;
+  }
+
+  // A race from every claimed pixel: each tooth takes the unclaimed plaster of its own cell
+  // it reaches first, at most growthLimit pixels from where it stood on the slice above (a
+  // crown widens slowly downwards; the base face's plaster arrives all at once).
+  void race() {
+    static constexpr int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
+    while (!queue_.empty()) {
+      const Pixel px{queue_.top().i, queue_.top().j};
+      queue_.pop();
+      const size_t p = index(px.i, px.j);
+      const uint8_t l = cur_[p];
+      if (dist_[p] >= tracks_[static_cast<size_t>(l - 1)].growthLimit) continue;
+      const uint16_t d = static_cast<uint16_t>(dist_[p] + 1);
+      const PixelBox& box = tracks_[static_cast<size_t>(l - 1)].box;
+      for (int n = 0; n < 4; ++n) {
+        const int i = px.i + di[n], j = px.j + dj[n];
+        if (!box.contains(i, j)) continue;
+        const size_t q = index(i, j);
+        if (cur_[q] == 0 && plaster(q)) claim(i, j, q, l, d);
+      }
+    }
+  }
+
+  // Plaster in the cells that no tooth reached: a cusp or tip appearing. Each connected
+  // piece goes to the cell whose centre is nearest its centroid (among cells holding it),
+  // unless it touches a tooth (plaster beyond a tooth's growth: the base) or runs out of
+  // the cells (plaster entering from outside: the base, or an unnumbered tooth).
+  void seedNewPlaster() {
+    ++stampValue_;
+    for (size_t t = 0; t < tracks_.size(); ++t) {
+      if (!tracks_[t].active) continue;
+      forEach(tracks_[t].box, [&](int i, int j, size_t p) {
+        if (cur_[p] == 0 && stamp_[p] != stampValue_ && plaster(p)) seedPiece(i, j, t);
+      });
+    }
+  }
+
+  void seedPiece(int i0, int j0, size_t startTrack) {
+    static constexpr int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
+    piece_.clear();
+    piece_.push_back({i0, j0});
+    stamp_[index(i0, j0)] = stampValue_;
+    double si = 0, sj = 0;
+    bool attached = false;
+    for (size_t n = 0; n < piece_.size(); ++n) {
+      const Pixel px = piece_[n];
+      si += px.i, sj += px.j;
+      for (int d = 0; d < 4; ++d) {
+        const int i = px.i + di[d], j = px.j + dj[d];
+        if (i < 0 || j < 0 || i >= columns_ || j >= rows_) continue;
+        const size_t q = index(i, j);
+        if (stamp_[q] == stampValue_ || !plaster(q)) continue;
+        if (cur_[q] != 0 || !inActiveCell(i, j)) {
+          attached = true;
+          continue;
+        }
+        stamp_[q] = stampValue_;
+        piece_.push_back({i, j});
+      }
+    }
+    if (attached) return;
+    const double ci = si / static_cast<double>(piece_.size()), cj = sj / static_cast<double>(piece_.size());
+    const int ri = static_cast<int>(std::lround(ci)), rj = static_cast<int>(std::lround(cj));
+    size_t chosen = startTrack;
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t t = 0; t < tracks_.size(); ++t) {
+      const Track& tr = tracks_[t];
+      if (!tr.active || !tr.box.contains(ri, rj)) continue;
+      const double d = std::hypot(tr.box.centreI() - ci, tr.box.centreJ() - cj);
+      if (d < best) best = d, chosen = t;
+    }
+    const uint8_t l = static_cast<uint8_t>(chosen + 1);
+    for (const Pixel& px : piece_)
+      if (tracks_[chosen].box.contains(px.i, px.j)) claim(px.i, px.j, index(px.i, px.j), l, 0);
+  }
+
+  const Volume& volume_;
+  int plasterHu_;
+  std::vector<Track>& tracks_;
+  int columns_, rows_;
+  const int16_t* hu_ = nullptr;
+  int metalHu_ = 2500;
+  std::vector<uint8_t> cur_, prev_;
+  std::vector<uint16_t> dist_;
+  std::vector<uint8_t> metal_;
+  std::vector<uint32_t> stamp_;
+  uint32_t stampValue_ = 0;
+  // Flooding order of the race: brightest first, then first come (a watershed from the
+  // teeth's pixels): between two crowns the split falls on the darkest line, the neck where
+  // partial volume lowers the HU, instead of wherever two breadth-first fronts meet.
+  struct Entry {
+    int16_t hu;
+    uint32_t order;
+    int i, j;
+    bool operator<(const Entry& o) const { return hu != o.hu ? hu < o.hu : order > o.order; }
+  };
+  std::priority_queue<Entry> queue_;
+  uint32_t pushed_ = 0;
+  std::vector<Pixel> piece_;
+};
+
+struct SliceStats {
+  size_t area = 0;
+  double ci = 0, cj = 0;
+  bool leaves = false;  // the tooth's plaster runs over its cell's edge into unclaimed plaster
+};
+
+SliceStats toothStats(const SliceLabeller& s, const Track& t, uint8_t l, int columns, int rows) {
+  SliceStats st;
+  const auto& cur = s.current();
+  const PixelBox& b = t.box;
+  double si = 0, sj = 0;
+  s.forEach(b, [&](int i, int j, size_t p) {
+    if (cur[p] != l) return;
+    ++st.area, si += i, sj += j;
+    auto outside = [&](int oi, int oj) {
+      if (oi < 0 || oj < 0 || oi >= columns || oj >= rows) return false;
+      const size_t q = s.index(oi, oj);
+      return cur[q] == 0 && s.plaster(q);
+    };
+    if ((i == b.i0 && outside(i - 1, j)) || (i == b.i1 - 1 && outside(i + 1, j)) ||
+        (j == b.j0 && outside(i, j - 1)) || (j == b.j1 - 1 && outside(i, j + 1)))
+      st.leaves = true;
+  });
+  if (st.area > 0) st.ci = si / static_cast<double>(st.area), st.cj = sj / static_cast<double>(st.area);
+  return st;
+}
+
+struct CellFill {
+  double plaster = 0, unclaimed = 0;  // shares of the cell's pixels
+};
+
+CellFill cellFill(const SliceLabeller& s, const PixelBox& b) {
+  size_t plaster = 0, unclaimed = 0;
+  const auto& cur = s.current();
+  s.forEach(b, [&](int, int, size_t p) {
+    if (!s.plaster(p)) return;
+    ++plaster;
+    unclaimed += cur[p] == 0 ? 1 : 0;
+  });
+  const double n = static_cast<double>(std::max<size_t>(1, b.pixels()));
+  return {static_cast<double>(plaster) / n, static_cast<double>(unclaimed) / n};
+}
+
+}  // namespace
+
+ToothLabels labelTeeth(const Volume& volume, int plasterHu, const CastLevels& levels,
+                       const std::map<int, std::vector<CellRect>>& grid, const std::set<int>& keySlices,
+                       const LabellingOptions& options) {
+  ToothLabels out;
+  out.columns = volume.size[0], out.rows = volume.size[1];
+  out.firstSlice = std::min(levels.baseBack, levels.crownEnd);
+  out.lastSlice = std::max(levels.baseBack, levels.crownEnd);
+  const size_t sliceVoxels = volume.sliceVoxels();
+  out.labels.assign(static_cast<size_t>(out.lastSlice - out.firstSlice + 1) * sliceVoxels, 0);
+
+  std::vector<Track> tracks;
+  std::vector<const std::vector<CellRect>*> cells;
+  for (const auto& [fdi, c] : grid) {
+    tracks.push_back({});
+    tracks.back().fdi = fdi;
+    cells.push_back(&c);
+  }
+  SliceLabeller labeller(volume, plasterHu, tracks);
+  const double pixel = std::min(volume.spacing.x, volume.spacing.y);
+  const int growthLimit = std::clamp(static_cast<int>(std::lround(options.growthLimitMm / pixel)), 1, 60000);
+  labeller.setMetal(static_cast<int>(std::lround(options.metalHu)));
+  std::vector<int> order;  // slices in processing order: tips first, on into the base while a face is unfound
+  for (int k = levels.crownEnd;; k -= levels.crownStep) {
+    order.push_back(k);
+    if (k == levels.baseBack) break;
+  }
+  const size_t inBase = static_cast<size_t>(std::abs(levels.crownEnd - levels.baseEdge));
+  auto stored = [&](int k) { return out.labels.data() + static_cast<size_t>(k - out.firstSlice) * sliceVoxels; };
+
+  for (size_t step = 0; step < order.size(); ++step) {
+    const int k = order[step];
+    const bool key = keySlices.count(k) > 0;
+    for (size_t t = 0; t < tracks.size(); ++t) {
+      Track& tr = tracks[t];
+      if (key) tr.di = tr.dj = 0;
+      tr.box = clipped((*cells[t])[static_cast<size_t>(k)].shifted(tr.di, tr.dj), out.columns, out.rows);
+      // Below its widest level a crown no longer widens: a pixel a slice (a sloping face's
+      // first plaster beside it is not crown).
+      tr.growthLimit = tr.steady >= 2 ? 1 : growthLimit;
+      tr.area.push_back(0);
+    }
+    labeller.label(k);
+    auto& cur = labeller.current();
+    bool anyGrowing = false;
+    for (const Track& tr : tracks) anyGrowing = anyGrowing || (tr.active && tr.seen);
+    if (step > inBase && !anyGrowing) break;
+    const bool lastSlice = step + 1 == order.size();
+    for (size_t t = 0; t < tracks.size(); ++t) {
+      Track& tr = tracks[t];
+      if (!tr.active) continue;
+      const uint8_t l = static_cast<uint8_t>(t + 1);
+      const CellFill fill = cellFill(labeller, tr.box);
+      const SliceStats st = toothStats(labeller, tr, l, out.columns, out.rows);
+      const size_t before = tr.area.size() >= 2 ? tr.area[tr.area.size() - 2] : 0;
+      // Below a crown's widest level its area holds still; the base arriving makes it jump.
+      const bool jumped = tr.steady >= 2 && static_cast<double>(st.area) > options.faceJump * static_cast<double>(before);
+      const bool face = tr.seen && (lastSlice || jumped || fill.plaster >= options.faceFill ||
+                                    fill.unclaimed >= options.faceUnclaimed);
+      if (face) {
+        labeller.forEach(tr.box, [&](int, int, size_t p) { cur[p] = cur[p] == l ? 0 : cur[p]; });
+        tr.active = false;
+        tr.faceSlice = k;
+        // Slices just above the face whose area jumped hold the sloping face, not the crown.
+        for (int back = 0; back < options.maxFaceSlope && step >= static_cast<size_t>(back) + 2; ++back) {
+          const size_t s = step - 1 - static_cast<size_t>(back);
+          if (!(static_cast<double>(tr.area[s]) > options.faceJump * static_cast<double>(tr.area[s - 1]))) break;
+          uint8_t* old = stored(order[s]);
+          for (size_t p = 0; p < sliceVoxels; ++p) old[p] = old[p] == l ? 0 : old[p];
+          tr.area[s] = 0;
+        }
+        continue;
+      }
+      tr.area.back() = st.area;
+      if (st.area == 0) continue;
+      tr.seen = true;
+      const double change = std::abs(static_cast<double>(st.area) - static_cast<double>(before));
+      tr.steady = before > 0 && change <= options.steadyChange * static_cast<double>(before) ? tr.steady + 1 : 0;
+      if (st.leaves && tr.hasCentroid) {
+        tr.di += st.ci - tr.ci, tr.dj += st.cj - tr.cj;
+        tr.reanchored = true;
+      }
+      tr.ci = st.ci, tr.cj = st.cj, tr.hasCentroid = true;
+    }
+    std::copy(cur.begin(), cur.end(), stored(k));
+    labeller.endSlice();
+  }
+
+  for (const Track& tr : tracks) {
+    ToothRegion r;
+    r.fdi = tr.fdi;
+    r.faceSlice = tr.faceSlice;
+    r.reanchored = tr.reanchored;
+    r.i0 = out.columns, r.j0 = out.rows;
+    out.teeth.push_back(r);
+  }
+  for (int k = out.firstSlice; k <= out.lastSlice; ++k) {
+    const uint8_t* s = stored(k);
+    for (int j = 0; j < out.rows; ++j)
+      for (int i = 0; i < out.columns; ++i) {
+        const uint8_t l = s[static_cast<size_t>(j) * static_cast<size_t>(out.columns) + static_cast<size_t>(i)];
+        if (l == 0) continue;
+        ToothRegion& r = out.teeth[static_cast<size_t>(l - 1)];
+        if (r.voxels++ == 0) r.firstSlice = k;
+        r.lastSlice = k;
+        r.i0 = std::min(r.i0, i), r.i1 = std::max(r.i1, i + 1);
+        r.j0 = std::min(r.j0, j), r.j1 = std::max(r.j1, j + 1);
+      }
+  }
+  return out;
+}
+
+}  // namespace divitor::ortho

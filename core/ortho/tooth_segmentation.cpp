@@ -1,0 +1,153 @@
+#include "core/ortho/tooth_segmentation.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <string>
+#include <thread>
+
+#include "core/contour/automatic_threshold.h"
+#include "core/error/error.h"
+#include "core/mesh/validation.h"
+#include "core/ortho/tooth_grid.h"
+#include "core/surface/volume_surface.h"
+
+namespace divitor::ortho {
+
+namespace {
+
+constexpr int16_t kAirHu = -1024;
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+int plasterThreshold(const Volume& volume, const TeethOptions& options) {
+  if (options.thresholdHu) {
+    if (!std::isfinite(*options.thresholdHu) || *options.thresholdHu < -1024 || *options.thresholdHu > 3071)
+      throwBadInput("teeth", "threshold must be in [-1024, 3071] HU");
+    return static_cast<int>(std::ceil(*options.thresholdHu));
+  }
+  return static_cast<int>(std::ceil(contour::automaticThreshold(volume, "teeth")));
+}
+
+// The tooth's voxels in a box one voxel larger all round, everything else air: its own
+// iso-surface is then the tooth alone, cut flat where it met a neighbour or the base.
+Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth) {
+  const ToothRegion& r = labels.teeth[tooth];
+  const uint8_t l = static_cast<uint8_t>(tooth + 1);
+  const int i0 = r.i0 - 1, j0 = r.j0 - 1, k0 = r.firstSlice - 1;
+  Volume v;
+  v.size = {r.i1 - r.i0 + 2, r.j1 - r.j0 + 2, r.lastSlice - r.firstSlice + 3};
+  v.spacing = volume.spacing;
+  v.axes = volume.axes;
+  v.origin = volume.toPatient(i0, j0, k0);
+  v.hu.assign(v.voxelCount(), kAirHu);
+  for (int k = r.firstSlice; k <= r.lastSlice; ++k)
+    for (int j = std::max(0, j0); j < std::min(volume.size[1], j0 + v.size[1]); ++j)
+      for (int i = std::max(0, i0); i < std::min(volume.size[0], i0 + v.size[0]); ++i)
+        if (labels.at(i, j, k) == l) v.hu[v.index(i - i0, j - j0, k - k0)] = volume.at(i, j, k);
+  return v;
+}
+
+void meshTeeth(const Volume& volume, const ToothLabels& labels, int plasterHu, int threads, TeethResult& result) {
+  std::vector<size_t> found;
+  for (size_t t = 0; t < labels.teeth.size(); ++t) {
+    if (labels.teeth[t].voxels > 0)
+      found.push_back(t);
+    else
+      result.missing.push_back(labels.teeth[t].fdi);
+  }
+  result.teeth.resize(found.size());
+  result.summary.resize(found.size());
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t n = next++; n < found.size(); n = next++) {
+      const size_t t = found[n];
+      surface::VolumeSurfaceOptions options;
+      options.contours.thresholdHu = plasterHu;  // iso plasterHu − 0.5: plaster = HU >= plasterHu
+      options.threads = 1;
+      const ToothRegion& r = labels.teeth[t];
+      ToothMesh& tooth = result.teeth[n];
+      tooth.fdi = r.fdi;
+      tooth.mesh = surface::surfaceFromVolume(toothVolume(volume, labels, t), options).mesh;
+      ValidationOptions check;
+      check.checkSelfIntersections = false;
+      ToothSummary& s = result.summary[n];
+      s = {r.fdi, r.voxels, tooth.mesh.triangles.size(), validateMesh(tooth.mesh, check).closed(),
+           r.firstSlice, r.lastSlice, r.faceSlice, r.reanchored};
+    }
+  };
+  const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
+  const size_t count = std::min(found.size(), static_cast<size_t>(threads > 0 ? static_cast<unsigned>(threads) : hardware));
+  std::vector<std::thread> pool;
+  for (size_t w = 1; w < count; ++w) pool.emplace_back(work);
+  work();
+  for (std::thread& th : pool) th.join();
+}
+
+Mesh labelledModel(const std::vector<ToothMesh>& teeth) {
+  Mesh model;
+  for (const ToothMesh& t : teeth) {
+    const uint32_t base = static_cast<uint32_t>(model.vertices.size());
+    model.vertices.insert(model.vertices.end(), t.mesh.vertices.begin(), t.mesh.vertices.end());
+    model.labels.insert(model.labels.end(), t.mesh.vertices.size(), t.fdi);
+    for (const Triangle& tri : t.mesh.triangles) model.triangles.push_back({tri[0] + base, tri[1] + base, tri[2] + base});
+  }
+  return model;
+}
+
+}  // namespace
+
+TeethResult segmentTeeth(const Volume& volume, batch::Arch jaw, const std::vector<batch::KeyImage>& grid,
+                         const TeethOptions& options) {
+  if (jaw == batch::Arch::Both)
+    throwUnsupported("teeth", "a series holding both arches: segment each arch's series on its own");
+  if (volume.size[2] < 3 || volume.hu.size() != volume.voxelCount())
+    throwBadInput("teeth", "the volume needs at least 3 slices");
+  validateToothGrid(grid, volume, jaw);
+  const auto t0 = std::chrono::steady_clock::now();
+  TeethResult result;
+  const int plasterHu = plasterThreshold(volume, options);
+  result.plasterHu = plasterHu;
+  result.levels = findCastLevels(volume, plasterHu, "teeth", options.levels);
+  result.grid = keyImagesOf(grid, jaw);
+  if (result.grid.empty()) {
+    result.grid.push_back(proposeToothGrid(volume, jaw, plasterHu, result.levels, options.proposal));
+    result.proposed = true;
+  }
+  std::set<int> keySlices;
+  for (const batch::KeyImage& key : result.grid) keySlices.insert(key.slice);
+  const auto cells = predictGrid(result.grid, volume.size[2]);
+  if (cells.size() > 254) throwBadInput("<tooth-grid>", "more than 254 teeth");
+  const ToothLabels labels = labelTeeth(volume, plasterHu, result.levels, cells, keySlices, options.labelling);
+  result.labelSeconds = secondsSince(t0);
+  const auto t1 = std::chrono::steady_clock::now();
+  meshTeeth(volume, labels, plasterHu, options.threads, result);
+  result.meshSeconds = secondsSince(t1);
+  if (result.teeth.empty())
+    throwBadInput(keyImageWhere(result.grid.front()), "no tooth found: no cell of the grid holds plaster of the crowns");
+  result.model = labelledModel(result.teeth);
+  return result;
+}
+
+Vec3 meshCentroid(const Mesh& mesh) {
+  if (mesh.vertices.empty()) return {};
+  const Vec3 o = mesh.vertices.front();  // tetrahedra from a near point: no cancellation far from 0
+  double volume6 = 0;
+  Vec3 sum{};
+  for (const Triangle& t : mesh.triangles) {
+    const Vec3 a = mesh.vertices[t[0]] - o, b = mesh.vertices[t[1]] - o, c = mesh.vertices[t[2]] - o;
+    const double v = dot(a, cross(b, c));
+    volume6 += v;
+    sum += (a + b + c) * v;
+  }
+  if (std::abs(volume6) > 1e-9) return o + sum / (4 * volume6);
+  Vec3 mean{};
+  for (const Vec3& p : mesh.vertices) mean += p;
+  return mean / static_cast<double>(mesh.vertices.size());
+}
+
+}  // namespace divitor::ortho
