@@ -103,6 +103,50 @@ TEST(ToothGridValidation, SegmentTeethReportsTheBadGrid) {
   EXPECT_THROW(segmentTeeth(v, Arch::Both, {}), Error);
 }
 
+// Volumes the teeth cannot come from: clear BadInput, never a crash.
+TEST(ToothGridErrors, VolumesWithoutCrowns) {
+  auto message = [](const Volume& v) -> std::string {
+    try {
+      segmentTeeth(v, Arch::Maxillary, {});
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::BadInput) << e.what();
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(message(airVolume(32, 32, 2)).find("at least 3 slices"), std::string::npos);
+  Volume empty = airVolume(32, 32, 8);
+  empty.hu.pop_back();
+  EXPECT_NE(message(empty).find("at least 3 slices"), std::string::npos);
+  // One grey value: no plaster to threshold.
+  EXPECT_FALSE(message(airVolume(32, 32, 8)).empty());
+  // A slab of plaster and nothing beyond it: no crowns.
+  Volume slab = airVolume(32, 32, 8);
+  for (int k = 2; k < 6; ++k)
+    for (int j = 4; j < 28; ++j)
+      for (int i = 4; i < 28; ++i) slab.hu[slab.index(i, j, k)] = 1800;
+  ortho::TeethOptions options;
+  options.thresholdHu = 400;
+  try {
+    segmentTeeth(slab, Arch::Maxillary, {}, options);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no crowns"), std::string::npos) << e.what();
+  }
+  // Crowns that do not follow an arch: one square block on the slab.
+  for (int k = 6; k < 8; ++k)
+    for (int j = 12; j < 20; ++j)
+      for (int i = 12; i < 20; ++i) slab.hu[slab.index(i, j, k)] = 1800;
+  try {
+    segmentTeeth(slab, Arch::Maxillary, {}, options);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("(proposed)"), std::string::npos) << e.what();
+  }
+  options.thresholdHu = 5000;
+  EXPECT_THROW(segmentTeeth(slab, Arch::Maxillary, {}, options), Error);
+}
+
 TEST(ToothGridNumbers, FdiOfJaw) {
   for (int q : {1, 2})
     for (int p = 1; p <= 8; ++p) {
