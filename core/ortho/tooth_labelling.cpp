@@ -29,8 +29,7 @@ PixelBox clipped(const CellRect& r, int columns, int rows) {
 struct Track {
   int fdi = 0;
   double di = 0, dj = 0;  // re-anchoring shift of the predicted cell, pixels
-  bool active = true, seen = false, hasCentroid = false, reanchored = false;
-  double ci = 0, cj = 0;  // centroid on the previous slice
+  bool active = true, seen = false, reanchored = false;
   int faceSlice = -1;
   int steady = 0;            // consecutive slices whose area held still
   int growthLimit = 1;       // pixels it may grow beyond its pixels of the slice above
@@ -232,28 +231,32 @@ class SliceLabeller {
 
 struct SliceStats {
   size_t area = 0;
-  double ci = 0, cj = 0;
-  bool leaves = false;  // the tooth's plaster runs over its cell's edge into unclaimed plaster
+  // How far the tooth's plaster runs on over each edge of its cell into unclaimed plaster
+  // (pixels, at most its growth limit): where it leaves its cell.
+  int overLeft = 0, overRight = 0, overTop = 0, overBottom = 0;
+  bool leaves() const { return overLeft + overRight + overTop + overBottom > 0; }
 };
 
 SliceStats toothStats(const SliceLabeller& s, const Track& t, uint8_t l, int columns, int rows) {
   SliceStats st;
   const auto& cur = s.current();
   const PixelBox& b = t.box;
-  double si = 0, sj = 0;
+  auto run = [&](int i, int j, int di, int dj) {
+    int n = 0;
+    for (i += di, j += dj; n < t.growthLimit && i >= 0 && j >= 0 && i < columns && j < rows; i += di, j += dj, ++n) {
+      const size_t q = s.index(i, j);
+      if (cur[q] != 0 || !s.plaster(q)) break;
+    }
+    return n;
+  };
   s.forEach(b, [&](int i, int j, size_t p) {
     if (cur[p] != l) return;
-    ++st.area, si += i, sj += j;
-    auto outside = [&](int oi, int oj) {
-      if (oi < 0 || oj < 0 || oi >= columns || oj >= rows) return false;
-      const size_t q = s.index(oi, oj);
-      return cur[q] == 0 && s.plaster(q);
-    };
-    if ((i == b.i0 && outside(i - 1, j)) || (i == b.i1 - 1 && outside(i + 1, j)) ||
-        (j == b.j0 && outside(i, j - 1)) || (j == b.j1 - 1 && outside(i, j + 1)))
-      st.leaves = true;
+    ++st.area;
+    if (i == b.i0) st.overLeft = std::max(st.overLeft, run(i, j, -1, 0));
+    if (i == b.i1 - 1) st.overRight = std::max(st.overRight, run(i, j, 1, 0));
+    if (j == b.j0) st.overTop = std::max(st.overTop, run(i, j, 0, -1));
+    if (j == b.j1 - 1) st.overBottom = std::max(st.overBottom, run(i, j, 0, 1));
   });
-  if (st.area > 0) st.ci = si / static_cast<double>(st.area), st.cj = sj / static_cast<double>(st.area);
   return st;
 }
 
@@ -352,11 +355,10 @@ ToothLabels labelTeeth(const Volume& volume, int plasterHu, const CastLevels& le
       tr.seen = true;
       const double change = std::abs(static_cast<double>(st.area) - static_cast<double>(before));
       tr.steady = before > 0 && change <= options.steadyChange * static_cast<double>(before) ? tr.steady + 1 : 0;
-      if (st.leaves && tr.hasCentroid) {
-        tr.di += st.ci - tr.ci, tr.dj += st.cj - tr.cj;
+      if (st.leaves()) {  // the cell moves on by the plaster's overflow, for the next slice
+        tr.di += st.overRight - st.overLeft, tr.dj += st.overBottom - st.overTop;
         tr.reanchored = true;
       }
-      tr.ci = st.ci, tr.cj = st.cj, tr.hasCentroid = true;
     }
     std::copy(cur.begin(), cur.end(), stored(k));
     labeller.endSlice();

@@ -8,8 +8,9 @@
 //    still), so the teeth separated near their tips stay apart where they touch lower down;
 //  - plaster that no tooth reaches and that touches neither a tooth nor the cells' edge (a
 //    new cusp or tip) goes to the cell whose centre is nearest its centroid;
-//  - re-anchoring: when a tooth's plaster runs out of its cell into unclaimed plaster, the
-//    cell follows the plaster's centroid from slice to slice; a key image resets it;
+//  - re-anchoring: when a tooth's plaster runs on over an edge of its cell into unclaimed
+//    plaster, the cell moves by that overflow (at most the tooth's growth limit) for the
+//    next slice, following a leaning tooth; a key image resets it;
 //  - the base face (gingival level): the slice where the tooth's area jumps after holding
 //    still (below the crown's widest level), where the plaster fills the tooth's cell, or
 //    where plaster no tooth could claim covers a share of it (the base beside the crown);

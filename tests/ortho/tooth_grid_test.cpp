@@ -2,6 +2,7 @@
 // and the cell) and the prediction of the cells for every slice.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 
 #include "core/error/error.h"
@@ -145,6 +146,43 @@ TEST(ToothGridErrors, VolumesWithoutCrowns) {
   }
   options.thresholdHu = 5000;
   EXPECT_THROW(segmentTeeth(slab, Arch::Maxillary, {}, options), Error);
+}
+
+// A crown leaning out of its cell: the cell follows the plaster (re-anchoring) and the
+// whole crown is kept, down to the base face where it stops.
+TEST(ToothGridReanchoring, LeaningCrownIsFollowedOutOfItsCell) {
+  Volume v = airVolume(64, 64, 40);
+  for (int k = 0; k < 10; ++k)  // the base slab
+    for (int j = 2; j < 62; ++j)
+      for (int i = 2; i < 62; ++i) v.hu[v.index(i, j, k)] = 1800;
+  size_t crown = 0;
+  for (int k = 10; k < 36; ++k) {  // a disc of radius 7 px leaning 0.4 px a slice along i
+    const double ci = 20 + 0.4 * (k - 10), cj = 30;
+    for (int j = 0; j < 64; ++j)
+      for (int i = 0; i < 64; ++i)
+        if ((i - ci) * (i - ci) + (j - cj) * (j - cj) <= 49) {
+          v.hu[v.index(i, j, k)] = 1800;
+          ++crown;
+        }
+  }
+  // The cell is set at the tip (slice 35, disc centre i = 30) and reaches i = 20..41: the
+  // crown's foot (centre i = 20, from i = 13) lies outside it.
+  const std::vector<KeyImage> grid{{Arch::Mandible, 35, {{31, 20, 20, 22, 21}}}};
+  TeethOptions options;
+  options.thresholdHu = 400;
+  const TeethResult r = segmentTeeth(v, Arch::Mandible, grid, options);
+  ASSERT_EQ(r.teeth.size(), 1u);
+  ASSERT_EQ(r.summary.size(), 1u);
+  EXPECT_TRUE(r.summary[0].reanchored);
+  EXPECT_EQ(r.summary[0].firstSlice, 10);
+  EXPECT_EQ(r.summary[0].lastSlice, 35);
+  EXPECT_EQ(r.summary[0].faceSlice, 9);
+  EXPECT_NEAR(static_cast<double>(r.summary[0].voxels), static_cast<double>(crown), 0.02 * static_cast<double>(crown));
+  EXPECT_TRUE(r.summary[0].closed);
+  // Its mesh reaches the foot of the crown, outside the key image's cell.
+  double lowest = 1e9;
+  for (const Vec3& p : r.teeth[0].mesh.vertices) lowest = std::min(lowest, p.x / 0.4);
+  EXPECT_LT(lowest, 14.5);
 }
 
 TEST(ToothGridNumbers, FdiOfJaw) {
