@@ -23,18 +23,6 @@ std::string toothName(int fdi) { return "tooth " + std::to_string(fdi); }
 // quadrant 2 (3) from the central incisor distally.
 int archOrderKey(int fdi) { return (fdi / 10 == 1 || fdi / 10 == 4) ? -(fdi % 10) : fdi % 10; }
 
-Vec3 surfaceCentroid(const Mesh& m) {
-  Vec3 sum{};
-  double area = 0;
-  for (const Triangle& t : m.triangles) {
-    const Vec3 a = m.vertices[t[0]], b = m.vertices[t[1]], c = m.vertices[t[2]];
-    const double ar = 0.5 * norm(cross(b - a, c - a));
-    sum += (a + b + c) / 3.0 * ar;
-    area += ar;
-  }
-  return area > 0 ? sum / area : m.vertices.front();
-}
-
 Vec3 inPlane(Vec3 v, Vec3 crown) { return v - crown * dot(v, crown); }
 
 Measurement absent(std::string name, std::string arch, int fdi, std::string unit, std::string reason) {

@@ -26,18 +26,6 @@ TriangleGeometry triangleGeometry(const Mesh& m, const Triangle& t) {
   return {(a + b + c) / 3.0, cross(b - a, c - a) * 0.5};
 }
 
-Vec3 surfaceCentroid(const Mesh& m) {
-  Vec3 sum{};
-  double area = 0;
-  for (const Triangle& t : m.triangles) {
-    const TriangleGeometry g = triangleGeometry(m, t);
-    const double a = norm(g.areaNormal);
-    sum += g.centroid * a;
-    area += a;
-  }
-  return area > 0 ? sum / area : m.vertices.front();
-}
-
 // Eigenvector of the smallest eigenvalue of a symmetric 3x3 matrix (cyclic Jacobi), and
 // the two largest eigenvalues.
 struct SmallestAxis {
@@ -84,16 +72,34 @@ struct CervicalCut {
   double area = 0;
 };
 
+// One tooth's triangles, computed once for all the fitting passes.
+struct ToothFaces {
+  std::vector<TriangleGeometry> faces;
+  std::vector<double> areas;
+  const Mesh* mesh = nullptr;
+};
+
+ToothFaces toothFaces(const Mesh& m) {
+  ToothFaces f;
+  f.mesh = &m;
+  f.faces.reserve(m.triangles.size());
+  for (const Triangle& t : m.triangles) {
+    f.faces.push_back(triangleGeometry(m, t));
+    f.areas.push_back(norm(f.faces.back().areaNormal));
+  }
+  return f;
+}
+
 // The faces of one tooth's mesh facing away from the crown near its lowest point.
-CervicalCut cervicalCut(const Mesh& m, Vec3 crown) {
+CervicalCut cervicalCut(const ToothFaces& f, Vec3 crown) {
   double lowest = std::numeric_limits<double>::max();
-  for (const Vec3& p : m.vertices) lowest = std::min(lowest, dot(p, crown));
+  for (const Vec3& p : f.mesh->vertices) lowest = std::min(lowest, dot(p, crown));
   const double cosMax = std::cos(kCervicalMaxTiltDeg * 3.14159265358979323846 / 180);
   CervicalCut cut;
   Vec3 weighted{};
-  for (const Triangle& t : m.triangles) {
-    const TriangleGeometry g = triangleGeometry(m, t);
-    const double a = norm(g.areaNormal);
+  for (size_t i = 0; i < f.faces.size(); ++i) {
+    const TriangleGeometry& g = f.faces[i];
+    const double a = f.areas[i];
     if (a <= 0 || dot(g.areaNormal, crown) > -cosMax * a) continue;
     if (dot(g.centroid, crown) > lowest + kCervicalBand) continue;
     weighted += g.centroid * a;
@@ -105,11 +111,11 @@ CervicalCut cervicalCut(const Mesh& m, Vec3 crown) {
 }
 
 // One fitting pass: the new axis from the cervical cuts seen along `crown`.
-std::optional<Vec3> refitAxis(const std::vector<ToothMesh>& teeth, Vec3 crown, bool& byPlane) {
+std::optional<Vec3> refitAxis(const std::vector<ToothFaces>& teeth, Vec3 crown, bool& byPlane) {
   std::vector<CervicalCut> cuts;
   Vec3 normalSum{};
-  for (const ToothMesh& t : teeth) {
-    const CervicalCut c = cervicalCut(t.mesh, crown);
+  for (const ToothFaces& t : teeth) {
+    const CervicalCut c = cervicalCut(t, crown);
     if (c.area <= 0) continue;
     cuts.push_back(c);
     normalSum += c.areaNormal;
@@ -140,6 +146,18 @@ std::optional<Vec3> refitAxis(const std::vector<ToothMesh>& teeth, Vec3 crown, b
 
 }  // namespace
 
+Vec3 surfaceCentroid(const Mesh& m) {
+  Vec3 sum{};
+  double area = 0;
+  for (const Triangle& t : m.triangles) {
+    const TriangleGeometry g = triangleGeometry(m, t);
+    const double a = norm(g.areaNormal);
+    sum += g.centroid * a;
+    area += a;
+  }
+  return area > 0 ? sum / area : m.vertices.front();
+}
+
 Vec3 crownSide(const std::vector<ToothMesh>& teeth, Vec3 axis) {
   axis = normalized(axis);
   double balance = 0;
@@ -165,9 +183,11 @@ OcclusalAxis fitOcclusalAxis(const std::vector<ToothMesh>& teeth, std::optional<
     return out;
   }
   Vec3 crown = crownSide(teeth, {0, 0, 1});
+  std::vector<ToothFaces> faces;
+  for (const ToothMesh& t : teeth) faces.push_back(toothFaces(t.mesh));
   bool byPlane = false;
   for (int pass = 1; pass <= kMaxPasses; ++pass) {
-    const std::optional<Vec3> next = refitAxis(teeth, crown, byPlane);
+    const std::optional<Vec3> next = refitAxis(faces, crown, byPlane);
     out.iterations = pass;
     if (!next) break;
     const double change = norm(*next - crown);

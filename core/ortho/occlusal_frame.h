@@ -19,6 +19,10 @@ struct OcclusalAxis {
   int iterations = 0;   // fitting passes
 };
 
+// Area-weighted centroid of a mesh's surface (its first vertex when the area is 0).
+// Pre: the mesh has vertices.
+Vec3 surfaceCentroid(const Mesh& mesh);
+
 // The crown side of an axis: a crown narrows towards its tip, so its surface centroid lies
 // nearer its cervical end. Returns +axis or -axis. Pre: axis non-zero, teeth non-empty.
 Vec3 crownSide(const std::vector<ToothMesh>& teeth, Vec3 axis);

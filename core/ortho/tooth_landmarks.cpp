@@ -14,7 +14,9 @@ constexpr double kHighest = std::numeric_limits<double>::max();
 
 int position(int fdi) { return fdi % 10; }
 
-// The summit over the vertices with keep[v]: heights[v] is each vertex along the direction.
+// Summit of a surface region: the area centroid of the triangles whose corners (all with
+// keep[v], when given) lie within `depth` below the highest such corner along `up`, set at
+// that height (the highest vertex alone wanders over a flat cusp). heights[v] = vertex v along up.
 std::optional<Vec3> summitOf(const Mesh& mesh, Vec3 up, const std::vector<double>& heights, const std::vector<char>* keep,
                              double depth) {
   double top = kLowest;
@@ -45,12 +47,6 @@ std::vector<double> heightsAlong(const Mesh& mesh, Vec3 dir) {
 }
 
 }  // namespace
-
-std::optional<Vec3> surfaceSummit(const Mesh& mesh, Vec3 up, double depth, const std::function<bool(Vec3)>& inRegion) {
-  std::vector<char> keep(mesh.vertices.size());
-  for (size_t v = 0; v < keep.size(); ++v) keep[v] = inRegion(mesh.vertices[v]);
-  return summitOf(mesh, up, heightsAlong(mesh, up), &keep, depth);
-}
 
 ToothLandmarks toothLandmarks(int fdi, const Mesh& mesh, const ToothDirections& d) {
   ToothLandmarks t;

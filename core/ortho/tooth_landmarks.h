@@ -2,7 +2,6 @@
 // The landmarks of one segmented crown, found on its mesh in the tooth's own directions
 // (occlusal_frame.h): contact points, the extremes across the arch, the cervical level,
 // the highest point and the cusp tips the arch measurements need.
-#include <functional>
 #include <optional>
 
 #include "core/mesh/mesh.h"
@@ -31,12 +30,6 @@ struct ToothLandmarks {
   // The distances between the extreme planes (the mesh's extent) along distal, buccal, crown.
   double mesiodistalWidth = 0, vestibulolingualWidth = 0, crownHeight = 0;  // mm
 };
-
-// Summit of a surface region: the area centroid of the triangles whose corners all lie
-// within `depth` mm below the highest corner along `up`, set at that highest height
-// (robust to the facets: the highest vertex alone wanders over a flat cusp).
-// `inRegion` selects the points considered. nullopt when no triangle qualifies.
-std::optional<Vec3> surfaceSummit(const Mesh& mesh, Vec3 up, double depth, const std::function<bool(Vec3)>& inRegion);
 
 // Pre: the mesh has vertices and triangles; directions unit and perpendicular.
 ToothLandmarks toothLandmarks(int fdi, const Mesh& mesh, const ToothDirections& directions);

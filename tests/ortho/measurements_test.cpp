@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -134,17 +134,18 @@ void checkArch(Jaw jaw, double tiltX, double tiltY, bool giveAxis,
   const OracleArch a = testing::oracleArch(testing::phantomLayout(ExamMode::SingleJaw, jaw, tiltX, tiltY), jaw, 0.2, kind);
   MeasureOptions o;
   if (giveAxis) o.occlusalAxis = -a.crownDirection();  // either sign will do
-  const auto start = std::chrono::steady_clock::now();
+  // CPU time (measureArch runs on the calling thread): the shared machine's load does not count.
+  const std::clock_t start = std::clock();
   const ArchMeasurements m = measureArch(a.teeth, archOf(jaw), o);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
   EXPECT_LT(seconds, 1.0);
   EXPECT_LT(angleDeg(m.axis.crown, a.crownDirection()), giveAxis ? 1e-9 : 0.25) << m.axis.source;
   const Errors e = checkTeeth(m, a);
   checkArchValues(m, a);
-  std::printf("%s%s tilt (%g, %g)%s: axis %.4f deg off (%s); max error MD %.3f, VL %.3f, crown height %.3f, contact %.3f, "
+  std::printf("%s%s tilt (%g, %g)%s: axis %.4f deg off (%s, %d passes); max error MD %.3f, VL %.3f, crown height %.3f, contact %.3f, "
               "centre %.3f mm; %.3f s\n",
               kind == testing::OracleMesh::Analytic ? "" : "reconstructed ", phantom::jawName(jaw), tiltX, tiltY, giveAxis ? " axis given" : "", angleDeg(m.axis.crown, a.crownDirection()),
-              m.axis.source.c_str(), e.md, e.vl, e.height, e.contact, e.centre, seconds);
+              m.axis.source.c_str(), m.axis.iterations, e.md, e.vl, e.height, e.contact, e.centre, seconds);
 }
 
 TEST(Measurements, MaxillaryUprightMatchesGroundTruth) { checkArch(Jaw::Maxillary, 0, 0, false); }
