@@ -27,6 +27,21 @@ bool crossesLoop(const std::vector<Vec2>& loop, Vec2 a, Vec2 b, int skipA, int s
   return false;
 }
 
+// The chord, less `margin` at each end (where children come close to the father it
+// starts on), crosses a child's boundary: a cheap test before the overlap areas that
+// measure how much it cuts off.
+bool crossesChildren(Vec2 a, Vec2 b, const std::vector<int>& children, const std::vector<contour::Region>& regions,
+                     double margin) {
+  const double len = norm(b - a);
+  if (len <= 4 * margin) return false;
+  const Vec2 u = (b - a) * (1.0 / len);
+  const Vec2 a2 = a + u * (2 * margin), b2 = b - u * (2 * margin);
+  for (const int c : children)
+    for (const auto* loop : regions[static_cast<size_t>(c)])
+      if (crossesLoop(*loop, a2, b2, -1, -1)) return true;
+  return false;
+}
+
 }  // namespace
 
 bool chordInside(const std::vector<Vec2>& loop, int i, int j, const std::vector<const std::vector<Vec2>*>& obstacles) {
@@ -104,6 +119,8 @@ std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int
   if (a == b || std::min(gap, n - gap) < 2) return std::nullopt;
   const std::vector<Vec2> poly = pointsOf(piece, points);
   if (!chordInside(poly, a, b, obstacles)) return std::nullopt;
+  if (strayWidth < 1e299 && crossesChildren(poly[static_cast<size_t>(a)], poly[static_cast<size_t>(b)], children, regions, lineSpacing))
+    return std::nullopt;
   const size_t before = points.size();
   auto [first, second] = cutLoop(piece, a, b, points, chordSpacing);
   const std::vector<std::vector<Vec2>> parts{pointsOf(first, points), pointsOf(second, points)};

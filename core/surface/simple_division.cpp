@@ -41,7 +41,19 @@ std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::v
         const int a = inRoi[x], b = inRoi[y];
         chords.push_back({norm(poly[static_cast<size_t>(a)] - poly[static_cast<size_t>(b)]), {a, b}});
       }
-    std::sort(chords.begin(), chords.end());
+    // Each separating try costs overlap areas of every child; past the shortest few
+    // hundred chords a larger region finds the cut sooner than longer chords in this one
+    // (a complex division of a base into 14 crowns otherwise tries every pair, for
+    // minutes). The stricter passes reject chords through a child cheaply first
+    // (trySeparatingCut), so they look at every chord: the one between the children is
+    // often not among the shortest.
+    constexpr size_t kMaxChordTries = 256;
+    if (strayWidth >= 1e299 && chords.size() > kMaxChordTries) {
+      std::partial_sort(chords.begin(), chords.begin() + kMaxChordTries, chords.end());
+      chords.resize(kMaxChordTries);
+    } else {
+      std::sort(chords.begin(), chords.end());
+    }
     for (const auto& [len, ab] : chords)
       if (auto cut = trySeparatingCut(piece, ab.first, ab.second, points, obstacles, children, regions, o.chordSpacing, o.lineSpacing,
                                       strayWidth))

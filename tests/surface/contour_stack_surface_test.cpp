@@ -177,6 +177,37 @@ TEST(ContourStackSurface, FallbackIntermediateContourKeepsTheSurfaceClosed) {
   }
 }
 
+TEST(ContourStackSurface, CapsAndStepRingsGoWhereTheFaceEstimateSaysAndStayClosed) {
+  // A wide disc (layers 0–4) under a narrow one (layers 5–9): with an estimate of 0.3 mm,
+  // the caps stand 0.3 beyond the first and last layers on vertical walls and the ring
+  // between the discs lies 0.3 above layer 4 instead of at mid-height.
+  const auto c = stackOf([](Vec2 p, double z) { return disc(p, {0, 0}, z < 4.5 ? 12 : 5); }, 10);
+  StackSurfaceOptions o;
+  int calls = 0;
+  o.faceOffset = [&](const contour::Region&, double, int) {
+    ++calls;
+    return 0.3;
+  };
+  const StackSurface s = surfaceFromContours(c, o);
+  const MeshReport r = checkClosed(s, 1);
+  const double big = layerArea(c.layers[0]), small = layerArea(c.layers[9]);
+  // Walls are vertical everywhere: the big disc from −0.3 to 4.3, the small one from 4.3 to 9.3.
+  EXPECT_NEAR(r.volume, big * 4.6 + small * 5.0, 0.002 * (big * 4.6 + small * 5.0));
+  double ringZ = -1;
+  for (const Vec3& v : s.mesh.vertices)
+    if (std::abs(v.z - 4.3) < 1e-9) ringZ = v.z;
+  EXPECT_EQ(ringZ, 4.3);
+  EXPECT_GE(calls, 3);  // two caps and the ring
+  // The first and last layers' caps: the lowest and highest vertices.
+  double lo = 1e9, hi = -1e9;
+  for (const Vec3& v : s.mesh.vertices) {
+    lo = std::min(lo, v.z);
+    hi = std::max(hi, v.z);
+  }
+  EXPECT_NEAR(lo, -0.3, 1e-12);
+  EXPECT_NEAR(hi, 9.3, 1e-12);
+}
+
 TEST(ContourStackSurface, EmptyContainerGivesEmptyMesh) {
   const StackSurface s = surfaceFromContours({});
   EXPECT_TRUE(s.mesh.triangles.empty());

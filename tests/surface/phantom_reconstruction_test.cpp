@@ -41,7 +41,8 @@ Scored reconstructPhantom(phantom::Jaw jaw, double tiltX) {
   return s;
 }
 
-// What holds today on the 256² phantom (0.4 mm voxels).
+// Closed, oriented, one cast and its needle, and no worse than a looser bound (the goal
+// itself is checked below).
 void expectClosedAndClose(const Scored& s) {
   EXPECT_TRUE(s.report.closed()) << s.report.describe();
   EXPECT_TRUE(s.report.manifold()) << s.report.describe();
@@ -54,19 +55,36 @@ void expectClosedAndClose(const Scored& s) {
   EXPECT_LE(s.distance.symmetric.p95, 2.5 * s.voxel);
 }
 
-// The goal. Not met yet on the 256² phantom (mean ≈ 0.45 voxel, p95 ≈ 1.0–2.3
-// voxels, and tens of self-intersecting face pairs where touching teeth merge into the
-// base); run with --gtest_also_run_disabled_tests to see the figures.
-void expectGoal(const Scored& s) {
-  EXPECT_EQ(s.report.selfIntersectingPairs.value_or(1), 0u) << s.report.describe();
+// The goal: mean symmetric distance <= 0.4 voxel, 95th percentile <= 1 voxel, no
+// self-intersection.
+void expectAccuracyGoal(const Scored& s) {
   EXPECT_LE(s.distance.symmetric.mean, 0.4 * s.voxel);
   EXPECT_LE(s.distance.symmetric.p95, 1.0 * s.voxel);
+}
+void expectNoSelfIntersection(const Scored& s) {
+  EXPECT_EQ(s.report.selfIntersectingPairs.value_or(1), 0u) << s.report.describe();
 }
 
 TEST(PhantomReconstruction, MaxillaryIsClosedAndClose) { expectClosedAndClose(reconstructPhantom(phantom::Jaw::Maxillary, 0)); }
 TEST(PhantomReconstruction, MandibleIsClosedAndClose) { expectClosedAndClose(reconstructPhantom(phantom::Jaw::Mandible, 0)); }
 TEST(PhantomReconstruction, TiltedBoxIsClosedAndClose) { expectClosedAndClose(reconstructPhantom(phantom::Jaw::Maxillary, 6)); }
-TEST(PhantomReconstruction, DISABLED_MaxillaryMeetsTheAccuracyGoal) { expectGoal(reconstructPhantom(phantom::Jaw::Maxillary, 0)); }
+TEST(PhantomReconstruction, MaxillaryMeetsTheAccuracyGoal) {
+  const Scored s = reconstructPhantom(phantom::Jaw::Maxillary, 0);
+  expectAccuracyGoal(s);
+  expectNoSelfIntersection(s);
+}
+TEST(PhantomReconstruction, MandibleMeetsTheDistanceGoal) { expectAccuracyGoal(reconstructPhantom(phantom::Jaw::Mandible, 0)); }
+TEST(PhantomReconstruction, TiltedBoxMeetsTheDistanceGoal) { expectAccuracyGoal(reconstructPhantom(phantom::Jaw::Maxillary, 6)); }
+// Not met yet: the mandible keeps 14 and the tilted box 5 self-intersecting face pairs,
+// ruled bands from a contour without a notch to one with a deep, narrow notch between
+// two crowns about to separate (both walls of the notch fan to the same few points).
+// Run with --gtest_also_run_disabled_tests to see them.
+TEST(PhantomReconstruction, DISABLED_MandibleHasNoSelfIntersection) {
+  expectNoSelfIntersection(reconstructPhantom(phantom::Jaw::Mandible, 0));
+}
+TEST(PhantomReconstruction, DISABLED_TiltedBoxHasNoSelfIntersection) {
+  expectNoSelfIntersection(reconstructPhantom(phantom::Jaw::Maxillary, 6));
+}
 
 }  // namespace
 }  // namespace divitor::surface

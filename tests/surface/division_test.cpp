@@ -1,0 +1,113 @@
+// Division chords pass between the children: the shortest separating chord near the
+// children's closest points may run through the big child (a tooth chain merging into the
+// base beside a needle mark), which would band part of it to the wrong child.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/contour/contour.h"
+#include "core/contour/polygon_overlap.h"
+#include "core/surface/complex_division.h"
+#include "core/surface/simple_division.h"
+
+namespace divitor::surface {
+namespace {
+
+// The polygon through `corners` with points about `step` apart on its edges.
+std::vector<Vec2> outline(const std::vector<Vec2>& corners, double step) {
+  std::vector<Vec2> out;
+  for (size_t i = 0; i < corners.size(); ++i) {
+    const Vec2 a = corners[i], b = corners[(i + 1) % corners.size()];
+    const int n = std::max(1, static_cast<int>(std::lround(norm(b - a) / step)));
+    for (int k = 0; k < n; ++k) out.push_back(a + (b - a) * (static_cast<double>(k) / n));
+  }
+  return out;
+}
+
+std::vector<Vec2> rectangle(double x0, double y0, double x1, double y1, double step) {
+  return outline({{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, step);
+}
+
+std::vector<Vec2> circle(Vec2 c, double r, int n) {
+  std::vector<Vec2> out;
+  for (int k = 0; k < n; ++k) {
+    const double a = 2 * 3.14159265358979 * k / n;
+    out.push_back(c + Vec2{r * std::cos(a), r * std::sin(a)});
+  }
+  return out;
+}
+
+// Each part holds all of its child's area.
+void expectChildrenWhole(const Division& d, const std::vector<std::vector<Vec2>>& children) {
+  ASSERT_EQ(d.parts.size(), children.size());
+  for (size_t k = 0; k < d.parts.size(); ++k) {
+    const std::vector<Vec2> part = pointsOf(d.parts[k], d.points);
+    const auto& child = children[static_cast<size_t>(d.childOfPart[k])];
+    const double inside = contour::overlapArea(part, child, 0.05);
+    EXPECT_NEAR(inside, std::abs(contour::orientedArea(child)), 0.02 * std::abs(contour::orientedArea(child))) << "part " << k;
+  }
+}
+
+TEST(Division, ChordPassesBetweenABigChildAndASmallOne) {
+  // Base 40 mm long, 10 mm wide at the left widening to 12 at the right; a chain 2..30
+  // and a needle at x 33.5: the shortest chords across the base within the region of
+  // interest lie over the chain's end and cut it.
+  const auto father = outline({{0, 0}, {40, 0}, {40, 12}, {0, 10}}, 1.0);
+  const std::vector<std::vector<Vec2>> children{rectangle(2, 2, 30, 8, 0.5), circle({33.5, 5}, 0.6, 12)};
+  DivisionOptions o;
+  o.chordSpacing = o.lineSpacing = 0.25;
+  const auto d = simpleDivision(father, {}, {{&children[0]}, {&children[1]}}, o);
+  ASSERT_TRUE(d.has_value());
+  expectChildrenWhole(*d, children);
+}
+
+TEST(Division, NecksOfATouchingChainCutBetweenItsTeeth) {
+  // Five discs touching in a row (the father) over three children: the first two teeth
+  // still joined, then the third alone, then the last two joined. The narrowest necks are
+  // all alike; only those between the children leave each child whole.
+  std::vector<Vec2> father;
+  {
+    // The union of five discs of radius 3 at x = 0, 5.6, ..., as a polar-free outline:
+    // walk the upper arcs left to right, the lower arcs right to left.
+    const double r = 3, step = 5.6;
+    for (int t = 0; t < 5; ++t)
+      for (int k = 0; k <= 20; ++k) {
+        const double a = 3.14159265358979 * (1 - k / 20.0);
+        const Vec2 p{t * step + r * std::cos(a), r * std::sin(a)};
+        if ((t > 0 && p.x < t * step - step / 2) || (t < 4 && p.x > t * step + step / 2)) continue;
+        father.push_back(p);
+      }
+    for (int t = 4; t >= 0; --t)
+      for (int k = 0; k <= 20; ++k) {
+        const double a = 3.14159265358979 * (k / 20.0);
+        const Vec2 p{t * step + r * std::cos(a), -r * std::sin(a)};
+        if ((t > 0 && p.x < t * step - step / 2) || (t < 4 && p.x > t * step + step / 2)) continue;
+        father.push_back(p);
+      }
+  }
+  std::reverse(father.begin(), father.end());  // the walk above runs clockwise
+  ASSERT_GT(contour::orientedArea(father), 0);
+  auto capsule = [](double xa, double xb, double r) {
+    std::vector<Vec2> out;
+    for (int k = 0; k <= 16; ++k) {
+      const double a = -3.14159265358979 / 2 + 3.14159265358979 * k / 16;
+      out.push_back({xb + r * std::cos(a), r * std::sin(a)});
+    }
+    for (int k = 0; k <= 16; ++k) {
+      const double a = 3.14159265358979 / 2 + 3.14159265358979 * k / 16;
+      out.push_back({xa + r * std::cos(a), r * std::sin(a)});
+    }
+    return out;
+  };
+  // Capsules thinner than the necks (half-height 1.08), so each child lies inside the father.
+  const std::vector<std::vector<Vec2>> children{capsule(0, 5.6, 1.0), circle({11.2, 0}, 2.2, 24), capsule(16.8, 22.4, 1.0)};
+  DivisionOptions o;
+  o.chordSpacing = o.lineSpacing = 0.25;
+  const auto d = complexDivision(father, {}, {{&children[0]}, {&children[1]}, {&children[2]}}, o);
+  ASSERT_TRUE(d.has_value());
+  expectChildrenWhole(*d, children);
+}
+
+}  // namespace
+}  // namespace divitor::surface
