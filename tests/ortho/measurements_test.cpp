@@ -12,6 +12,7 @@
 
 #include "core/error/error.h"
 #include "core/ortho/measurements.h"
+#include "core/ortho/measurements_xml.h"
 #include "tests/ortho/measurement_fixture.h"
 
 namespace divitor::ortho {
@@ -226,6 +227,15 @@ TEST(Measurements, MissingCanineAndMolarGiveAbsentValuesWithReasons) {
     ASSERT_TRUE(b && !b->value);
     EXPECT_EQ(b->absentReason, std::string("teeth missing: 23") + (std::string(name) == "bolton-overall" ? ", 26" : ""));
   }
+  // The files: absent values carry the reason (CSV-quoted where it holds a comma), no value.
+  const std::string csv = measurementsCsv(e), xml = measurementsXml(e);
+  EXPECT_NE(csv.find("\r\nboth,,bolton-overall,,%,\"teeth missing: 23, 26\",\r\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\r\nmaxillary,,inter-canine-width,,mm,tooth 23 missing,\r\n"), std::string::npos);
+  EXPECT_NE(xml.find("<measurement name=\"inter-molar-width\" unit=\"mm\" absent=\"tooth 26 missing\" />"),
+            std::string::npos) << xml.substr(0, 2000);
+  EXPECT_NE(xml.find("<measurement name=\"bolton-overall\" unit=\"%\" absent=\"teeth missing: 23, 26\" />"),
+            std::string::npos);
+  EXPECT_EQ(xml.find("tooth=\"23\""), std::string::npos);
 }
 
 TEST(Measurements, MissingPremolarIsBridgedInTheArchLength) {
