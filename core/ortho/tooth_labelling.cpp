@@ -4,6 +4,7 @@
 #include <cmath>
 #include <queue>
 #include <limits>
+#include <map>
 
 namespace divitor::ortho {
 
@@ -32,6 +33,7 @@ struct Track {
   bool active = true, seen = false, reanchored = false;
   int faceSlice = -1;
   int steady = 0;            // consecutive slices whose area held still
+  bool settled = false;      // its area held still on 2 slices running: below its widest level
   int growthLimit = 1;       // pixels it may grow beyond its pixels of the slice above
   std::vector<size_t> area;  // per processed slice
   PixelBox box;              // this slice's cell
@@ -234,6 +236,8 @@ struct SliceStats {
   // How far the tooth's plaster runs on over each edge of its cell into unclaimed plaster
   // (pixels, at most its growth limit): where it leaves its cell.
   int overLeft = 0, overRight = 0, overTop = 0, overBottom = 0;
+  size_t outline = 0;  // its pixels next to a pixel of no tooth or another
+  size_t onBase = 0;   // ... of which next to unclaimed plaster inside its cell
   bool leaves() const { return overLeft + overRight + overTop + overBottom > 0; }
 };
 
@@ -252,6 +256,17 @@ SliceStats toothStats(const SliceLabeller& s, const Track& t, uint8_t l, int col
   s.forEach(b, [&](int i, int j, size_t p) {
     if (cur[p] != l) return;
     ++st.area;
+    bool edge = false, base = false;
+    auto look = [&](int ni, int nj) {
+      if (ni < 0 || nj < 0 || ni >= columns || nj >= rows) return;
+      const size_t q = s.index(ni, nj);
+      if (cur[q] == l) return;
+      edge = true;
+      if (cur[q] == 0 && b.contains(ni, nj) && s.plaster(q)) base = true;
+    };
+    look(i - 1, j), look(i + 1, j), look(i, j - 1), look(i, j + 1);
+    st.outline += edge ? 1 : 0;
+    st.onBase += base ? 1 : 0;
     if (i == b.i0) st.overLeft = std::max(st.overLeft, run(i, j, -1, 0));
     if (i == b.i1 - 1) st.overRight = std::max(st.overRight, run(i, j, 1, 0));
     if (j == b.j0) st.overTop = std::max(st.overTop, run(i, j, 0, -1));
@@ -274,6 +289,44 @@ CellFill cellFill(const SliceLabeller& s, const PixelBox& b) {
   });
   const double n = static_cast<double>(std::max<size_t>(1, b.pixels()));
   return {static_cast<double>(plaster) / n, static_cast<double>(unclaimed) / n};
+}
+
+// Each tooth keeps only its largest 6-connected piece: crumbs claimed on a slice or two
+// (a neighbour's flank, a sliver of the base) would be separate shells of its mesh.
+void keepLargestPieces(ToothLabels& out) {
+  const size_t columns = static_cast<size_t>(out.columns), rows = static_cast<size_t>(out.rows);
+  const size_t slices = static_cast<size_t>(out.lastSlice - out.firstSlice + 1);
+  std::vector<uint32_t> piece(out.labels.size(), 0);
+  std::vector<size_t> stack;
+  std::map<uint8_t, std::pair<uint32_t, size_t>> largest;  // label -> (piece, voxels)
+  uint32_t pieces = 0;
+  for (size_t v = 0; v < out.labels.size(); ++v) {
+    const uint8_t l = out.labels[v];
+    if (l == 0 || piece[v] != 0) continue;
+    const uint32_t id = ++pieces;
+    size_t count = 0;
+    stack.assign(1, v);
+    piece[v] = id;
+    while (!stack.empty()) {
+      const size_t p = stack.back();
+      stack.pop_back();
+      ++count;
+      const size_t i = p % columns, j = (p / columns) % rows, k = p / (columns * rows);
+      auto visit = [&](size_t q) {
+        if (out.labels[q] == l && piece[q] == 0) piece[q] = id, stack.push_back(q);
+      };
+      if (i > 0) visit(p - 1);
+      if (i + 1 < columns) visit(p + 1);
+      if (j > 0) visit(p - columns);
+      if (j + 1 < rows) visit(p + columns);
+      if (k > 0) visit(p - columns * rows);
+      if (k + 1 < slices) visit(p + columns * rows);
+    }
+    auto& best = largest[l];
+    if (count > best.second) best = {id, count};
+  }
+  for (size_t v = 0; v < out.labels.size(); ++v)
+    if (out.labels[v] != 0 && piece[v] != largest[out.labels[v]].first) out.labels[v] = 0;
 }
 
 }  // namespace
@@ -316,7 +369,7 @@ ToothLabels labelTeeth(const Volume& volume, int plasterHu, const CastLevels& le
       tr.box = clipped((*cells[t])[static_cast<size_t>(k)].shifted(tr.di, tr.dj), out.columns, out.rows);
       // Below its widest level a crown no longer widens: a pixel a slice (a sloping face's
       // first plaster beside it is not crown).
-      tr.growthLimit = tr.steady >= 2 ? 1 : growthLimit;
+      tr.growthLimit = tr.settled ? 1 : growthLimit;
       tr.area.push_back(0);
     }
     labeller.label(k);
@@ -333,8 +386,11 @@ ToothLabels labelTeeth(const Volume& volume, int plasterHu, const CastLevels& le
       const SliceStats st = toothStats(labeller, tr, l, out.columns, out.rows);
       const size_t before = tr.area.size() >= 2 ? tr.area[tr.area.size() - 2] : 0;
       // Below a crown's widest level its area holds still; the base arriving makes it jump.
-      const bool jumped = tr.steady >= 2 && static_cast<double>(st.area) > options.faceJump * static_cast<double>(before);
-      const bool face = tr.seen && (lastSlice || jumped || fill.plaster >= options.faceFill ||
+      const bool jumped = tr.settled && static_cast<double>(st.area) > options.faceJump * static_cast<double>(before);
+      // Below its widest level a crown stands in air (or against its neighbours): plaster
+      // along its outline that it may not claim is the base arriving beside it.
+      const bool onBase = tr.settled && static_cast<double>(st.onBase) >= options.faceContact * static_cast<double>(st.outline);
+      const bool face = tr.seen && (lastSlice || jumped || onBase || fill.plaster >= options.faceFill ||
                                     fill.unclaimed >= options.faceUnclaimed);
       if (face) {
         labeller.forEach(tr.box, [&](int, int, size_t p) { cur[p] = cur[p] == l ? 0 : cur[p]; });
@@ -355,6 +411,7 @@ ToothLabels labelTeeth(const Volume& volume, int plasterHu, const CastLevels& le
       tr.seen = true;
       const double change = std::abs(static_cast<double>(st.area) - static_cast<double>(before));
       tr.steady = before > 0 && change <= options.steadyChange * static_cast<double>(before) ? tr.steady + 1 : 0;
+      tr.settled = tr.settled || tr.steady >= 2;
       if (st.leaves()) {  // the cell moves on by the plaster's overflow, for the next slice
         tr.di += st.overRight - st.overLeft, tr.dj += st.overBottom - st.overTop;
         tr.reanchored = true;
@@ -364,6 +421,7 @@ ToothLabels labelTeeth(const Volume& volume, int plasterHu, const CastLevels& le
     labeller.endSlice();
   }
 
+  keepLargestPieces(out);
   for (const Track& tr : tracks) {
     ToothRegion r;
     r.fdi = tr.fdi;

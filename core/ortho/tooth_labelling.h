@@ -11,9 +11,10 @@
 //  - re-anchoring: when a tooth's plaster runs on over an edge of its cell into unclaimed
 //    plaster, the cell moves by that overflow (at most the tooth's growth limit) for the
 //    next slice, following a leaning tooth; a key image resets it;
-//  - the base face (gingival level): the slice where the tooth's area jumps after holding
-//    still (below the crown's widest level), where the plaster fills the tooth's cell, or
-//    where plaster no tooth could claim covers a share of it (the base beside the crown);
+//  - the base face (gingival level): below the crown's widest level (its area held still),
+//    the slice where its area jumps or a share of its outline touches plaster it may not
+//    claim; or where the plaster fills the tooth's cell, or plaster no tooth could claim
+//    covers a share of it (the base beside the crown);
 //    the tooth ends on the slice before it, and before the slices just above it whose
 //    area jumped (a sloping face reaching into the cell). Labelling goes on into the base
 //    slab until every tooth has met its face (a tilted face lies at different slices).
@@ -31,7 +32,8 @@ namespace divitor::ortho {
 struct LabellingOptions {
   double growthLimitMm = 2.0;  // a tooth grows at most this far from its pixels of the slice above
   double faceFill = 0.9;       // base face: this share of the cell's pixels is plaster, or
-  double faceUnclaimed = 0.15; // ... this share is plaster no tooth could claim (the base beside the crown)
+  double faceUnclaimed = 0.15; // ... this share is plaster no tooth could claim (the base beside the crown), or
+  double faceContact = 0.2;    // ... this share of the tooth's outline touches such plaster in its cell
   double faceJump = 1.1;       // base face: the area grows by this ratio after it held still, or
   double steadyChange = 0.03;  // ... (held still: changed by at most this share on 2 slices running)
   int maxFaceSlope = 4;        // at most this many sloping slices are taken off above the face

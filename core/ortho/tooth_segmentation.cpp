@@ -72,12 +72,20 @@ void meshTeeth(const Volume& volume, const ToothLabels& labels, int plasterHu, i
       const ToothRegion& r = labels.teeth[t];
       ToothMesh& tooth = result.teeth[n];
       tooth.fdi = r.fdi;
-      tooth.mesh = surface::surfaceFromVolume(toothVolume(volume, labels, t), options).mesh;
+      const Volume box = toothVolume(volume, labels, t);
       ValidationOptions check;
       check.checkSelfIntersections = false;
+      // A branching the stack surface leaves open is tried again without the stepped
+      // joins, then through the intermediate-contour fallback for every branching.
+      bool closed = false;
+      for (int attempt = 0; attempt < 3 && !closed; ++attempt) {
+        if (attempt == 1) options.surface.stepRatio = 0;
+        if (attempt == 2) options.surface.forceFallback = true;
+        tooth.mesh = surface::surfaceFromVolume(box, options).mesh;
+        closed = validateMesh(tooth.mesh, check).closed();
+      }
       ToothSummary& s = result.summary[n];
-      s = {r.fdi, r.voxels, tooth.mesh.triangles.size(), validateMesh(tooth.mesh, check).closed(),
-           r.firstSlice, r.lastSlice, r.faceSlice, r.reanchored};
+      s = {r.fdi, r.voxels, tooth.mesh.triangles.size(), closed, r.firstSlice, r.lastSlice, r.faceSlice, r.reanchored};
     }
   };
   const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
