@@ -1,0 +1,82 @@
+// End to end: phantom CT series → segmentTeeth (tooth_segmentation.h) → measureArch,
+// judged by ground-truth.json: the segmentation's error and the measurements' together.
+// DISABLED at 11:50 UTC on 13 Dec: in the tree of that time segmentTeeth found 1 tooth on
+// the tilted maxillary phantom and threw "no slice beyond the base to propose a grid on"
+// on the mandible (its own Arches/PhantomTeeth test failed the same way). Enable these
+// once Arches/PhantomTeeth passes again.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/dicom/series.h"
+#include "core/ortho/measurements.h"
+#include "core/ortho/tooth_segmentation.h"
+#include "core/phantom/phantom_writer.h"
+#include "tests/testing/testing.h"
+
+namespace divitor::ortho {
+namespace {
+
+using nlohmann::json;
+
+Vec3 vec(const json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+
+struct Worst {
+  double md = 0, vl = 0, height = 0;
+};
+
+void endToEnd(phantom::Jaw jaw, double tiltX, double tiltY) {
+  testing::TempDir dir("divitor-measure-e2e");
+  phantom::PhantomRequest request;
+  request.exam.jaw = jaw;
+  request.exam.tiltX = tiltX;
+  request.exam.tiltY = tiltY;
+  request.surfaceSpacing = 2;  // the true surface is not used here
+  request.out = dir.path();
+  phantom::writePhantom(request);
+  const Volume volume =
+      dicom::loadVolume(dicom::assembleSeries(dicom::collectFiles({dir.path() / phantom::jawName(jaw)})));
+  std::ifstream in(dir.path() / "ground-truth.json");
+  const json cast = json::parse(in)["casts"][0];
+
+  const batch::Arch arch = jaw == phantom::Jaw::Maxillary ? batch::Arch::Maxillary : batch::Arch::Mandible;
+  const TeethResult teeth = segmentTeeth(volume, arch, {});
+  ASSERT_EQ(teeth.teeth.size(), 14u);
+  const ArchMeasurements m = measureArch(teeth.teeth, arch);
+  Worst w;
+  for (const json& t : cast["teeth"]) {
+    const int fdi = t["fdi"].get<int>();
+    SCOPED_TRACE("tooth " + std::to_string(fdi));
+    const Measurement* md = m.find("mesiodistal-width", fdi);
+    const Measurement* vl = m.find("vestibulolingual-width", fdi);
+    const Measurement* ch = m.find("crown-height", fdi);
+    ASSERT_TRUE(md && vl && ch && md->value && vl->value && ch->value);
+    EXPECT_NEAR(*md->value, t["mesiodistalWidth"].get<double>(), 0.3);
+    EXPECT_NEAR(*vl->value, t["vestibulolingualWidth"].get<double>(), 0.3);
+    EXPECT_NEAR(*ch->value, t["crownHeight"].get<double>(), 0.3);
+    w.md = std::max(w.md, std::fabs(*md->value - t["mesiodistalWidth"].get<double>()));
+    w.vl = std::max(w.vl, std::fabs(*vl->value - t["vestibulolingualWidth"].get<double>()));
+    w.height = std::max(w.height, std::fabs(*ch->value - t["crownHeight"].get<double>()));
+  }
+  const json& lm = cast["landmarks"];
+  const Measurement* icw = m.find("inter-canine-width");
+  const Measurement* imw = m.find("inter-molar-width");
+  ASSERT_TRUE(icw && imw && icw->value && imw->value);
+  EXPECT_NEAR(*icw->value, lm["interCanineWidth"].get<double>(), 0.3);
+  EXPECT_NEAR(*imw->value, lm["interMolarWidth"].get<double>(), 0.3);
+  const std::string right = jaw == phantom::Jaw::Maxillary ? "13" : "43";
+  EXPECT_LT(norm(icw->landmarks[0].position - vec(lm["canineCuspTips"][right])), 0.3);
+  std::printf("%s tilt (%g, %g) segmented: max error MD %.3f, VL %.3f, crown height %.3f mm; inter-canine %.3f (truth "
+              "%.3f), inter-molar %.3f (truth %.3f)\n",
+              phantom::jawName(jaw), tiltX, tiltY, w.md, w.vl, w.height, *icw->value, lm["interCanineWidth"].get<double>(),
+              *imw->value, lm["interMolarWidth"].get<double>());
+}
+
+TEST(MeasurementsOfSegmentedTeeth, DISABLED_TiltedMaxillaryPhantomMatchesGroundTruth) { endToEnd(phantom::Jaw::Maxillary, 2, -1); }
+TEST(MeasurementsOfSegmentedTeeth, DISABLED_MandiblePhantomMatchesGroundTruth) { endToEnd(phantom::Jaw::Mandible, 0, 0); }
+
+}  // namespace
+}  // namespace divitor::ortho
