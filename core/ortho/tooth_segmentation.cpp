@@ -34,25 +34,34 @@ int plasterThreshold(const Volume& volume, const TeethOptions& options) {
 }
 
 // The tooth's voxels in a box one voxel larger all round, everything else air: its own
-// iso-surface is then the tooth alone, cut flat where it met a neighbour or the base.
-Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth) {
+// iso-surface is then the tooth alone, cut flat where it met a neighbour. On the base's side
+// the box holds one more slice: the base face's slice under the tooth's footprint keeps its
+// grey values, so the flat face at the gingival level is placed from them (the surface
+// core's face offsets) instead of on the last crown slice.
+Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth, int crownStep) {
   const ToothRegion& r = labels.teeth[tooth];
   const uint8_t l = static_cast<uint8_t>(tooth + 1);
-  const int i0 = r.i0 - 1, j0 = r.j0 - 1, k0 = r.firstSlice - 1;
+  const int below = crownStep > 0 ? 2 : 1, above = crownStep > 0 ? 1 : 2;
+  const int i0 = r.i0 - 1, j0 = r.j0 - 1, k0 = r.firstSlice - below;
   Volume v;
-  v.size = {r.i1 - r.i0 + 2, r.j1 - r.j0 + 2, r.lastSlice - r.firstSlice + 3};
+  v.size = {r.i1 - r.i0 + 2, r.j1 - r.j0 + 2, r.lastSlice - r.firstSlice + 1 + below + above};
   v.spacing = volume.spacing;
   v.axes = volume.axes;
   v.origin = volume.toPatient(i0, j0, k0);
   v.hu.assign(v.voxelCount(), kAirHu);
-  for (int k = r.firstSlice; k <= r.lastSlice; ++k)
-    for (int j = std::max(0, j0); j < std::min(volume.size[1], j0 + v.size[1]); ++j)
-      for (int i = std::max(0, i0); i < std::min(volume.size[0], i0 + v.size[0]); ++i)
+  const int lastCrown = crownStep > 0 ? r.firstSlice : r.lastSlice, face = lastCrown - crownStep;
+  for (int j = std::max(0, j0); j < std::min(volume.size[1], j0 + v.size[1]); ++j)
+    for (int i = std::max(0, i0); i < std::min(volume.size[0], i0 + v.size[0]); ++i) {
+      for (int k = r.firstSlice; k <= r.lastSlice; ++k)
         if (labels.at(i, j, k) == l) v.hu[v.index(i - i0, j - j0, k - k0)] = volume.at(i, j, k);
+      if (face >= 0 && face < volume.size[2] && labels.at(i, j, lastCrown) == l)
+        v.hu[v.index(i - i0, j - j0, face - k0)] = volume.at(i, j, face);
+    }
   return v;
 }
 
 void meshTeeth(const Volume& volume, const ToothLabels& labels, int plasterHu, int threads, TeethResult& result) {
+  const int crownStep = result.levels.crownStep;
   std::vector<size_t> found;
   for (size_t t = 0; t < labels.teeth.size(); ++t) {
     if (labels.teeth[t].voxels > 0)
@@ -72,7 +81,7 @@ void meshTeeth(const Volume& volume, const ToothLabels& labels, int plasterHu, i
       const ToothRegion& r = labels.teeth[t];
       ToothMesh& tooth = result.teeth[n];
       tooth.fdi = r.fdi;
-      const Volume box = toothVolume(volume, labels, t);
+      const Volume box = toothVolume(volume, labels, t, crownStep);
       ValidationOptions check;
       check.checkSelfIntersections = false;
       // A branching the stack surface leaves open is tried again without the stepped
