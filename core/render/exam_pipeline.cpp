@@ -17,10 +17,13 @@
 #include "core/mesh/rigid_transform.h"
 #include "core/mesh/validation.h"
 #include "core/protocol/exam_manifest.h"
+#include "core/ortho/measurements.h"
+#include "core/ortho/measurements_xml.h"
 #include "core/ortho/occlusion.h"
 #include "core/render/arch_volumes.h"
 #include "core/render/model_views.h"
 #include "core/render/occlusion_stage.h"
+#include "core/render/teeth_stage.h"
 #include "core/surface/volume_surface.h"
 
 namespace divitor::render {
@@ -91,6 +94,7 @@ struct ArchModel {
   Mesh mesh;
   bool closed = false;
   std::optional<ortho::NeedleMark> mark;
+  ArchTeeth teeth;
 };
 
 }  // namespace
@@ -125,6 +129,10 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
     model.closed = report.closed();
     result.arches.push_back({role, report.faces, report.vertices, report.components, report.closed(),
                              static_cast<int>(s.stats.fallbacks + s.stats.unresolved)});
+    if (wants(b, batch::Output::ToothMeshes) || wants(b, batch::Output::Measurements)) {
+      model.teeth = timer.run(role + "/teeth", [&] { return segmentArchTeeth(av, b, options.threads); });
+      if (wants(b, batch::Output::ToothMeshes)) writeArchTeeth(model.teeth, outDir, result.files);
+    }
     timer.run(role + "/meshes", [&] {
       if (wants(b, batch::Output::ArchStl)) {
         writeStl(s.mesh, outDir / (role + ".stl"));
@@ -191,6 +199,34 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
         }
       }
       if (wants(b, batch::Output::Snapshots)) writeSnapshots(occluded, kOccludedViews, "occluded", b.examCode, outDir, result.files);
+      return 0;
+    });
+
+  if (wants(b, batch::Output::Measurements))
+    timer.run("measurements", [&] {
+      // The occlusal axis of scanned casts is the box's axis the marks give; without marks
+      // it is fitted to the teeth.
+      ortho::MeasureOptions mo;
+      if (occlusion) mo.occlusalAxis = ortho::computeOcclusion(*models[0].mark, *models[1].mark, b.examCode).errorVector;
+      std::optional<ortho::ArchMeasurements> upper, lower;
+      for (const auto& m : models) {
+        if (m.teeth.result.teeth.empty()) continue;
+        mo.where = b.examCode + " " + m.role + " teeth";
+        auto measured = ortho::measureArch(m.teeth.result.teeth, m.teeth.arch, mo);
+        (m.teeth.arch == batch::Arch::Maxillary ? upper : lower) = std::move(measured);
+      }
+      const auto exam = ortho::measureExam(std::move(upper), std::move(lower));
+      ortho::writeMeasurementsXml(exam, outDir / "measurements.xml");
+      ortho::writeMeasurementsCsv(exam, outDir / "measurements.csv");
+      result.files.push_back("measurements.xml");
+      result.files.push_back("measurements.csv");
+      return 0;
+    });
+  if (std::any_of(models.begin(), models.end(), [](const ArchModel& m) { return m.teeth.attempted; }))
+    timer.run("teeth-records", [&] {
+      std::vector<ArchTeeth> teeth;
+      for (auto& m : models) teeth.push_back(std::move(m.teeth));  // last use
+      writeTeethRecords(teeth, arches, b, outDir, result.files);
       return 0;
     });
 

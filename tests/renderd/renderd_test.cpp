@@ -2,6 +2,7 @@
 #include <signal.h>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <pugixml.hpp>
 
 #include <chrono>
@@ -58,7 +59,9 @@ TEST(Renderd, RendersAPendingExamWithEveryOutputAndAVerifiedManifest) {
                                "snapshots/mandible-frontal.png", "volume/maxillary.nrrd", "volume/mandible.nrrd",
                                "previews/maxillary.png", "occlusion.xml", "occluded.stl", "occluded.ply",
                                "cuts/occluded-midsagittal.stl", "snapshots/occluded-frontal.png",
-                               "snapshots/occluded-midsagittal-cut.png"})
+                               "snapshots/occluded-midsagittal-cut.png", "teeth/maxillary/tooth-11.stl",
+                               "teeth/mandible/tooth-46.stl", "teeth/maxillary-teeth.ply", "teeth/mandible-teeth.ply",
+                               "teeth/teeth.xml", "teeth/tooth-grid.render.xml", "measurements.xml", "measurements.csv"})
     EXPECT_TRUE(got.count(expected)) << "missing " << expected;
   // The occlusion record finds the phantom's bed slope (2° about x) and both marks.
   pugi::xml_document occlusion;
@@ -88,6 +91,32 @@ TEST(Renderd, RendersAPendingExamWithEveryOutputAndAVerifiedManifest) {
   ASSERT_EQ(std::sscanf(closest.attribute("maxillary").value(), "%lf %lf %lf", &ux, &uy, &uz), 3);
   ASSERT_EQ(std::sscanf(closest.attribute("mandible").value(), "%lf %lf %lf", &lx, &ly, &lz), 3);
   EXPECT_GT(uz, lz);
+  // Every tooth of both casts, by the proposed grid, and measurements near the truth.
+  pugi::xml_document teeth;
+  ASSERT_TRUE(teeth.load_file((a.examDir("E100") / "teeth/teeth.xml").c_str()));
+  for (auto arch : teeth.child("teeth").children("arch")) {
+    EXPECT_STREQ(arch.attribute("status").value(), "segmented") << arch.attribute("reason").value();
+    EXPECT_STREQ(arch.attribute("grid").value(), "proposed");
+    EXPECT_EQ(std::distance(arch.children("tooth").begin(), arch.children("tooth").end()), 14);
+  }
+  const auto truth = nlohmann::json::parse(readFile(phantomPair() / "ground-truth.json"));
+  pugi::xml_document measurements;
+  ASSERT_TRUE(measurements.load_file((a.examDir("E100") / "measurements.xml").c_str()));
+  for (const auto& cast : truth["casts"]) {
+    const std::string jaw = cast["jaw"];
+    const auto arch = measurements.select_node(("//arch[@name='" + jaw + "']").c_str()).node();
+    ASSERT_TRUE(arch) << jaw;
+    const auto width = [&](const char* name) {
+      return arch.select_node((std::string("measurement[@name='") + name + "']").c_str()).node().attribute("value").as_double(-1);
+    };
+    EXPECT_NEAR(width("inter-canine-width"), cast["landmarks"]["interCanineWidth"].get<double>(), 0.3) << jaw;
+    EXPECT_NEAR(width("inter-molar-width"), cast["landmarks"]["interMolarWidth"].get<double>(), 0.3) << jaw;
+  }
+  const double bolton =
+      measurements.select_node("//measurement[@name='bolton-overall']").node().attribute("value").as_double(-1);
+  const double trueBolton = truth["occlusion"]["boltonOverallPercent"].get<double>();
+  EXPECT_NEAR(bolton, trueBolton, 0.01 * trueBolton);  // within 1 %
+
   const auto job = jobOf(a, "E100");
   ASSERT_TRUE(job);
   EXPECT_EQ(job->state, JobState::Finished);
