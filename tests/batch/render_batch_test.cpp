@@ -332,7 +332,7 @@ int xmllintSchema(const std::filesystem::path& file, std::string* err = nullptr)
 }
 
 TEST(RenderBatchSchema, WrittenFilesValidate) {
-  if (!haveXmllint()) GTEST_SKIP() << "xmllint (libxml2-utils) not installed";
+  ASSERT_TRUE(haveXmllint()) << "xmllint (libxml2-utils, installed by scripts/setup) not found";
   testing::TempDir dir;
   for (const RenderBatch& b : {fullBatch(), minimalBatch()}) {
     const auto path = dir / (b.examCode + ".render.xml");
@@ -343,7 +343,7 @@ TEST(RenderBatchSchema, WrittenFilesValidate) {
 }
 
 TEST(RenderBatchSchema, RefusesWhatTheReaderRefuses) {
-  if (!haveXmllint()) GTEST_SKIP() << "xmllint (libxml2-utils) not installed";
+  ASSERT_TRUE(haveXmllint()) << "xmllint (libxml2-utils, installed by scripts/setup) not found";
   testing::TempDir dir;
   const std::vector<std::string> bad = {
       kHead + kSeries + "<postprocessing/>" + kTail,

@@ -18,13 +18,13 @@ int xmllintSchema(const std::filesystem::path& file, std::string* err = nullptr)
 }
 
 TEST(ConfigSchema, ShippedFileValidates) {
-  if (!haveXmllint()) GTEST_SKIP() << "xmllint (libxml2-utils) not installed";
+  ASSERT_TRUE(haveXmllint()) << "xmllint (libxml2-utils, installed by scripts/setup) not found";
   std::string err;
   EXPECT_EQ(xmllintSchema(testing::sourceDir() / "config" / "divitor.xml", &err), 0) << err;
 }
 
 TEST(ConfigSchema, FullFileValidatesAndLoads) {
-  if (!haveXmllint()) GTEST_SKIP() << "xmllint (libxml2-utils) not installed";
+  ASSERT_TRUE(haveXmllint()) << "xmllint (libxml2-utils, installed by scripts/setup) not found";
   testing::TempDir dir;
   const std::string xml = R"(<divitor>
   <log level="debug" file="d.log"/>
@@ -44,7 +44,7 @@ TEST(ConfigSchema, FullFileValidatesAndLoads) {
 }
 
 TEST(ConfigSchema, RefusesWhatTheLoaderRefuses) {
-  if (!haveXmllint()) GTEST_SKIP() << "xmllint (libxml2-utils) not installed";
+  ASSERT_TRUE(haveXmllint()) << "xmllint (libxml2-utils, installed by scripts/setup) not found";
   testing::TempDir dir;
   const std::vector<std::string> bad = {
       "<divitor><scpp/></divitor>",

@@ -95,7 +95,7 @@ std::optional<std::string> teemUnu() {
 // decode our gzip stream and geometry; its re-encoded file must match ours.
 TEST(Nrrd, TeemReadsOurGzipFile) {
   const auto unu = teemUnu();
-  if (!unu) GTEST_SKIP() << "teem-unu (Debian teem-apps) not installed";
+  ASSERT_TRUE(unu) << "teem-unu (Debian teem-apps, installed by scripts/setup) not found";
   testing::TempDir dir;
   Volume v = sampleVolume();
   v.size = {64, 48, 40};  // several gzip chunks

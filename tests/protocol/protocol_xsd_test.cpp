@@ -33,7 +33,7 @@ archive::ExamRecord exam() {
 }
 
 TEST(ProtocolXsd, WrittenDocumentsAreValid) {
-  if (!haveXmllint()) GTEST_SKIP() << "xmllint is not installed";
+  ASSERT_TRUE(haveXmllint()) << "xmllint (libxml2-utils, installed by scripts/setup) not found";
   QueryExamsRequest q;
   q.code = "E1";
   q.dateFrom = "20260101";

@@ -406,16 +406,24 @@ std::string pendingBatch(const ScpUnderTest& scp) {
   return {};
 }
 
-TEST(Scp, PhantomPairBecomesATwoSeriesBatch) {
-  ScpUnderTest scp;
-  const fs::path exam = phantomExam(scp, "--pair");
-  if (exam.empty()) GTEST_SKIP() << "divitor (phantom) not built";
+// Sends a phantom exam written by `divitor phantom MODE` and returns the batch file the
+// SCP writes for it.
+std::string batchForPhantom(ScpUnderTest& scp, const char* mode) {
+  const fs::path exam = phantomExam(scp, mode);
+  EXPECT_FALSE(exam.empty()) << "divitor phantom " << mode << " failed";
+  if (exam.empty()) return {};
   scp.start();
   const std::vector<fs::path> files = dicomFilesUnder(exam);
   const RunResult sent = scp.storescu(files);
-  ASSERT_EQ(successes(storeResponses(sent.out + sent.err)), files.size()) << sent.err;
+  EXPECT_EQ(successes(storeResponses(sent.out + sent.err)), files.size()) << sent.err;
   std::string xml;
-  ASSERT_TRUE(eventually([&] { return !(xml = pendingBatch(scp)).empty(); }, std::chrono::seconds(60))) << scp.log();
+  EXPECT_TRUE(eventually([&] { return !(xml = pendingBatch(scp)).empty(); }, std::chrono::seconds(60))) << scp.log();
+  return xml;
+}
+
+TEST(Scp, PhantomPairBecomesATwoSeriesBatch) {
+  ScpUnderTest scp;
+  const std::string xml = batchForPhantom(scp, "--pair");
   EXPECT_NE(xml.find("role=\"maxillary\""), std::string::npos) << xml;
   EXPECT_NE(xml.find("role=\"mandible\""), std::string::npos) << xml;
   EXPECT_EQ(xml.find("role=\"both\""), std::string::npos) << xml;
@@ -423,14 +431,7 @@ TEST(Scp, PhantomPairBecomesATwoSeriesBatch) {
 
 TEST(Scp, PhantomSingleSeriesIsSplitAtTheAirGap) {
   ScpUnderTest scp;
-  const fs::path exam = phantomExam(scp, "--single-series");
-  if (exam.empty()) GTEST_SKIP() << "divitor (phantom) not built";
-  scp.start();
-  const std::vector<fs::path> files = dicomFilesUnder(exam);
-  const RunResult sent = scp.storescu(files);
-  ASSERT_EQ(successes(storeResponses(sent.out + sent.err)), files.size()) << sent.err;
-  std::string xml;
-  ASSERT_TRUE(eventually([&] { return !(xml = pendingBatch(scp)).empty(); }, std::chrono::seconds(60))) << scp.log();
+  const std::string xml = batchForPhantom(scp, "--single-series");
   EXPECT_NE(xml.find("role=\"both\""), std::string::npos) << xml;
   EXPECT_NE(scp.log().find("split at slice"), std::string::npos) << scp.log();
 }
