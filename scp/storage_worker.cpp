@@ -10,7 +10,7 @@
 #include <system_error>
 
 #include "core/ingest/association_policy.h"
-#include "scp/hashing_output_stream.h"
+#include "scp/counting_output_stream.h"
 #include "scp/storage_service.h"
 
 namespace divitor::scp {
@@ -89,8 +89,7 @@ OFCondition StorageWorker::handleIncomingCommand(T_DIMSE_Message* message, const
 OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId) {
   ingest::DurableStore& store = StorageService::current().store();
   const std::filesystem::path incoming = store.newIncomingPath();
-  std::string datasetSha256;
-  const OFCondition received = receiveIntoFile(request, presId, incoming.string(), datasetSha256);
+  const OFCondition received = receiveIntoFile(request, presId, incoming.string());
   if (received.bad()) {
     std::error_code ec;
     std::filesystem::remove(incoming, ec);
@@ -105,7 +104,7 @@ OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_Present
     return received;
   }
   const ingest::StoreResult result =
-      store.store({incoming, request.AffectedSOPClassUID, request.AffectedSOPInstanceUID, callingAe_, datasetSha256});
+      store.store({incoming, request.AffectedSOPClassUID, request.AffectedSOPInstanceUID, callingAe_});
   const std::uint16_t status = ingest::dimseStatus(result.outcome);
   if (!result.seriesUid.empty()) lastSeries_ = result.seriesUid;
   switch (result.outcome) {
@@ -135,7 +134,7 @@ OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_Present
 }
 
 OFCondition StorageWorker::receiveIntoFile(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId,
-                                           const std::string& file, std::string& datasetSha256) {
+                                           const std::string& file) {
   if (assoc_ == nullptr) return DIMSE_ILLEGALASSOCIATION;
   if (request.DataSetType == DIMSE_DATASET_NULL) {
     spdlog::warn("{}: C-STORE {} announces no dataset", tag(), request.AffectedSOPInstanceUID);
@@ -157,10 +156,9 @@ OFCondition StorageWorker::receiveIntoFile(T_DIMSE_C_StoreRQ& request, T_ASC_Pre
   offile_off_t datasetBytes = 0;
   OFCondition cond = EC_Normal;
   {
-    HashingOutputStream hashing(*fileStream);
-    cond = DIMSE_receiveDataSetInFile(assoc_, blocking, timeout, &datasetPresId, &hashing, nullptr, nullptr);
-    datasetBytes = hashing.bytes();
-    if (cond.good()) datasetSha256 = hashing.hexDigest();
+    CountingOutputStream counting(*fileStream);
+    cond = DIMSE_receiveDataSetInFile(assoc_, blocking, timeout, &datasetPresId, &counting, nullptr, nullptr);
+    datasetBytes = counting.bytes();
   }
   delete fileStream;  // flushes and closes: the bytes are in the file before it is synced
   if (cond.bad()) return cond;

@@ -125,16 +125,18 @@ StoreResult DurableStore::commit(const StoreRequest& request) {
                   &instance);
   }
   faults_.delayStore();
-  if (faults_.nextStoreFails()) {
-    errno = ENOSPC;
-    throwIo(file.string(), "injected write failure (DIVITOR_FAULT)");
-  }
-  const std::string sha256 =
-      request.datasetSha256.empty() ? datasetSha256(file, instance.datasetOffset) : request.datasetSha256;
+  const bool injectedFailure = faults_.nextStoreFails();  // fails where the disk would: at the sync
+  const std::string sha256 = datasetSha256(file, instance.datasetOffset);  // page cache, while the disk syncs
 
   std::lock_guard lock(lockFor(instance.sopInstanceUid));
   const std::optional<archive::InstanceRecord> existing = index_.findInstance(instance.sopInstanceUid);
-  if (!existing) return placeNew(request, instance, sha256, fileSynced, false);
+  const auto awaitFileSync = [&] {
+    fileSynced.get();
+    if (!injectedFailure) return;
+    errno = ENOSPC;
+    throwIo(file.string(), "injected write failure (DIVITOR_FAULT)");
+  };
+  if (!existing) return placeNew(request, instance, sha256, awaitFileSync, false);
   if (existing->sha256 == sha256) {
     StoreResult out = result(StoreOutcome::DuplicateIdentical, "SOP " + instance.sopInstanceUid + ": identical duplicate, kept once", &instance);
     out.path = existing->path;
@@ -145,7 +147,7 @@ StoreResult DurableStore::commit(const StoreRequest& request) {
                   "SOP " + instance.sopInstanceUid + ": a different dataset with this UID is already stored; new one rejected",
                   &instance);
   }
-  StoreResult out = placeNew(request, instance, sha256, fileSynced, true);
+  StoreResult out = placeNew(request, instance, sha256, awaitFileSync, true);
   if (out.outcome == StoreOutcome::Stored) {
     out.outcome = StoreOutcome::Replaced;
     out.message = "SOP " + instance.sopInstanceUid + ": replaced by a newer, different dataset (was " + existing->path + ")";
@@ -155,7 +157,8 @@ StoreResult DurableStore::commit(const StoreRequest& request) {
 }
 
 StoreResult DurableStore::placeNew(const StoreRequest& request, const ReceivedInstance& instance,
-                                   const std::string& sha256, PendingCall& fileSynced, bool replacing) {
+                                   const std::string& sha256, const std::function<void()>& awaitFileSync,
+                                   bool replacing) {
   const fs::path& file = request.receivedFile;
   const fs::path relative = relativeInstancePath(instance);
   const fs::path target = archive_.root / relative;
@@ -163,15 +166,10 @@ StoreResult DurableStore::placeNew(const StoreRequest& request, const ReceivedIn
   const auto size = static_cast<std::int64_t>(fs::file_size(file));
   const archive::InstanceArrival arrival =
       arrivalOf(instance, relative, size, sha256, request.callingAe, archive::systemNow());
-  fileSynced.get();  // the bytes are durable before any name under dicom/ points at them
-  // The series folder exists for all but its first instance: try the rename before mkdir.
-  if (::rename(file.c_str(), target.c_str()) != 0) {
-    if (errno != ENOENT) throwIo(target.string(), "cannot rename " + file.string() + " to it");
-    createDirectoriesDurably(archive_.root, relative.parent_path());
-    renameFile(file, target);
-  }
   if (replacing) {
     // The row already names a stored instance: rewrite it only once the new file is durable.
+    awaitFileSync();
+    renameIntoPlace(file, relative);
     directorySync_.sync(folder);
     try {
       index_.recordArrival(arrival, archive::DuplicateAction::Replace);
@@ -180,19 +178,19 @@ StoreResult DurableStore::placeNew(const StoreRequest& request, const ReceivedIn
       throw;
     }
   } else {
-    // A new row may be written before the rename is durable: until the outcome is returned
-    // nothing is acknowledged, and a crash in between leaves a row without its file, which
-    // recover() removes.
-    PendingCall folderSynced = pool_.run([this, folder] { directorySync_.sync(folder); });
+    // A new row is written while the disk syncs the file: until the outcome is returned
+    // nothing is acknowledged, and a crash before the rename leaves a row without its
+    // file, which recover() removes.
+    index_.recordArrival(arrival, archive::DuplicateAction::Replace);
     try {
-      index_.recordArrival(arrival, archive::DuplicateAction::Replace);
+      awaitFileSync();  // the bytes are durable before any name under dicom/ points at them
+      renameIntoPlace(file, relative);
     } catch (...) {
-      folderSynced.wait();
-      removeQuietly(target);
+      unindexQuietly(instance.sopInstanceUid);
       throw;
     }
     try {
-      folderSynced.get();
+      directorySync_.sync(folder);
     } catch (...) {
       unindexQuietly(instance.sopInstanceUid);
       removeQuietly(target);
@@ -202,6 +200,15 @@ StoreResult DurableStore::placeNew(const StoreRequest& request, const ReceivedIn
   StoreResult out = result(StoreOutcome::Stored, "SOP " + instance.sopInstanceUid + " stored", &instance);
   out.path = relative;
   return out;
+}
+
+void DurableStore::renameIntoPlace(const fs::path& file, const fs::path& relative) {
+  const fs::path target = archive_.root / relative;
+  // The series folder exists for all but its first instance: try the rename before mkdir.
+  if (::rename(file.c_str(), target.c_str()) == 0) return;
+  if (errno != ENOENT) throwIo(target.string(), "cannot rename " + file.string() + " to it");
+  createDirectoriesDurably(archive_.root, relative.parent_path());
+  renameFile(file, target);
 }
 
 void DurableStore::unindexQuietly(const std::string& sopInstanceUid) {

@@ -29,7 +29,6 @@ struct StoreRequest {
   std::filesystem::path receivedFile;       // in incoming/; always consumed (moved or removed)
   std::string sopClassUid, sopInstanceUid;  // as the C-STORE request announced them
   std::string callingAe;
-  std::string datasetSha256{};  // hex, when the network layer hashed the dataset as it arrived; empty: hashed here
 };
 
 struct StoreResult {
@@ -68,11 +67,14 @@ class DurableStore {
 
  private:
   StoreResult commit(const StoreRequest& request);
-  // fileSynced: the received file's fdatasync, started by commit(). replacing: a row for
-  // this SOP exists (keep-newer), so the index is only written once the rename is durable.
+  // awaitFileSync: waits for the received file's fdatasync, started by commit(), and
+  // throws Io when it failed. replacing: a row for this SOP exists (keep-newer), so the
+  // index is only written once the rename is durable.
   StoreResult placeNew(const StoreRequest& request, const ReceivedInstance& instance, const std::string& sha256,
-                       PendingCall& fileSynced, bool replacing);
+                       const std::function<void()>& awaitFileSync, bool replacing);
   std::mutex& lockFor(const std::string& sopInstanceUid);
+  // Renames a received file to its place under the archive root, creating its folders durably.
+  void renameIntoPlace(const std::filesystem::path& file, const std::filesystem::path& relative);
   void unindexQuietly(const std::string& sopInstanceUid);
   void warn(const std::string& line) const;
   void indexOrphanFile(const std::filesystem::path& file, RecoveryReport& report);

@@ -2,7 +2,8 @@
 // Fault flags for tests (like storescp's --abort-during): failures injected into the
 // durable store through this one plan, read from the environment in ONE place.
 //   DIVITOR_FAULT="write-fail-after:N[,write-fail-count:M][,store-delay-ms:D]"
-//   write-fail-after:N   the first N stores succeed, then writes fail as on a full disk
+//   write-fail-after:N   the first N stores succeed, then the file's sync fails as on a full
+//                        disk (after a new instance's index row was written, which is undone)
 //   write-fail-count:M   ... for M stores only (default: every later store), then succeed again
 //   store-delay-ms:D     sleep D ms before each store commits (widens crash windows)
 #include <atomic>
