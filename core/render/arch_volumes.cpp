@@ -1,10 +1,10 @@
 #include "core/render/arch_volumes.h"
 
 #include <algorithm>
-#include <cstring>
 
 #include "core/dicom/series.h"
 #include "core/error/error.h"
+#include "core/image/volume_crop.h"
 #include "core/ingest/air_gap.h"
 
 namespace divitor::render {
@@ -17,14 +17,10 @@ fs::path resolveSeriesDirectory(const batch::BatchSeries& series, const fs::path
 }
 
 Volume sliceRange(const Volume& volume, int first, int last) {
-  Volume out;
-  out.size = {volume.size[0], volume.size[1], last - first + 1};
-  out.spacing = volume.spacing;
-  out.axes = volume.axes;
-  out.origin = volume.toPatient(0, 0, first);
-  out.hu.resize(out.voxelCount());
-  std::memcpy(out.hu.data(), volume.slice(first), out.voxelCount() * sizeof(int16_t));
-  return out;
+  VoxelBox box;
+  box.lo = {0, 0, first};
+  box.hi = {volume.size[0] - 1, volume.size[1] - 1, last};
+  return cropVolume(volume, box);
 }
 
 namespace {

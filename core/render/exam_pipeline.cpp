@@ -12,6 +12,7 @@
 #include "core/error/error.h"
 #include "core/image/nrrd.h"
 #include "core/image/png_preview.h"
+#include "core/image/volume_crop.h"
 #include "core/mesh/ply.h"
 #include "core/mesh/stl.h"
 #include "core/mesh/rigid_transform.h"
@@ -89,6 +90,20 @@ constexpr double kContactToleranceMm = 0.3;
 const std::vector<StandardView> kArchViews{StandardView::Occlusal, StandardView::Frontal, StandardView::Left, StandardView::Right};
 const std::vector<StandardView> kOccludedViews{StandardView::Frontal, StandardView::Left, StandardView::Right};
 
+// The light volume clinics open in 3D Slicer: the plaster's box and a margin for its
+// partial-volume edge, not the scanner's whole field of air (a third of the bytes to gzip).
+constexpr double kLightVolumeMarginMm = 2.0;
+
+void writeLightVolume(const Volume& volume, double isoValue, const fs::path& file, int threads) {
+  NrrdWriteOptions no;
+  no.threads = std::max(1, threads);
+  const VoxelBox box = materialBox(volume, isoValue, kLightVolumeMarginMm);
+  if (box.empty())
+    writeNrrd(volume, file, no);
+  else
+    writeNrrd(cropVolume(volume, box), file, no);
+}
+
 struct ArchModel {
   std::string role;
   Mesh mesh;
@@ -120,6 +135,7 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
     auto s = timer.run(role + "/surface", [&] {
       return surface::surfaceFromVolume(av.volume, surfaceOptions(b, av.volume, options.threads));
     });
+    const double isoValue = s.isoValue;
     if (s.mesh.triangles.empty()) throwBadInput(av.seriesDirectory.string(), "no plaster surface found in the " + role + " series");
     const MeshReport report = timer.run(role + "/validate", [&] {
       ValidationOptions vo;
@@ -155,9 +171,7 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
       });
     timer.run(role + "/volume-files", [&] {
       if (wants(b, batch::Output::Volume)) {
-        NrrdWriteOptions no;
-        no.threads = std::max(1, options.threads);
-        writeNrrd(av.volume, outDir / ("volume/" + role + ".nrrd"), no);
+        writeLightVolume(av.volume, isoValue, outDir / ("volume/" + role + ".nrrd"), options.threads);
         result.files.push_back("volume/" + role + ".nrrd");
       }
       if (wants(b, batch::Output::Previews)) {

@@ -10,6 +10,8 @@
 #include <thread>
 
 #include "core/archive/sqlite_index.h"
+#include "core/image/nrrd.h"
+#include "core/mesh/stl.h"
 #include "tests/renderd/renderd_fixture.h"
 
 namespace divitor::testing {
@@ -63,6 +65,19 @@ TEST(Renderd, RendersAPendingExamWithEveryOutputAndAVerifiedManifest) {
                                "teeth/mandible/tooth-46.stl", "teeth/maxillary-teeth.ply", "teeth/mandible-teeth.ply",
                                "teeth/teeth.xml", "teeth/tooth-grid.render.xml", "measurements.xml", "measurements.csv"})
     EXPECT_TRUE(got.count(expected)) << "missing " << expected;
+  // The light volume is the cast's box, not the field of view, and holds the whole arch mesh.
+  for (const char* arch : {"maxillary", "mandible"}) {
+    const Volume light = readNrrd(a.examDir("E100") / "volume" / (std::string(arch) + ".nrrd")).volume;
+    EXPECT_LT(light.size[0], 256) << arch;
+    EXPECT_LT(light.size[1], 256) << arch;
+    const Mesh mesh = readStl(a.examDir("E100") / (std::string(arch) + ".stl"));
+    ASSERT_FALSE(mesh.vertices.empty());
+    const Vec3 lo = light.toPatient(0, 0, 0), hi = light.toPatient(light.size[0] - 1, light.size[1] - 1, light.size[2] - 1);
+    for (const Vec3& p : mesh.vertices) {
+      ASSERT_TRUE(p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y && p.z >= lo.z && p.z <= hi.z)
+          << arch << " vertex " << p.x << " " << p.y << " " << p.z << " outside the light volume";
+    }
+  }
   // The occlusion record finds the phantom's bed slope (2° about x) and both marks.
   pugi::xml_document occlusion;
   ASSERT_TRUE(occlusion.load_file((a.examDir("E100") / "occlusion.xml").c_str()));
