@@ -87,6 +87,7 @@ int runReconstruct(const std::vector<std::string>& argv) {
   std::printf("components: %zu\n", r.components);
   std::printf("closed: %s\n", r.closed() && r.manifold() && r.consistentlyOriented() ? "yes" : "no");
   if (r.selfIntersectingPairs) std::printf("self-intersecting pairs: %zu\n", *r.selfIntersectingPairs);
+  std::printf("face slices: %zu\n", s.faceSlices);
   std::printf("fallbacks: %zu\n", s.stats.fallbacks);
   std::printf("unresolved: %zu\n", s.stats.unresolved);
   std::printf("events: %s\n", s.stats.summary().c_str());

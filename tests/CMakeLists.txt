@@ -8,6 +8,7 @@ target_compile_definitions(divitor_testing PRIVATE
 
 # One test binary per folder (tests/NAME/*_test.cpp → test_NAME), mirroring core/.
 divitor_test_folder(error DEPS divitor_error)
+divitor_test_folder(geometry DEPS divitor_geometry)
 divitor_test_folder(dicom DEPS divitor_dicom)
 divitor_test_folder(image DEPS divitor_image divitor_dicom)
 divitor_test_folder(phantom DEPS divitor_phantom divitor_dicom)

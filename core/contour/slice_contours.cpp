@@ -78,6 +78,58 @@ Layer sliceLayer(const Volume& v, int k, double iso, const SliceContourOptions& 
   return layer;
 }
 
+double layerPerimeter(const Layer& layer) {
+  double sum = 0;
+  for (const Contour& c : layer.contours) sum += perimeter(c.points);
+  return sum;
+}
+
+// The spread of the air's grey values (every 11th voxel below half-way between the lowest
+// value and the iso-value): the noise a face slice's partial-volume value is lost in.
+double airNoiseSigma(const Volume& v, double iso) {
+  const int16_t lowest = *std::min_element(v.hu.begin(), v.hu.end());
+  const double cut = (lowest + iso) / 2;
+  double sum = 0, sum2 = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < v.hu.size(); i += 11)
+    if (v.hu[i] < cut) {
+      sum += v.hu[i];
+      sum2 += static_cast<double>(v.hu[i]) * v.hu[i];
+      ++n;
+    }
+  if (n < 2) return 0;
+  const double mean = sum / static_cast<double>(n);
+  return std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mean * mean));
+}
+
+// A slice lying on a flat face (a base standing on the table, a gingival plane) holds the
+// face's partial-volume value, near the iso-value, over the whole face, and its contours
+// are the noise's: at the percolation threshold, one fractal cluster with hundreds of
+// islands and holes, which split the surface there and cost the division search minutes.
+// Such a slice (its outline longer than kFaceSliceRatio× both neighbours') is contoured
+// again at an iso-value below the face's noise, which gives the face to the plaster side;
+// the flat face's height comes from the grey values afterwards (surface/face_offset.h).
+constexpr double kFaceSliceRatio = 2.0;
+constexpr double kFaceNoiseSigmas = 6.0;
+
+std::vector<int> recontourFaceSlices(const Volume& v, double iso, const SliceContourOptions& o, Container& container) {
+  const size_t n = container.layers.size();
+  std::vector<double> outline(n);
+  for (size_t k = 0; k < n; ++k) outline[k] = layerPerimeter(container.layers[k]);
+  std::vector<int> redone;
+  double lowered = 0;
+  for (size_t k = 1; k + 1 < n; ++k) {
+    if (outline[k] <= kFaceSliceRatio * std::max(outline[k - 1], outline[k + 1])) continue;
+    if (redone.empty()) lowered = iso - kFaceNoiseSigmas * std::max(airNoiseSigma(v, iso), 1.0);
+    Layer again = sliceLayer(v, static_cast<int>(k), lowered, o);
+    if (layerPerimeter(again) < outline[k]) {
+      container.layers[k] = std::move(again);
+      redone.push_back(static_cast<int>(k));
+    }
+  }
+  return redone;
+}
+
 }  // namespace
 
 SliceContours sliceContours(const Volume& v, const SliceContourOptions& o) {
@@ -97,6 +149,7 @@ SliceContours sliceContours(const Volume& v, const SliceContourOptions& o) {
   for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
   work();
   for (auto& t : pool) t.join();
+  out.faceSlices = recontourFaceSlices(v, out.isoValue, o, out.container);
   return out;
 }
 

@@ -3,6 +3,7 @@
 // preprocessing, sub-pixel iso-contours at the threshold, nesting, removal of
 // trapped-air holes and specks below a configured area, curvature-adaptive resampling.
 #include <optional>
+#include <vector>
 
 #include "core/contour/adaptive_resampling.h"
 #include "core/contour/contour.h"
@@ -28,6 +29,8 @@ Layer withoutSmallContours(const Layer& layer, double minHoleArea, double minOut
 struct SliceContours {
   Container container;   // points in mm in the slice plane: x = i·spacing.x, y = j·spacing.y, z = k·spacing.z
   double isoValue = 0;   // the iso value used (a half-integer HU)
+  // Slices on a flat face, contoured again below the face's noise (slice_contours.cpp).
+  std::vector<int> faceSlices;
 };
 
 // @pre volume has at least one slice. The threshold t becomes the iso value ceil(t) − 0.5

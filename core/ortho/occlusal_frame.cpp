@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "core/error/error.h"
+#include "core/geometry/plane_fit.h"
 
 namespace divitor::ortho {
 
@@ -26,45 +27,16 @@ TriangleGeometry triangleGeometry(const Mesh& m, const Triangle& t) {
   return {(a + b + c) / 3.0, cross(b - a, c - a) * 0.5};
 }
 
-// Eigenvector of the smallest eigenvalue of a symmetric 3x3 matrix (cyclic Jacobi), and
-// the two largest eigenvalues.
+// Eigenvector of the smallest eigenvalue of a symmetric 3x3 matrix, and the two largest
+// eigenvalues.
 struct SmallestAxis {
   Vec3 vector;
   double largest = 0, middle = 0;
 };
 
-SmallestAxis smallestEigenvector(std::array<std::array<double, 3>, 3> a) {
-  std::array<std::array<double, 3>, 3> v{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
-  for (int sweep = 0; sweep < 50; ++sweep) {
-    const double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
-    if (off < 1e-30) break;
-    for (int p = 0; p < 2; ++p)
-      for (int q = p + 1; q < 3; ++q) {
-        if (std::fabs(a[p][q]) < 1e-300) continue;
-        const double theta = (a[q][q] - a[p][p]) / (2 * a[p][q]);
-        const double t = (theta >= 0 ? 1.0 : -1.0) / (std::fabs(theta) + std::sqrt(theta * theta + 1));
-        const double c = 1 / std::sqrt(t * t + 1), s = t * c;
-        for (int k = 0; k < 3; ++k) {  // A ← A·J
-          const double akp = a[k][p], akq = a[k][q];
-          a[k][p] = c * akp - s * akq;
-          a[k][q] = s * akp + c * akq;
-        }
-        for (int k = 0; k < 3; ++k) {  // A ← Jᵀ·A
-          const double apk = a[p][k], aqk = a[q][k];
-          a[p][k] = c * apk - s * aqk;
-          a[q][k] = s * apk + c * aqk;
-        }
-        for (int k = 0; k < 3; ++k) {
-          const double vkp = v[k][p], vkq = v[k][q];
-          v[k][p] = c * vkp - s * vkq;
-          v[k][q] = s * vkp + c * vkq;
-        }
-      }
-  }
-  std::array<int, 3> order{0, 1, 2};
-  std::sort(order.begin(), order.end(), [&](int i, int j) { return a[i][i] < a[j][j]; });
-  const int s = order[0];
-  return {{v[0][s], v[1][s], v[2][s]}, a[order[2]][order[2]], a[order[1]][order[1]]};
+SmallestAxis smallestEigenvector(const std::array<std::array<double, 3>, 3>& a) {
+  const SymmetricEigen e = symmetricEigen(a);
+  return {e.vectors[0], e.values[2], e.values[1]};
 }
 
 struct CervicalCut {

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <string>
 #include <thread>
@@ -12,6 +13,7 @@
 #include "core/error/error.h"
 #include "core/mesh/validation.h"
 #include "core/ortho/tooth_grid.h"
+#include "core/ortho/tooth_separation.h"
 #include "core/surface/volume_surface.h"
 
 namespace divitor::ortho {
@@ -34,11 +36,14 @@ int plasterThreshold(const Volume& volume, const TeethOptions& options) {
 }
 
 // The tooth's voxels in a box one voxel larger all round, everything else air: its own
-// iso-surface is then the tooth alone, cut flat where it met a neighbour. On the base's side
-// the box holds one more slice: the base face's slice under the tooth's footprint keeps its
-// grey values, so the flat face at the gingival level is placed from them (the surface
-// core's face offsets) instead of on the last crown slice.
-Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth, int crownStep) {
+// iso-surface is then the tooth alone. Where it meets a neighbour it is cut by their
+// separating plane (tooth_separation.h): the voxels of both near the plane take the grey
+// value of a ramp that crosses the iso-value on the plane, so that the contours, which
+// interpolate linearly between pixels, put the cut on it and not on a pixel edge. On the
+// base's side the box holds one more slice: the base face's slice under the tooth's
+// footprint keeps its grey values, so the flat face at the gingival level is placed from
+// them (the surface core's face offsets) instead of on the last crown slice.
+Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth, int crownStep, int plasterHu) {
   const ToothRegion& r = labels.teeth[tooth];
   const uint8_t l = static_cast<uint8_t>(tooth + 1);
   const int below = crownStep > 0 ? 2 : 1, above = crownStep > 0 ? 1 : 2;
@@ -49,11 +54,31 @@ Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth
   v.axes = volume.axes;
   v.origin = volume.toPatient(i0, j0, k0);
   v.hu.assign(v.voxelCount(), kAirHu);
+  const std::vector<ToothSeparation> cuts = toothSeparations(labels, volume, tooth);
+  const double iso = plasterHu - 0.5;
+  // Steep enough to reach plaster and air within a voxel and a half of the plane.
+  const double slope = (iso - kAirHu) / (1.5 * std::max(volume.spacing.x, volume.spacing.y));
+  // The grey value of voxel (i, j, k) labelled as on slice labelK, or air.
+  const auto grey = [&](int i, int j, int k, int labelK) -> int16_t {
+    const uint8_t label = labels.at(i, j, labelK);
+    if (label == 0) return kAirHu;
+    bool nearOwnPlane = false;  // a neighbour's voxel the plane may give to this tooth
+    double ramp = std::numeric_limits<double>::infinity();
+    const Vec3 p = gridMm(volume, i, j, k);
+    for (const ToothSeparation& c : cuts) {
+      if (norm(p - c.point) > c.reach) continue;
+      ramp = std::min(ramp, iso + slope * dot(p - c.point, c.normal));
+      nearOwnPlane = nearOwnPlane || label == c.neighbour + 1;
+    }
+    if (label != l && !nearOwnPlane) return kAirHu;
+    const double hu = std::min<double>(volume.at(i, j, k), ramp);
+    return static_cast<int16_t>(std::clamp(std::lround(hu), static_cast<long>(kAirHu), 3071L));
+  };
   const int lastCrown = crownStep > 0 ? r.firstSlice : r.lastSlice, face = lastCrown - crownStep;
-  for (int j = std::max(0, j0); j < std::min(volume.size[1], j0 + v.size[1]); ++j)
-    for (int i = std::max(0, i0); i < std::min(volume.size[0], i0 + v.size[0]); ++i) {
-      for (int k = r.firstSlice; k <= r.lastSlice; ++k)
-        if (labels.at(i, j, k) == l) v.hu[v.index(i - i0, j - j0, k - k0)] = volume.at(i, j, k);
+  // The ring of the box stays air, so that every contour closes inside it.
+  for (int j = std::max(0, j0 + 1); j < std::min(volume.size[1], j0 + v.size[1] - 1); ++j)
+    for (int i = std::max(0, i0 + 1); i < std::min(volume.size[0], i0 + v.size[0] - 1); ++i) {
+      for (int k = r.firstSlice; k <= r.lastSlice; ++k) v.hu[v.index(i - i0, j - j0, k - k0)] = grey(i, j, k, k);
       if (face >= 0 && face < volume.size[2] && labels.at(i, j, lastCrown) == l)
         v.hu[v.index(i - i0, j - j0, face - k0)] = volume.at(i, j, face);
     }
@@ -81,7 +106,7 @@ void meshTeeth(const Volume& volume, const ToothLabels& labels, int plasterHu, i
       const ToothRegion& r = labels.teeth[t];
       ToothMesh& tooth = result.teeth[n];
       tooth.fdi = r.fdi;
-      const Volume box = toothVolume(volume, labels, t, crownStep);
+      const Volume box = toothVolume(volume, labels, t, crownStep, plasterHu);
       ValidationOptions check;
       check.checkSelfIntersections = false;
       // A branching the stack surface leaves open is tried again without the stepped

@@ -53,7 +53,8 @@ std::pair<int, int> circleChord(const std::vector<Vec2>& poly, Vec2 centre) {
 
 std::optional<SeparatingCut> cutAtNarrowest(const Piece& piece, std::vector<Vec2>& points,
                                             const std::vector<const std::vector<Vec2>*>& obstacles,
-                                            const std::vector<contour::Region>& children, const DivisionOptions& o) {
+                                            const std::vector<contour::Region>& children, const DivisionOptions& o,
+                                            CutBudget& budget) {
   const std::vector<Vec2> poly = pointsOf(piece.loop, points);
   std::vector<std::vector<Vec2>> loops{poly};
   std::vector<const std::vector<Vec2>*> inside;
@@ -68,18 +69,18 @@ std::optional<SeparatingCut> cutAtNarrowest(const Piece& piece, std::vector<Vec2
   const size_t tries = std::min<size_t>(candidates.size(), 200);
   // Strict first (the chord passes between the children), then any separating chord.
   for (const double width : strayWidths(o.lineSpacing)) {
-    for (size_t c = 0; c < tries; ++c) {
+    for (size_t c = 0; c < tries && !budget.exhausted(width); ++c) {
       const auto [a, b] = circleChord(poly, candidates[c].centre);
       if (a < 0 || b < 0) continue;
       if (auto cut = trySeparatingCut(piece.loop, a, b, points, inside, piece.children, children, o.chordSpacing, o.lineSpacing,
-                                      width))
+                                      width, &budget))
         return cut;
     }
     // No neck separates them: the simple-division search between each pair of children.
     for (size_t x = 0; x < piece.children.size(); ++x)
-      for (size_t y = x + 1; y < piece.children.size(); ++y)
+      for (size_t y = x + 1; y < piece.children.size() && !budget.exhausted(width); ++y)
         if (auto cut = cutNearClosestPoints(piece.loop, points, inside, piece.children[x], piece.children[y], piece.children,
-                                            children, o, width))
+                                            children, o, width, &budget))
           return cut;
   }
   return std::nullopt;
@@ -92,6 +93,7 @@ std::optional<Division> complexDivision(const std::vector<Vec2>& father, const s
   if (children.size() < 2 || father.size() < 4) return std::nullopt;
   Division d;
   d.points = father;
+  CutBudget budget{o.strictCutTries, o.lastCutTries};  // shared by all the division's cuts
   std::vector<Piece> open(1);
   open[0].loop.resize(father.size());
   std::iota(open[0].loop.begin(), open[0].loop.end(), 0);
@@ -105,7 +107,7 @@ std::optional<Division> complexDivision(const std::vector<Vec2>& father, const s
       d.childOfPart.push_back(piece.children[0]);
       continue;
     }
-    auto cut = cutAtNarrowest(piece, d.points, obstacles, children, o);
+    auto cut = cutAtNarrowest(piece, d.points, obstacles, children, o, budget);
     if (!cut) return std::nullopt;
     ++d.cuts;
     open.push_back({std::move(cut->first), std::move(cut->firstChildren)});

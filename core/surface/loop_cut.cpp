@@ -113,7 +113,8 @@ std::vector<double> strayWidths(double lineSpacing) { return {0.0, lineSpacing, 
 std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int b, std::vector<Vec2>& points,
                                               const std::vector<const std::vector<Vec2>*>& obstacles,
                                               const std::vector<int>& children, const std::vector<contour::Region>& regions,
-                                              double chordSpacing, double lineSpacing, double strayWidth) {
+                                              double chordSpacing, double lineSpacing, double strayWidth,
+                                              CutBudget* budget) {
   const int n = static_cast<int>(piece.size());
   const int gap = std::abs(a - b);
   if (a == b || std::min(gap, n - gap) < 2) return std::nullopt;
@@ -121,6 +122,7 @@ std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int
   if (!chordInside(poly, a, b, obstacles)) return std::nullopt;
   if (strayWidth < 1e299 && crossesChildren(poly[static_cast<size_t>(a)], poly[static_cast<size_t>(b)], children, regions, lineSpacing))
     return std::nullopt;
+  if (budget && !budget->take(strayWidth)) return std::nullopt;
   const size_t before = points.size();
   auto [first, second] = cutLoop(piece, a, b, points, chordSpacing);
   const std::vector<std::vector<Vec2>> parts{pointsOf(first, points), pointsOf(second, points)};

@@ -43,10 +43,31 @@ struct SeparatingCut {
   IndexLoop first, second;
   std::vector<int> firstChildren, secondChildren;
 };
+
+// How many chords one division may still weigh by overlap areas (the costly part of
+// trySeparatingCut, milliseconds with a dozen children), in the strict passes and in the
+// last one. A father with many crowns and noisy edges otherwise weighs every chord of every
+// region of interest of every pair of children: one 512² phantom arch took more than 30
+// minutes. Past the strict budget only the last pass (any separating chord, among the
+// shortest) is tried; past both the division fails, and the slab takes the fallback.
+struct CutBudget {
+  size_t strictLeft = 0, lastLeft = 0;
+  static bool strictPass(double strayWidth) { return strayWidth < 1e299; }
+  bool exhausted(double strayWidth) const { return (strictPass(strayWidth) ? strictLeft : lastLeft) == 0; }
+  bool take(double strayWidth) {
+    size_t& left = strictPass(strayWidth) ? strictLeft : lastLeft;
+    if (left == 0) return false;
+    --left;
+    return true;
+  }
+};
+
+// budget: counted and obeyed; none: no limit.
 std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int b, std::vector<Vec2>& points,
                                               const std::vector<const std::vector<Vec2>*>& obstacles,
                                               const std::vector<int>& children, const std::vector<contour::Region>& regions,
-                                              double chordSpacing, double lineSpacing, double strayWidth = 1e300);
+                                              double chordSpacing, double lineSpacing, double strayWidth = 1e300,
+                                              CutBudget* budget = nullptr);
 
 // The stray widths tried in turn: a chord clear of every child, one that cuts at most a
 // scanline-wide sliver off a child, any separating chord.

@@ -25,7 +25,7 @@ std::pair<Vec2, Vec2> closestPoints(const std::vector<Vec2>& a, const std::vecto
 std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::vector<Vec2>& points,
                                                   const std::vector<const std::vector<Vec2>*>& obstacles, int ca, int cb,
                                                   const std::vector<int>& children, const std::vector<contour::Region>& regions,
-                                                  const DivisionOptions& o, double strayWidth) {
+                                                  const DivisionOptions& o, double strayWidth, CutBudget* budget) {
   const auto [qa, qb] = closestPoints(*regions[static_cast<size_t>(ca)][0], *regions[static_cast<size_t>(cb)][0]);
   const Vec2 mid = (qa + qb) * 0.5;
   double radius = std::max(o.roiFactor * norm(qa - qb), 2 * o.chordSpacing);
@@ -54,10 +54,12 @@ std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::v
     } else {
       std::sort(chords.begin(), chords.end());
     }
-    for (const auto& [len, ab] : chords)
+    for (const auto& [len, ab] : chords) {
+      if (budget && budget->exhausted(strayWidth)) return std::nullopt;
       if (auto cut = trySeparatingCut(piece, ab.first, ab.second, points, obstacles, children, regions, o.chordSpacing, o.lineSpacing,
-                                      strayWidth))
+                                      strayWidth, budget))
         return cut;
+    }
   }
   return std::nullopt;
 }
@@ -71,8 +73,9 @@ std::optional<Division> simpleDivision(const std::vector<Vec2>& father, const st
   std::iota(whole.begin(), whole.end(), 0);
   // A chord between the children first, then any that separates them.
   std::optional<SeparatingCut> cut;
+  CutBudget budget{o.strictCutTries, o.lastCutTries};
   for (const double width : strayWidths(o.lineSpacing))
-    if (!cut) cut = cutNearClosestPoints(whole, d.points, obstacles, 0, 1, {0, 1}, children, o, width);
+    if (!cut) cut = cutNearClosestPoints(whole, d.points, obstacles, 0, 1, {0, 1}, children, o, width, &budget);
   if (!cut) return std::nullopt;
   d.parts = {std::move(cut->first), std::move(cut->second)};
   d.childOfPart = {cut->firstChildren[0], cut->secondChildren[0]};

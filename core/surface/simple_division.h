@@ -16,6 +16,8 @@ struct DivisionOptions {
   int roiGrowthSteps = 3;    // times the region doubles before giving up
   double chordSpacing = 1;   // mm between the points added on a cut chord
   double lineSpacing = 0.1;  // mm, scanline spacing of overlap areas
+  size_t strictCutTries = 4000;  // per division, chords weighed in the strict passes (CutBudget)
+  size_t lastCutTries = 1000;   // ... and in the last pass
 };
 
 // @pre father closed, at least 6 points, oriented like the children; children[0..1]
@@ -33,6 +35,7 @@ std::optional<Division> simpleDivision(const std::vector<Vec2>& father, const st
 std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::vector<Vec2>& points,
                                                   const std::vector<const std::vector<Vec2>*>& obstacles, int a, int b,
                                                   const std::vector<int>& children, const std::vector<contour::Region>& regions,
-                                                  const DivisionOptions& options, double strayWidth);
+                                                  const DivisionOptions& options, double strayWidth,
+                                                  CutBudget* budget = nullptr);
 
 }  // namespace divitor::surface

@@ -38,6 +38,7 @@ VolumeSurface surfaceFromVolume(const Volume& volume, const VolumeSurfaceOptions
   StackSurface s = surfaceFromContours(sc.container, so);
   const auto t2 = Clock::now();
   out.isoValue = sc.isoValue;
+  out.faceSlices = sc.faceSlices.size();
   out.stats = s.stats;
   out.contourSeconds = std::chrono::duration<double>(t1 - t0).count();
   out.surfaceSeconds = std::chrono::duration<double>(t2 - t1).count();

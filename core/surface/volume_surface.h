@@ -17,6 +17,7 @@ struct VolumeSurface {
   Mesh mesh;  // patient space (mm, LPS), triangles counter-clockwise seen from outside
   StackSurfaceStats stats;
   double isoValue = 0;
+  size_t faceSlices = 0;  // slices on a flat face, contoured again (contour/slice_contours.h)
   double contourSeconds = 0, surfaceSeconds = 0;
 };
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "core/contour/adaptive_resampling.h"
 #include "core/contour/automatic_threshold.h"
@@ -190,6 +191,36 @@ TEST(SliceContours, PreprocessingIsApplied) {
   o.preprocessing.smoothingSigma = 1.5;
   o.preprocessing.rotationDegrees = 30;
   EXPECT_EQ(sliceContours(v, o).container.layers[0].contours.size(), 1u);
+}
+
+// A base standing on a slice: the face slice holds the half-way value under noise, whose
+// contours would be a fractal cluster; it is contoured again on the plaster side.
+TEST(SliceContours, AFaceOnASliceIsContouredOnThePlasterSide) {
+  Volume v;
+  v.size = {64, 64, 5};
+  v.spacing = {0.5, 0.5, 0.5};
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0, 25);
+  v.hu.resize(v.voxelCount());
+  for (int k = 0; k < 5; ++k)
+    for (int j = 0; j < 64; ++j)
+      for (int i = 0; i < 64; ++i) {
+        const bool square = i >= 8 && i < 56 && j >= 8 && j < 56;
+        const bool post = norm(Vec2{i - 32.0, j - 32.0}) < 6;  // a tooth through the face
+        double hu = -1000;
+        if (post || (square && k > 2)) hu = 1800;
+        else if (square && k == 2) hu = 400;  // half plaster, half air
+        v.hu[v.index(i, j, k)] = static_cast<int16_t>(std::lround(hu + noise(rng)));
+      }
+  SliceContourOptions o;
+  o.thresholdHu = 401;  // iso 400.5: the face value sits on it
+  const SliceContours sc = sliceContours(v, o);
+  ASSERT_EQ(sc.faceSlices, std::vector<int>{2});
+  const Layer& face = sc.container.layers[2];
+  ASSERT_EQ(face.contours.size(), 1u);
+  // The square of 48 face pixels (23.6 mm wide at the lowered iso-value, 250 HU).
+  EXPECT_NEAR(orientedArea(face.contours[0].points), 557.0, 0.02 * 557);
+  EXPECT_EQ(sc.container.layers[1].contours.size(), 1u);  // the post alone
 }
 
 }  // namespace

@@ -111,3 +111,27 @@ TEST(Division, NecksOfATouchingChainCutBetweenItsTeeth) {
 
 }  // namespace
 }  // namespace divitor::surface
+
+namespace divitor::surface {
+namespace {
+
+// The budget bounds the search: with no chord allowed to be weighed the division that
+// succeeds above gives up (and the slab takes the fallback) instead of searching on.
+TEST(Division, GivesUpWhenItsChordBudgetIsSpent) {
+  const auto father = outline({{0, 0}, {40, 0}, {40, 12}, {0, 10}}, 1.0);
+  const std::vector<std::vector<Vec2>> children{rectangle(2, 2, 30, 8, 0.5), circle({33.5, 5}, 0.6, 12)};
+  DivisionOptions o;
+  o.chordSpacing = o.lineSpacing = 0.25;
+  o.strictCutTries = 0;
+  o.lastCutTries = 0;
+  EXPECT_FALSE(simpleDivision(father, {}, {{&children[0]}, {&children[1]}}, o).has_value());
+  EXPECT_FALSE(complexDivision(father, {}, {{&children[0]}, {&children[1]}}, o).has_value());
+  o.strictCutTries = DivisionOptions{}.strictCutTries;  // the default budget finds it
+  o.lastCutTries = DivisionOptions{}.lastCutTries;
+  const auto d = simpleDivision(father, {}, {{&children[0]}, {&children[1]}}, o);
+  ASSERT_TRUE(d.has_value());
+  expectChildrenWhole(*d, children);
+}
+
+}  // namespace
+}  // namespace divitor::surface

@@ -1,0 +1,33 @@
+#pragma once
+// Where a labelled tooth meets a neighbour, the plane between them at sub-voxel precision.
+// The label boundary follows voxel faces, up to half a voxel off the contact on either
+// side (0.2 mm at 0.4 mm voxels, most of the 0.3 mm a width may be off); the
+// least-squares plane through the centres of those faces is not quantised. The tooth's
+// volume for its own mesh (tooth_segmentation.cpp) is then cut by these planes through a
+// grey-value ramp, which the iso-contours interpolate exactly.
+#include <cstddef>
+#include <vector>
+
+#include "core/geometry/vec.h"
+#include "core/image/volume.h"
+#include "core/ortho/tooth_labelling.h"
+
+namespace divitor::ortho {
+
+// Positions in the volume's grid frame in mm: (i·spacing.x, j·spacing.y, k·spacing.z).
+struct ToothSeparation {
+  size_t neighbour = 0;  // index in labels.teeth
+  Vec3 point;            // on the plane: the centroid of the shared faces
+  Vec3 normal;           // unit, pointing into the tooth
+  double reach = 0;      // the plane applies within this distance of `point`
+};
+
+inline Vec3 gridMm(const Volume& volume, double i, double j, double k) {
+  return {i * volume.spacing.x, j * volume.spacing.y, k * volume.spacing.z};
+}
+
+// One plane per neighbour that shares at least a few voxel faces spread over more than a
+// line with the tooth (a contact of a voxel or two is left to the labels).
+std::vector<ToothSeparation> toothSeparations(const ToothLabels& labels, const Volume& volume, size_t tooth);
+
+}  // namespace divitor::ortho
