@@ -66,11 +66,12 @@
 
   <!-- The render daemon.
        workers: worker processes at once (auto: the number of cores);
+       threads-per-worker: threads of each job's parallel stages (auto: cores / workers);
        window: when jobs may start, local time: always, or HH:MM-HH:MM[,...] (e.g. 22:00-06:00);
        job-timeout, memory-limit: per worker; retries: after the first attempt, the first retry
        waits retry-backoff, each further one twice as long; lease: how long a claimed job stays
        ours without renewal (renewed while it runs); poll: how often the spool and index are scanned. -->
-  <renderd workers="auto" window="always" job-timeout="1h" retries="2" retry-backoff="60s"
+  <renderd workers="auto" threads-per-worker="auto" window="always" job-timeout="1h" retries="2" retry-backoff="60s"
            memory-limit="4GiB" lease="60s" poll="5s"/>
 
   <!-- level: trace | debug | info | warn | error | critical | off (patient names never at info);

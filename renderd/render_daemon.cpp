@@ -74,7 +74,7 @@ struct RenderDaemon::State {
   State(const config::Config& c, archive::ArchiveIndex& i, DaemonOptions o) : config(c), index(i), options(std::move(o)) {
     workers = std::max(1, config.renderd.workers);
     const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    threadsPerWorker = std::max(1, cores / workers);
+    threadsPerWorker = config.renderd.threadsPerWorker > 0 ? config.renderd.threadsPerWorker : std::max(1, cores / workers);
   }
 
   bool windowOpen() const { return options.once || config.renderd.window.allows(localMinuteOfDay()); }

@@ -206,8 +206,11 @@ void readQuery(const Reader& r, pugi::xml_node n, QueryConfig& q) {
 
 void readRenderd(const Reader& r, pugi::xml_node n, RenderdConfig& d) {
   const StrictXml& x = r.xml();
-  x.allowOnly(n, {"workers", "window", "job-timeout", "retries", "retry-backoff", "memory-limit", "lease", "poll"});
+  x.allowOnly(n, {"workers", "threads-per-worker", "window", "job-timeout", "retries", "retry-backoff", "memory-limit", "lease",
+                  "poll"});
   if (auto workers = x.text(n, "workers"); workers && *workers != "auto") r.integer(n, "workers", d.workers, 1, 256);
+  if (auto threads = x.text(n, "threads-per-worker"); threads && *threads != "auto")
+    r.integer(n, "threads-per-worker", d.threadsPerWorker, 1, 64);
   if (auto window = x.text(n, "window")) {
     auto schedule = parseSchedule(*window);
     if (!schedule) x.failAttribute(n, "window", "expected always or HH:MM-HH:MM[,HH:MM-HH:MM...] (local time)");

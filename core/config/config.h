@@ -76,6 +76,7 @@ struct QueryConfig {
 
 struct RenderdConfig {
   int workers = 0;                         // "auto" = number of cores (resolved at load); 1..256
+  int threadsPerWorker = 0;                // threads-per-worker: "auto" (0) = cores / workers; 1..64
   Schedule window;                         // default "always"
   std::chrono::seconds jobTimeout{3600};   // job-timeout, 1s..7d
   int retries = 2;                         // 0..100 retries after the first attempt

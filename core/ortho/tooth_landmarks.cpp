@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <optional>
 
 namespace divitor::ortho {
 
@@ -40,6 +41,30 @@ std::optional<Vec3> summitOf(const Mesh& mesh, Vec3 up, const std::vector<double
   return centroid + up * (top - dot(centroid, up));
 }
 
+// The centre of the crown's cut face: the area centroid of the triangles facing away from
+// the crown (within kCervicalFacing of straight down) with every corner within
+// kCervicalBand of its lowest point. On a tilted cast the cut lies on a slice, not square to
+// the crown axis, and its lowest corner is up to r·sin(tilt) below the gum line at the
+// tooth's centre (0.2 mm for a molar at 2°), which is where the cervical end is.
+constexpr double kCervicalFacing = 0.82;  // cos 35°
+constexpr double kCervicalBand = 1.5;     // mm
+
+std::optional<Vec3> cervicalFaceCentre(const Mesh& mesh, Vec3 crown, const std::vector<double>& up, double lowest) {
+  Vec3 sum{};
+  double area = 0;
+  for (const Triangle& t : mesh.triangles) {
+    if (up[t[0]] > lowest + kCervicalBand || up[t[1]] > lowest + kCervicalBand || up[t[2]] > lowest + kCervicalBand) continue;
+    const Vec3 a = mesh.vertices[t[0]], b = mesh.vertices[t[1]], c = mesh.vertices[t[2]];
+    const Vec3 n = cross(b - a, c - a);
+    const double twice = norm(n);
+    if (twice <= 0 || dot(n, crown) > -kCervicalFacing * twice) continue;
+    sum += (a + b + c) / 3.0 * (0.5 * twice);
+    area += 0.5 * twice;
+  }
+  if (area <= 0) return std::nullopt;
+  return sum / area;
+}
+
 std::vector<double> heightsAlong(const Mesh& mesh, Vec3 dir) {
   std::vector<double> h(mesh.vertices.size());
   for (size_t v = 0; v < h.size(); ++v) h[v] = dot(mesh.vertices[v], dir);
@@ -59,7 +84,6 @@ ToothLandmarks toothLandmarks(int fdi, const Mesh& mesh, const ToothDirections& 
   const auto [upLo, upHi] = std::minmax_element(up.begin(), up.end());
   t.mesiodistalWidth = *mdHi - *mdLo;
   t.vestibulolingualWidth = *vlHi - *vlLo;
-  t.crownHeight = *upHi - *upLo;
   const double cm = (*mdLo + *mdHi) / 2, cb = (*vlLo + *vlHi) / 2;
   t.centre = d.distal * cm + d.buccal * cb + d.crown * ((*upLo + *upHi) / 2);
 
@@ -77,7 +101,8 @@ ToothLandmarks toothLandmarks(int fdi, const Mesh& mesh, const ToothDirections& 
   t.distalContact = extreme(d.distal, md, false, kContactDepth);
   t.lingualPoint = extreme(d.buccal, vl, true, kContactDepth);
   t.buccalPoint = extreme(d.buccal, vl, false, kContactDepth);
-  t.cervicalPoint = extreme(d.crown, up, true, kContactDepth);
+  t.cervicalPoint = cervicalFaceCentre(mesh, d.crown, up, *upLo).value_or(extreme(d.crown, up, true, kContactDepth));
+  t.crownHeight = *upHi - dot(t.cervicalPoint, d.crown);
   t.highestPoint = extreme(d.crown, up, false, kSummitDepth);
 
   const int pos = position(fdi);

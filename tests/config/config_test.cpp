@@ -68,7 +68,7 @@ TEST(Config, FullFile) {
   <query enabled="false" bind="::" port="8443" tls-cert="tls/c.pem" tls-key="/k.pem" threads="4"
          max-body="2MiB" max-headers="10" max-header-bytes="4KiB" request-timeout="1m"
          max-connections="5" page-size="20" max-page-size="50"/>
-  <renderd workers="3" window="22:00-06:00, 12:00-13:30" job-timeout="2h" retries="0"
+  <renderd workers="3" threads-per-worker="2" window="22:00-06:00, 12:00-13:30" job-timeout="2h" retries="0"
            retry-backoff="0" memory-limit="2GiB" lease="30s" poll="1s"/>
   <log level="debug" file="log/d.log"/>
 </divitor>)";
@@ -107,6 +107,7 @@ TEST(Config, FullFile) {
   EXPECT_EQ(c.query.pageSize, 20);
   EXPECT_EQ(c.query.maxPageSize, 50);
   EXPECT_EQ(c.renderd.workers, 3);
+  EXPECT_EQ(c.renderd.threadsPerWorker, 2);
   EXPECT_FALSE(c.renderd.window.always);
   EXPECT_EQ(c.renderd.window.toString(), "22:00-06:00,12:00-13:30");
   EXPECT_EQ(c.renderd.jobTimeout, seconds(7200));
@@ -182,6 +183,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"BadSize", head + "<renderd memory-limit=\"4 gigs\"/></divitor>", "<renderd memory-limit=\"4 gigs\">: not a size"},
         BadCase{"SizeTooSmall", head + "<renderd memory-limit=\"1MiB\"/></divitor>", "<renderd memory-limit=\"1MiB\">: out of range"},
         BadCase{"BadWorkers", head + "<renderd workers=\"0\"/></divitor>", "<renderd workers=\"0\">: out of range"},
+        BadCase{"BadThreadsPerWorker", head + "<renderd threads-per-worker=\"65\"/></divitor>",
+                "<renderd threads-per-worker=\"65\">: out of range"},
         BadCase{"BadAet", head + "<scp aet=\"A\\B\"/></divitor>", "<scp aet=\"A\\B\">: an AE title"},
         BadCase{"LongAet", head + "<scp aet=\"ABCDEFGHIJKLMNOPQ\"/></divitor>", "<scp aet="},
         BadCase{"BadBind", head + "<scp bind=\"example.org\"/></divitor>", "<scp bind=\"example.org\">: not a numeric"},
