@@ -61,7 +61,9 @@ Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth
   // The grey value of voxel (i, j, k) labelled as on slice labelK, or air.
   const auto grey = [&](int i, int j, int k, int labelK) -> int16_t {
     const uint8_t label = labels.at(i, j, labelK);
-    if (label == 0) return kAirHu;
+    // Air beside the tooth keeps its grey value (a partial-volume voxel just below the
+    // threshold puts the contour where it is); unclaimed plaster (the base) is air here.
+    if (label == 0) return volume.at(i, j, k) < plasterHu ? volume.at(i, j, k) : kAirHu;
     bool nearOwnPlane = false;  // a neighbour's voxel the plane may give to this tooth
     double ramp = std::numeric_limits<double>::infinity();
     const Vec3 p = gridMm(volume, i, j, k);
