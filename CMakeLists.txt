@@ -19,6 +19,9 @@ if(DIVITOR_WERROR)
 endif()
 if(DIVITOR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # GCC 12's flow warnings see the sanitizers' instrumentation and misfire inside libstdc++
+  # (std::regex's std::function, std::fill's memset): warnings, not errors, in these builds.
+  add_compile_options(-Wno-error=maybe-uninitialized -Wno-error=stringop-overflow)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
