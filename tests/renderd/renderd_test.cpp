@@ -185,7 +185,9 @@ TEST(Renderd, CrashingWorkerIsRetriedThenFailedForGood) {
   RenderdArchive a({.retries = 1});
   a.drop(a.phantomBatch("CRASH1"));
   a.drop(a.phantomBatch("FINE1"));
-  const auto r = a.renderNow({"DIVITOR_RENDER_FAULT=crash:CRASH1"});
+  // In a sanitizer build ASan's own SEGV handler would turn the crash into exit status 1;
+  // the daemon must see the signal, as in the release build.
+  const auto r = a.renderNow({"DIVITOR_RENDER_FAULT=crash:CRASH1", "ASAN_OPTIONS=handle_segv=0"});
   EXPECT_EQ(r.exitCode, 1) << r.err;
   const auto crash = jobOf(a, "CRASH1");
   ASSERT_TRUE(crash);
