@@ -1,9 +1,9 @@
 // End to end: phantom CT series → segmentTeeth (tooth_segmentation.h) → measureArch,
 // judged by ground-truth.json: the segmentation's error and the measurements' together.
-// DISABLED at 11:50 UTC on 13 Dec: in the tree of that time segmentTeeth found 1 tooth on
-// the tilted maxillary phantom and threw "no slice beyond the base to propose a grid on"
-// on the mandible (its own Arches/PhantomTeeth test failed the same way). Enable these
-// once Arches/PhantomTeeth passes again.
+// DISABLED: issue 5's goal of 0.3 mm per tooth is not met through the real segmentation
+// at 0.4 mm voxels (worst: mandible mesiodistal +0.32 mm; tilted maxillary mesiodistal
+// +0.39, crown height 0.40 mm; the crowns come out slightly large). Every tooth is found;
+// enable these when the per-tooth errors are within the goal.
 #include <gtest/gtest.h>
 
 #include <cmath>
