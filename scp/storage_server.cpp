@@ -6,7 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "core/error/error.h"
-#include "scp/listen_address.h"
+#include "scp/acceptor_network.h"
 
 namespace divitor::scp {
 
@@ -63,14 +63,8 @@ StorageServer::~StorageServer() {
 void StorageServer::start() {
   service_.install();
   dcmDisableGethostbyaddr.set(OFTrue);
-  const OFCondition cond = ASC_initializeNetwork(NET_ACCEPTOR, service_.scp().port,
-                                                 static_cast<int>(service_.scp().networkTimeout.count()), &network_);
-  if (cond.bad()) {
-    network_ = nullptr;
-    throwIo("port " + std::to_string(service_.scp().port), std::string("cannot listen: ") + cond.text());
-  }
-  if (!restrictListenerToAddress(service_.scp().port, service_.scp().bind) && service_.scp().bind != "0.0.0.0")
-    spdlog::warn("bind={}: not an IPv4 address; listening on every interface", service_.scp().bind);
+  network_ = openAcceptorNetwork(service_.scp().bind, service_.scp().port,
+                                 static_cast<int>(service_.scp().networkTimeout.count()));
   listener_ = std::thread([this] { listen(); });
   spdlog::info("listening as AE '{}' on {}:{} (max-associations {})", service_.scp().aet, service_.scp().bind,
                service_.scp().port,

@@ -24,9 +24,14 @@ std::filesystem::path resolve(const std::filesystem::path& baseDir, const std::s
   return (p.is_absolute() ? p : baseDir / p).lexically_normal();
 }
 
+bool isIpv4Address(const std::string& text) {
+  unsigned char buf[16];
+  return ::inet_pton(AF_INET, text.c_str(), buf) == 1;
+}
+
 bool isNumericAddress(const std::string& text) {
   unsigned char buf[16];
-  return ::inet_pton(AF_INET, text.c_str(), buf) == 1 || ::inet_pton(AF_INET6, text.c_str(), buf) == 1;
+  return isIpv4Address(text) || ::inet_pton(AF_INET6, text.c_str(), buf) == 1;
 }
 
 bool isAeTitle(const std::string& aet) {
@@ -60,6 +65,13 @@ class Reader {
     auto v = x_.text(n, name);
     if (!v) return;
     if (!isNumericAddress(*v)) x_.failAttribute(n, name, "not a numeric IPv4 or IPv6 address");
+    out = *v;
+  }
+  // DCMTK 3.6.7 accepts IPv4 connections only, so the SCP's own listen address is IPv4.
+  void ipv4Address(pugi::xml_node n, const char* name, std::string& out) const {
+    auto v = x_.text(n, name);
+    if (!v) return;
+    if (!isIpv4Address(*v)) x_.failAttribute(n, name, "not a numeric IPv4 address (the SCP listens on IPv4 only)");
     out = *v;
   }
   void path(pugi::xml_node n, const char* name, std::filesystem::path& out) const {
@@ -115,7 +127,7 @@ void readScp(const Reader& r, pugi::xml_node n, ScpConfig& s) {
               {"allow", "sop-classes"});
   r.text(n, "aet", s.aet);
   if (!isAeTitle(s.aet)) x.failAttribute(n, "aet", "an AE title is 1..16 printable characters without backslash");
-  r.address(n, "bind", s.bind);
+  r.ipv4Address(n, "bind", s.bind);
   r.integer(n, "port", s.port, 1, 65535);
   r.integer(n, "max-associations", s.maxAssociations, 1, 256);
   r.duration(n, "stable-seconds", s.stable, seconds(1), seconds(86400));

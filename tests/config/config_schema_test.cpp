@@ -29,7 +29,7 @@ TEST(ConfigSchema, FullFileValidatesAndLoads) {
   const std::string xml = R"(<divitor>
   <log level="debug" file="d.log"/>
   <renderd workers="3" threads-per-worker="1" window="22:00-06:00, 12:00-13:30" job-timeout="2h" retries="0" memory-limit="2GiB"/>
-  <scp aet="LAB" bind="::1" port="104" stable-seconds="2m" duplicate-policy="keep-newer" max-pdu="16KiB">
+  <scp aet="LAB" bind="127.0.0.2" port="104" stable-seconds="2m" duplicate-policy="keep-newer" max-pdu="16KiB">
     <allow calling-aet="CT01" host="10.0.0.5"/>
     <sop-classes><sop-class uid="1.2.840.10008.5.1.4.1.1.2"/></sop-classes>
     <allow host="10.0.0.6"/>

@@ -188,6 +188,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"BadAet", head + "<scp aet=\"A\\B\"/></divitor>", "<scp aet=\"A\\B\">: an AE title"},
         BadCase{"LongAet", head + "<scp aet=\"ABCDEFGHIJKLMNOPQ\"/></divitor>", "<scp aet="},
         BadCase{"BadBind", head + "<scp bind=\"example.org\"/></divitor>", "<scp bind=\"example.org\">: not a numeric"},
+        BadCase{"Ipv6ScpBind", head + "<scp bind=\"::1\"/></divitor>", "<scp bind=\"::1\">: not a numeric IPv4 address"},
         BadCase{"BadPolicy", head + "<scp duplicate-policy=\"overwrite\"/></divitor>", "expected reject or keep-newer"},
         BadCase{"EmptyAllow", head + "<scp>\n<allow/></scp></divitor>", "c.xml:3: <allow>: needs calling-aet or host"},
         BadCase{"BadAllowHost", head + "<scp><allow host=\"ct.local\"/></scp></divitor>", "<allow host=\"ct.local\">"},

@@ -109,6 +109,26 @@ TEST(Scp, ListensOnlyOnTheConfiguredAddress) {
   EXPECT_EQ(scp.echoscu().exitCode, 0);
 }
 
+TEST(Scp, APortTakenOnTheAddressIsAClearStartError) {
+  ScpUnderTest scp;
+  // Another process already listens on 127.0.0.1:port (no SO_REUSEADDR on either side helps).
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = htons(static_cast<uint16_t>(scp.port()));
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  ASSERT_EQ(::listen(fd, 4), 0);
+  const RunResult r = divitor::testing::run(
+      {divitor::testing::binaryPath("divitor-scp").string(), "--config", scp.config().string()}, std::chrono::seconds(30));
+  ::close(fd);
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE((r.out + r.err + scp.log()).find("127.0.0.1:" + std::to_string(scp.port()) + ": cannot listen"),
+            std::string::npos)
+      << r.out << r.err << scp.log();
+}
+
 TEST(Scp, EchoAndStoreRoundTripAsReceived) {
   ScpUnderTest scp;
   scp.start();
