@@ -10,7 +10,7 @@
 #include <system_error>
 
 #include "core/ingest/association_policy.h"
-#include "scp/counting_output_stream.h"
+#include "scp/dataset_output_stream.h"
 #include "scp/storage_service.h"
 
 namespace divitor::scp {
@@ -89,7 +89,8 @@ OFCondition StorageWorker::handleIncomingCommand(T_DIMSE_Message* message, const
 OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId) {
   ingest::DurableStore& store = StorageService::current().store();
   const std::filesystem::path incoming = store.newIncomingPath();
-  const OFCondition received = receiveIntoFile(request, presId, incoming.string());
+  std::string fingerprint;
+  const OFCondition received = receiveIntoFile(request, presId, incoming.string(), fingerprint);
   if (received.bad()) {
     std::error_code ec;
     std::filesystem::remove(incoming, ec);
@@ -104,7 +105,7 @@ OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_Present
     return received;
   }
   const ingest::StoreResult result =
-      store.store({incoming, request.AffectedSOPClassUID, request.AffectedSOPInstanceUID, callingAe_});
+      store.store({incoming, request.AffectedSOPClassUID, request.AffectedSOPInstanceUID, callingAe_, fingerprint});
   const std::uint16_t status = ingest::dimseStatus(result.outcome);
   if (!result.seriesUid.empty()) lastSeries_ = result.seriesUid;
   switch (result.outcome) {
@@ -134,7 +135,7 @@ OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_Present
 }
 
 OFCondition StorageWorker::receiveIntoFile(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId,
-                                           const std::string& file) {
+                                           const std::string& file, std::string& fingerprint) {
   if (assoc_ == nullptr) return DIMSE_ILLEGALASSOCIATION;
   if (request.DataSetType == DIMSE_DATASET_NULL) {
     spdlog::warn("{}: C-STORE {} announces no dataset", tag(), request.AffectedSOPInstanceUID);
@@ -156,9 +157,10 @@ OFCondition StorageWorker::receiveIntoFile(T_DIMSE_C_StoreRQ& request, T_ASC_Pre
   offile_off_t datasetBytes = 0;
   OFCondition cond = EC_Normal;
   {
-    CountingOutputStream counting(*fileStream);
-    cond = DIMSE_receiveDataSetInFile(assoc_, blocking, timeout, &datasetPresId, &counting, nullptr, nullptr);
-    datasetBytes = counting.bytes();
+    DatasetOutputStream dataset(*fileStream);
+    cond = DIMSE_receiveDataSetInFile(assoc_, blocking, timeout, &datasetPresId, &dataset, nullptr, nullptr);
+    datasetBytes = dataset.bytes();
+    fingerprint = dataset.fingerprint();
   }
   delete fileStream;  // flushes and closes: the bytes are in the file before it is synced
   if (cond.bad()) return cond;

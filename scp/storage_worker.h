@@ -27,10 +27,10 @@ class StorageWorker : public DcmThreadSCP {
 
  private:
   OFCondition handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId);
-  // DcmSCP::receiveSTORERequest(filename) with the dataset bytes counted as they are written;
-  // the same conditions (DIMSEC_OUTOFRESOURCES once the rest was drained).
+  // DcmSCP::receiveSTORERequest(filename) with the dataset bytes counted and fingerprinted
+  // as they are written; the same conditions (DIMSEC_OUTOFRESOURCES once the rest was drained).
   OFCondition receiveIntoFile(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId,
-                              const std::string& file);
+                              const std::string& file, std::string& fingerprint);
   std::string tag() const;  // "assoc 12 CT01@127.0.0.1" for every log line
 
   T_ASC_Association* assoc_ = nullptr;  // DcmSCP's own is private

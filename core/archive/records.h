@@ -43,14 +43,14 @@ struct InstanceArrival {
   std::string sopInstanceUid, sopClassUid, transferSyntaxUid;
   std::string path;             // the stored file
   std::int64_t size = 0;
-  std::string sha256;           // hex of the file's bytes, for duplicate detection
+  std::string fingerprint;      // of the dataset bytes ("xxh3-128:<hex>"), for duplicate detection
   std::string callingAe;
   Timestamp receivedAt = 0;
 };
 
 struct InstanceRecord {
   RowId id = 0, seriesId = 0;
-  std::string seriesUid, sopInstanceUid, sopClassUid, transferSyntaxUid, path, sha256, callingAe;
+  std::string seriesUid, sopInstanceUid, sopClassUid, transferSyntaxUid, path, fingerprint, callingAe;
   std::int64_t size = 0;
   Timestamp receivedAt = 0;
   friend bool operator==(const InstanceRecord&, const InstanceRecord&) = default;

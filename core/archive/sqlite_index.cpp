@@ -22,7 +22,7 @@ const char* kSeriesColumns =
     "FROM series s JOIN studies st ON st.id = s.study_id JOIN patients p ON p.id = st.patient_id ";
 
 const char* kInstanceColumns =
-    "SELECT i.id, i.series_id, s.series_uid, i.sop_uid, i.sop_class, i.transfer_syntax, i.path, i.sha256, "
+    "SELECT i.id, i.series_id, s.series_uid, i.sop_uid, i.sop_class, i.transfer_syntax, i.path, i.fingerprint, "
     "i.calling_ae, i.size, i.received_at FROM instances i JOIN series s ON s.id = i.series_id ";
 
 const char* kExamColumns =
@@ -72,7 +72,7 @@ InstanceRecord readInstance(const Statement& q) {
   r.sopClassUid = q.text(4);
   r.transferSyntaxUid = q.text(5);
   r.path = q.text(6);
-  r.sha256 = q.text(7);
+  r.fingerprint = q.text(7);
   r.callingAe = q.text(8);
   r.size = q.int64(9);
   r.receivedAt = q.int64(10);
@@ -302,7 +302,7 @@ struct SqliteIndex::Impl {
 
   void bindInstance(Statement& q, const InstanceArrival& a, RowId seriesId) {
     q.bind(1, seriesId).bind(2, a.sopInstanceUid).bind(3, a.sopClassUid).bind(4, a.transferSyntaxUid);
-    q.bind(5, a.path).bind(6, a.size).bind(7, a.sha256).bind(8, a.callingAe).bind(9, a.receivedAt);
+    q.bind(5, a.path).bind(6, a.size).bind(7, a.fingerprint).bind(8, a.callingAe).bind(9, a.receivedAt);
   }
 
   // Pending again: the lease is dropped and the interrupted attempt does not count.
@@ -370,14 +370,14 @@ ArrivalResult SqliteIndex::recordArrival(const InstanceArrival& a, DuplicateActi
     }
     Statement q = m.db.prepare(
         "UPDATE instances SET series_id = ?1, sop_class = ?3, transfer_syntax = ?4, path = ?5, size = ?6, "
-        "sha256 = ?7, calling_ae = ?8, received_at = ?9 WHERE sop_uid = ?2");
+        "fingerprint = ?7, calling_ae = ?8, received_at = ?9 WHERE sop_uid = ?2");
     m.bindInstance(q, a, seriesId);
     q.run();
     if (existing->seriesId != seriesId) m.updateSeriesCount(existing->seriesId);
     result.outcome = ArrivalResult::Replaced;
   } else {
     Statement q = m.db.prepare(
-        "INSERT INTO instances (series_id, sop_uid, sop_class, transfer_syntax, path, size, sha256, calling_ae, "
+        "INSERT INTO instances (series_id, sop_uid, sop_class, transfer_syntax, path, size, fingerprint, calling_ae, "
         "received_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
     m.bindInstance(q, a, seriesId);
     q.run();

@@ -12,7 +12,7 @@
 
 namespace divitor::archive {
 
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 
 struct SqliteOptions {
   bool fullSync = false;  // synchronous=FULL (fsync each commit) instead of NORMAL

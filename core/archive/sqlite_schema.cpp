@@ -122,8 +122,15 @@ CREATE UNIQUE INDEX clinics_by_key ON clinics (key_hash);
 CREATE INDEX render_jobs_by_exam ON render_jobs (exam_id, state);
 )sql";
 
+// v3: an instance's dataset fingerprint is XXH3-128 taken while it is received (SHA-256
+// cost too much CPU per C-STORE); the old SHA-256 values stay, marked as such.
+constexpr const char* kVersion3 = R"sql(
+ALTER TABLE instances RENAME COLUMN sha256 TO fingerprint;
+UPDATE instances SET fingerprint = 'sha256:' || fingerprint WHERE fingerprint != '';
+)sql";
+
 const std::vector<const char*>& steps() {
-  static const std::vector<const char*> all = {kVersion1, kVersion2};
+  static const std::vector<const char*> all = {kVersion1, kVersion2, kVersion3};
   return all;
 }
 

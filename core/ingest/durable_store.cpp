@@ -9,6 +9,7 @@
 #include <system_error>
 
 #include "core/error/error.h"
+#include "core/ingest/dataset_fingerprint.h"
 #include "core/ingest/durable_file.h"
 #include "core/ingest/uid.h"
 
@@ -28,7 +29,7 @@ void removeQuietly(const fs::path& file) {
 }
 
 archive::InstanceArrival arrivalOf(const ReceivedInstance& r, const fs::path& relative, std::int64_t size,
-                                   const std::string& sha256, const std::string& callingAe,
+                                   const std::string& fingerprint, const std::string& callingAe,
                                    archive::Timestamp receivedAt) {
   archive::InstanceArrival a;
   a.patientId = r.patientId;
@@ -52,7 +53,7 @@ archive::InstanceArrival arrivalOf(const ReceivedInstance& r, const fs::path& re
   a.transferSyntaxUid = r.transferSyntaxUid;
   a.path = relative.string();
   a.size = size;
-  a.sha256 = sha256;
+  a.fingerprint = fingerprint;
   a.callingAe = callingAe;
   a.receivedAt = receivedAt;
   return a;
@@ -106,7 +107,7 @@ StoreResult DurableStore::store(const StoreRequest& request) {
 
 StoreResult DurableStore::commit(const StoreRequest& request) {
   const fs::path& file = request.receivedFile;
-  // The disk works on the file's bytes while this thread reads and hashes them (page cache).
+  // The disk works on the file's bytes while this thread reads the header (page cache).
   PendingCall fileSynced = pool_.run([file] { syncFile(file); });
   ReceivedInstance instance;
   try {
@@ -126,7 +127,8 @@ StoreResult DurableStore::commit(const StoreRequest& request) {
   }
   faults_.delayStore();
   const bool injectedFailure = faults_.nextStoreFails();  // fails where the disk would: at the sync
-  const std::string sha256 = datasetSha256(file, instance.datasetOffset);  // page cache, while the disk syncs
+  const std::string fingerprint =
+      request.fingerprint.empty() ? datasetFingerprint(file, instance.datasetOffset) : request.fingerprint;
 
   std::lock_guard lock(lockFor(instance.sopInstanceUid));
   const std::optional<archive::InstanceRecord> existing = index_.findInstance(instance.sopInstanceUid);
@@ -136,8 +138,8 @@ StoreResult DurableStore::commit(const StoreRequest& request) {
     errno = ENOSPC;
     throwIo(file.string(), "injected write failure (DIVITOR_FAULT)");
   };
-  if (!existing) return placeNew(request, instance, sha256, awaitFileSync, false);
-  if (existing->sha256 == sha256) {
+  if (!existing) return placeNew(request, instance, fingerprint, awaitFileSync, false);
+  if (sameDataset(*existing, fingerprint, file, instance)) {
     StoreResult out = result(StoreOutcome::DuplicateIdentical, "SOP " + instance.sopInstanceUid + ": identical duplicate, kept once", &instance);
     out.path = existing->path;
     return out;
@@ -147,7 +149,7 @@ StoreResult DurableStore::commit(const StoreRequest& request) {
                   "SOP " + instance.sopInstanceUid + ": a different dataset with this UID is already stored; new one rejected",
                   &instance);
   }
-  StoreResult out = placeNew(request, instance, sha256, awaitFileSync, true);
+  StoreResult out = placeNew(request, instance, fingerprint, awaitFileSync, true);
   if (out.outcome == StoreOutcome::Stored) {
     out.outcome = StoreOutcome::Replaced;
     out.message = "SOP " + instance.sopInstanceUid + ": replaced by a newer, different dataset (was " + existing->path + ")";
@@ -157,7 +159,7 @@ StoreResult DurableStore::commit(const StoreRequest& request) {
 }
 
 StoreResult DurableStore::placeNew(const StoreRequest& request, const ReceivedInstance& instance,
-                                   const std::string& sha256, const std::function<void()>& awaitFileSync,
+                                   const std::string& fingerprint, const std::function<void()>& awaitFileSync,
                                    bool replacing) {
   const fs::path& file = request.receivedFile;
   const fs::path relative = relativeInstancePath(instance);
@@ -165,7 +167,7 @@ StoreResult DurableStore::placeNew(const StoreRequest& request, const ReceivedIn
   const fs::path folder = target.parent_path();
   const auto size = static_cast<std::int64_t>(fs::file_size(file));
   const archive::InstanceArrival arrival =
-      arrivalOf(instance, relative, size, sha256, request.callingAe, archive::systemNow());
+      arrivalOf(instance, relative, size, fingerprint, request.callingAe, archive::systemNow());
   if (replacing) {
     // The row already names a stored instance: rewrite it only once the new file is durable.
     awaitFileSync();
@@ -200,6 +202,22 @@ StoreResult DurableStore::placeNew(const StoreRequest& request, const ReceivedIn
   StoreResult out = result(StoreOutcome::Stored, "SOP " + instance.sopInstanceUid + " stored", &instance);
   out.path = relative;
   return out;
+}
+
+bool DurableStore::sameDataset(const archive::InstanceRecord& existing, const std::string& fingerprint,
+                               const fs::path& received, const ReceivedInstance& instance) const {
+  // Different fingerprints of one algorithm prove different bytes; anything else (equal
+  // values, or a row from before schema v3) is settled by the bytes themselves.
+  if (comparableFingerprints(existing.fingerprint, fingerprint) && existing.fingerprint != fingerprint) return false;
+  const fs::path stored = archive_.root / existing.path;
+  std::uint64_t storedOffset = 0;
+  try {
+    storedOffset = readReceivedInstance(stored).datasetOffset;
+  } catch (const Error& e) {
+    if (e.kind() == ErrorKind::Io) throw;
+    return false;  // the stored file no longer parses: not the dataset that just came
+  }
+  return sameDatasetBytes(stored, storedOffset, received, instance.datasetOffset);
 }
 
 void DurableStore::renameIntoPlace(const fs::path& file, const fs::path& relative) {
@@ -266,7 +284,7 @@ void DurableStore::indexOrphanFile(const fs::path& file, RecoveryReport& report)
     archive::Timestamp mtime = archive::systemNow();
     if (::stat(file.c_str(), &st) == 0) mtime = archive::Timestamp{st.st_mtim.tv_sec} * 1000 + st.st_mtim.tv_nsec / 1000000;
     const auto size = static_cast<std::int64_t>(fs::file_size(file));
-    index_.recordArrival(arrivalOf(instance, relative, size, datasetSha256(file, instance.datasetOffset), "", mtime),
+    index_.recordArrival(arrivalOf(instance, relative, size, datasetFingerprint(file, instance.datasetOffset), "", mtime),
                          archive::DuplicateAction::Replace);
     warn("recovery: " + relative.string() + ": archived file had no index row; indexed");
     ++report.filesIndexed;

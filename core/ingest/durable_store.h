@@ -29,6 +29,7 @@ struct StoreRequest {
   std::filesystem::path receivedFile;       // in incoming/; always consumed (moved or removed)
   std::string sopClassUid, sopInstanceUid;  // as the C-STORE request announced them
   std::string callingAe;
+  std::string fingerprint;  // of the dataset as it was received (DatasetFingerprint); empty: read from the file
 };
 
 struct StoreResult {
@@ -70,10 +71,12 @@ class DurableStore {
   // awaitFileSync: waits for the received file's fdatasync, started by commit(), and
   // throws Io when it failed. replacing: a row for this SOP exists (keep-newer), so the
   // index is only written once the rename is durable.
-  StoreResult placeNew(const StoreRequest& request, const ReceivedInstance& instance, const std::string& sha256,
+  StoreResult placeNew(const StoreRequest& request, const ReceivedInstance& instance, const std::string& fingerprint,
                        const std::function<void()>& awaitFileSync, bool replacing);
   std::mutex& lockFor(const std::string& sopInstanceUid);
   // Renames a received file to its place under the archive root, creating its folders durably.
+  bool sameDataset(const archive::InstanceRecord& existing, const std::string& fingerprint,
+                   const std::filesystem::path& received, const ReceivedInstance& instance) const;
   void renameIntoPlace(const std::filesystem::path& file, const std::filesystem::path& relative);
   void unindexQuietly(const std::string& sopInstanceUid);
   void warn(const std::string& line) const;

@@ -9,7 +9,6 @@
 #include <fstream>
 #include <vector>
 
-#include "core/archive/sha256.h"
 #include "core/dicom/character_set.h"
 #include "core/error/error.h"
 
@@ -77,20 +76,6 @@ ReceivedInstance readReceivedInstance(const fs::path& file) {
   if (ds.findAndGetSint32(DCM_SeriesNumber, number).good()) r.seriesNumber = static_cast<int>(number);
   r.datasetOffset = metaHeaderEnd(meta, file);
   return r;
-}
-
-std::string datasetSha256(const fs::path& file, std::uint64_t datasetOffset) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throwIo(file.string(), "cannot open");
-  in.seekg(static_cast<std::streamoff>(datasetOffset));
-  archive::Sha256 hash;
-  std::vector<char> buffer(1 << 16);
-  while (in) {
-    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-    if (in.gcount() > 0) hash.update(buffer.data(), static_cast<std::size_t>(in.gcount()));
-  }
-  if (in.bad()) throwIo(file.string(), "read failed");
-  return hash.hexDigest();
 }
 
 }  // namespace divitor::ingest

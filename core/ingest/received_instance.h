@@ -24,7 +24,4 @@ struct ReceivedInstance {
 // SOP Instance, Study or Series Instance UID; the UIDs are not validated here.
 ReceivedInstance readReceivedInstance(const std::filesystem::path& file);
 
-// SHA-256 (hex) of the file's bytes from datasetOffset to the end. Throws Io.
-std::string datasetSha256(const std::filesystem::path& file, std::uint64_t datasetOffset);
-
 }  // namespace divitor::ingest

@@ -30,7 +30,7 @@ inline InstanceArrival makeArrival(const std::string& study, const std::string& 
   a.transferSyntaxUid = "1.2.840.10008.1.2.1";
   a.path = a.seriesDirectory + "/" + sop + ".dcm";
   a.size = 1000;
-  a.sha256 = std::string(64, 'a');
+  a.fingerprint = "xxh3-128:" + std::string(32, 'a');
   a.callingAe = "CT01";
   a.receivedAt = at;
   return a;

@@ -30,14 +30,27 @@ std::string pragmaText(const std::filesystem::path& path, const char* pragma) {
   return out;
 }
 
+// An instance row as code of schema v1/v2 wrote it: a bare SHA-256 hex in the sha256 column.
+void insertOldInstance(const std::filesystem::path& path, const std::string& sha256Hex) {
+  sqlExec(path, "INSERT INTO patients (patient_id) VALUES ('P1')");
+  sqlExec(path, "INSERT INTO studies (patient_id, study_uid) SELECT id, '1.2' FROM patients");
+  sqlExec(path,
+          "INSERT INTO series (study_id, series_uid, state, first_arrival, last_arrival) "
+          "SELECT id, '1.2.3', 'receiving', 1, 1 FROM studies");
+  const std::string insert =
+      "INSERT INTO instances (series_id, sop_uid, path, size, sha256, received_at) "
+      "SELECT id, '1.2.3.1', 'dicom/1.2/1.2.3/1.2.3.1.dcm', 10, '" + sha256Hex + "', 1 FROM series";
+  sqlExec(path, insert.c_str());
+}
+
 TEST(Migration, FromVersion1KeepsTheData) {
   testing::TempDir dir;
   const auto path = dir / "index.sqlite";
   {
     SqliteIndex v1(path, {.migrateTo = 1});
     EXPECT_EQ(v1.schemaVersion(), 1);
-    v1.recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.1", 1000), DuplicateAction::Keep);
   }
+  insertOldInstance(path, std::string(64, 'd'));
   // Rows written the way v1 code did (v1's render_jobs has no not_before yet).
   sqlExec(path,
           "INSERT INTO exams (code, accession, state, created_at, updated_at) "
@@ -56,6 +69,16 @@ TEST(Migration, FromVersion1KeepsTheData) {
   // v2's features work on the migrated file.
   latest.setExamFields("ACC1", {{"box", "3"}}, 20);
   EXPECT_EQ(latest.findExam("ACC1")->supplementary.at("box"), "3");
+}
+
+TEST(Migration, ToVersion3MarksTheOldSha256Fingerprints) {
+  testing::TempDir dir;
+  const auto path = dir / "index.sqlite";
+  { SqliteIndex v2(path, {.migrateTo = 2}); }
+  const std::string hex(64, 'e');
+  insertOldInstance(path, hex);
+  SqliteIndex latest(path);
+  EXPECT_EQ(latest.findInstance("1.2.3.1")->fingerprint, "sha256:" + hex);
 }
 
 TEST(Migration, ReopeningAtTheLatestVersionChangesNothing) {

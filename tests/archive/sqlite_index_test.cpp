@@ -72,21 +72,21 @@ TEST_F(IndexTest, ArrivalsTouchTheSeries) {
 TEST_F(IndexTest, DuplicateKeptOrReplaced) {
   index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.1", 1000), DuplicateAction::Keep);
   auto again = makeArrival("1.2", "1.2.3", "1.2.3.1", 2000);
-  again.sha256 = std::string(64, 'b');
+  again.fingerprint = "xxh3-128:" + std::string(32, 'b');
   again.size = 2000;
   const auto kept = index->recordArrival(again, DuplicateAction::Keep);
   EXPECT_EQ(kept.outcome, ArrivalResult::Duplicate);
-  EXPECT_EQ(kept.instance.sha256, std::string(64, 'a'));  // the existing row, for comparison
+  EXPECT_EQ(kept.instance.fingerprint, "xxh3-128:" + std::string(32, 'a'));  // the existing row, for comparison
   EXPECT_EQ(kept.series.lastArrival, 1000);                // not touched
   EXPECT_EQ(kept.series.instanceCount, 1);
 
   const auto replaced = index->recordArrival(again, DuplicateAction::Replace);
   EXPECT_EQ(replaced.outcome, ArrivalResult::Replaced);
-  EXPECT_EQ(replaced.instance.sha256, std::string(64, 'b'));
+  EXPECT_EQ(replaced.instance.fingerprint, "xxh3-128:" + std::string(32, 'b'));
   EXPECT_EQ(replaced.instance.size, 2000);
   EXPECT_EQ(replaced.series.instanceCount, 1);
   EXPECT_EQ(replaced.series.lastArrival, 2000);
-  EXPECT_EQ(index->findInstance("1.2.3.1")->sha256, std::string(64, 'b'));
+  EXPECT_EQ(index->findInstance("1.2.3.1")->fingerprint, "xxh3-128:" + std::string(32, 'b'));
 }
 
 TEST_F(IndexTest, ReplacementMovingToAnotherSeriesFixesBothCounts) {

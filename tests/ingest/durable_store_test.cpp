@@ -5,6 +5,8 @@
 #include <fstream>
 
 #include "core/archive/sqlite_index.h"
+#include "core/ingest/dataset_fingerprint.h"
+#include "core/ingest/received_instance.h"
 #include "tests/ingest/synthetic_series.h"
 #include "tests/testing/testing.h"
 
@@ -34,7 +36,7 @@ class DurableStoreTest : public ::testing::Test {
     testing::writeSyntheticInstance(s, k, file);
     return file;
   }
-  StoreRequest request(const fs::path& file, int k) { return {file, kCtImage, series.sopUid(k), "CT01"}; }
+  StoreRequest request(const fs::path& file, int k) { return {file, kCtImage, series.sopUid(k), "CT01", ""}; }
   fs::path archived(int k) const { return archive.dicomDir() / series.studyUid / series.seriesUid / (series.sopUid(k) + ".dcm"); }
   static size_t filesUnder(const fs::path& dir) {
     size_t n = 0;
@@ -61,7 +63,8 @@ TEST_F(DurableStoreTest, StoresIndexesAndLeavesNothingInIncoming) {
   EXPECT_EQ(archive.root / row->path, archived(0));
   EXPECT_EQ(row->callingAe, "CT01");
   EXPECT_EQ(row->transferSyntaxUid, "1.2.840.10008.1.2.1");
-  EXPECT_EQ(row->sha256.size(), 64u);
+  EXPECT_EQ(row->fingerprint.size(), 9u + 32u);
+  EXPECT_EQ(row->fingerprint.rfind("xxh3-128:", 0), 0u);
   const auto s = index.findSeries(series.seriesUid);
   ASSERT_TRUE(s);
   EXPECT_EQ(s->instanceCount, 1);
@@ -110,15 +113,71 @@ TEST_F(DurableStoreTest, DifferentDuplicateReplacesUnderKeepNewer) {
   DurableStore store(archive, index, config::DuplicatePolicy::KeepNewer);
   store.recover();
   ASSERT_EQ(store.store(request(received(store, 1, 1000), 1)).outcome, StoreOutcome::Stored);
-  const std::string oldHash = index.findInstance(series.sopUid(1))->sha256;
+  const std::string oldHash = index.findInstance(series.sopUid(1))->fingerprint;
   const fs::path second = received(store, 1, 1500);
   const std::string secondBytes = divitor::testing::readFile(second);
   const StoreResult r = store.store(request(second, 1));
   EXPECT_EQ(r.outcome, StoreOutcome::Replaced) << r.message;
   EXPECT_EQ(dimseStatus(r.outcome), 0x0000);
   EXPECT_EQ(divitor::testing::readFile(archived(1)), secondBytes);
-  EXPECT_NE(index.findInstance(series.sopUid(1))->sha256, oldHash);
+  EXPECT_NE(index.findInstance(series.sopUid(1))->fingerprint, oldHash);
   EXPECT_EQ(filesUnder(archive.dicomDir()), 1u);
+}
+
+TEST_F(DurableStoreTest, EqualFingerprintsAreConfirmedByTheBytes) {
+  // XXH3 is not collision resistant: a sender could forge a dataset with the stored one's
+  // fingerprint. The bytes decide, so the forged one is a different duplicate.
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::Reject);
+  store.recover();
+  const fs::path first = received(store, 1, 1000);
+  const std::string firstBytes = divitor::testing::readFile(first);
+  ASSERT_EQ(store.store(request(first, 1)).outcome, StoreOutcome::Stored);
+  StoreRequest forged = request(received(store, 1, 1500), 1);
+  forged.fingerprint = index.findInstance(series.sopUid(1))->fingerprint;
+  EXPECT_EQ(store.store(forged).outcome, StoreOutcome::DuplicateRejected);
+  EXPECT_EQ(divitor::testing::readFile(archived(1)), firstBytes);
+}
+
+TEST_F(DurableStoreTest, TheReceiversFingerprintIsTheOneIndexed) {
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::Reject);
+  store.recover();
+  const fs::path file = received(store, 1);
+  const std::string computed = datasetFingerprint(file, readReceivedInstance(file).datasetOffset);
+  StoreRequest r = request(file, 1);
+  r.fingerprint = computed;
+  ASSERT_EQ(store.store(r).outcome, StoreOutcome::Stored);
+  EXPECT_EQ(index.findInstance(series.sopUid(1))->fingerprint, computed);
+  // Without one the store reads the file: the same value.
+  ASSERT_EQ(store.store(request(received(store, 2), 2)).outcome, StoreOutcome::Stored);
+  EXPECT_EQ(index.findInstance(series.sopUid(2))->fingerprint,
+            datasetFingerprint(archived(2), readReceivedInstance(archived(2)).datasetOffset));
+}
+
+TEST_F(DurableStoreTest, RowsWithSha256FingerprintsStillRecogniseIdenticalDuplicates) {
+  // Rows written before schema v3 hold "sha256:<hex>": another algorithm, so the bytes decide.
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::Reject);
+  store.recover();
+  ASSERT_EQ(store.store(request(received(store, 1), 1)).outcome, StoreOutcome::Stored);
+  archive::InstanceRecord row = *index.findInstance(series.sopUid(1));
+  const ReceivedInstance stored = readReceivedInstance(archived(1));
+  archive::InstanceArrival arrival;
+  arrival.studyUid = stored.studyUid;
+  arrival.seriesUid = stored.seriesUid;
+  arrival.seriesDirectory = fs::path(row.path).parent_path().string();
+  arrival.patientId = stored.patientId;
+  arrival.sopInstanceUid = row.sopInstanceUid;
+  arrival.sopClassUid = row.sopClassUid;
+  arrival.transferSyntaxUid = row.transferSyntaxUid;
+  arrival.path = row.path;
+  arrival.size = row.size;
+  arrival.fingerprint = "sha256:" + std::string(64, 'c');
+  arrival.receivedAt = row.receivedAt;
+  index.recordArrival(arrival, archive::DuplicateAction::Replace);
+  EXPECT_EQ(store.store(request(received(store, 1), 1)).outcome, StoreOutcome::DuplicateIdentical);
+  EXPECT_EQ(store.store(request(received(store, 1, 1500), 1)).outcome, StoreOutcome::DuplicateRejected);
 }
 
 TEST_F(DurableStoreTest, HostileUidsNeverBecomePaths) {

@@ -29,7 +29,7 @@ class SeriesTrackerTest : public ::testing::Test {
     for (int k = 0; k < s.slices; ++k) {
       const fs::path file = store.newIncomingPath();
       testing::writeSyntheticInstance(s, k, file);
-      const StoreResult r = store.store({file, "1.2.840.10008.5.1.4.1.1.2", s.sopUid(k), "CT01"});
+      const StoreResult r = store.store({file, "1.2.840.10008.5.1.4.1.1.2", s.sopUid(k), "CT01", ""});
       ASSERT_EQ(r.outcome, StoreOutcome::Stored) << r.message;
     }
   }

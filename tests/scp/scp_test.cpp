@@ -17,6 +17,7 @@
 #include <random>
 
 #include "core/dicom/instance_writer.h"
+#include "core/ingest/dataset_fingerprint.h"
 #include "core/ingest/received_instance.h"
 #include "tests/ingest/synthetic_series.h"
 #include "tests/scp/scp_harness.h"
@@ -152,20 +153,20 @@ TEST(Scp, EchoAndStoreRoundTripAsReceived) {
     ASSERT_TRUE(fs::exists(stored)) << stored;
     const auto a = ingest::readReceivedInstance(files[static_cast<size_t>(k)]);
     const auto b = ingest::readReceivedInstance(stored);
-    EXPECT_EQ(ingest::datasetSha256(files[static_cast<size_t>(k)], a.datasetOffset), ingest::datasetSha256(stored, b.datasetOffset));
+    EXPECT_EQ(ingest::datasetFingerprint(files[static_cast<size_t>(k)], a.datasetOffset), ingest::datasetFingerprint(stored, b.datasetOffset));
   }
   const fs::path storedRle = instancePath(scp.archive(), rle, 0);
   ASSERT_TRUE(fs::exists(storedRle));
   EXPECT_EQ(ingest::readReceivedInstance(storedRle).transferSyntaxUid, "1.2.840.10008.1.2.5");
   const auto a = ingest::readReceivedInstance(rleFile);
-  EXPECT_EQ(ingest::datasetSha256(rleFile, a.datasetOffset), ingest::datasetSha256(storedRle, ingest::readReceivedInstance(storedRle).datasetOffset));
+  EXPECT_EQ(ingest::datasetFingerprint(rleFile, a.datasetOffset), ingest::datasetFingerprint(storedRle, ingest::readReceivedInstance(storedRle).datasetOffset));
 
   auto index = scp.openIndex();
   EXPECT_EQ(index->listSeriesInstances(s.seriesUid).size(), 6u);
   // The hash taken while receiving is the hash of the stored dataset, for every syntax.
   for (const auto& row : index->listInstances(0, 100)) {
     const fs::path stored = scp.archive() / row.path;
-    EXPECT_EQ(row.sha256, ingest::datasetSha256(stored, ingest::readReceivedInstance(stored).datasetOffset)) << row.path;
+    EXPECT_EQ(row.fingerprint, ingest::datasetFingerprint(stored, ingest::readReceivedInstance(stored).datasetOffset)) << row.path;
   }
   EXPECT_EQ(countFiles(scp.archive() / "incoming"), 0u);
   EXPECT_EQ(scp.stop(), 0) << scp.log();
@@ -259,8 +260,8 @@ TEST(Scp, DuplicatesUnderRejectPolicy) {
   EXPECT_NE(rejected[0].find("Warning"), std::string::npos) << rejected[0];
   const fs::path stored = instancePath(scp.archive(), s, 0);
   const auto r = ingest::readReceivedInstance(stored);
-  EXPECT_EQ(ingest::datasetSha256(stored, r.datasetOffset),
-            ingest::datasetSha256(first, ingest::readReceivedInstance(first).datasetOffset));
+  EXPECT_EQ(ingest::datasetFingerprint(stored, r.datasetOffset),
+            ingest::datasetFingerprint(first, ingest::readReceivedInstance(first).datasetOffset));
   EXPECT_EQ(countFiles(scp.archive() / "dicom", ".dcm"), 1u);
   EXPECT_NE(scp.log().find("new one rejected"), std::string::npos);
 }
@@ -275,8 +276,8 @@ TEST(Scp, DuplicatesUnderKeepNewerPolicy) {
   EXPECT_EQ(storeResponses(scp.storescu({first}).err), std::vector<std::string>{"Success"});
   EXPECT_EQ(storeResponses(scp.storescu({other}).err), std::vector<std::string>{"Success"});
   const fs::path stored = instancePath(scp.archive(), s, 0);
-  EXPECT_EQ(ingest::datasetSha256(stored, ingest::readReceivedInstance(stored).datasetOffset),
-            ingest::datasetSha256(other, ingest::readReceivedInstance(other).datasetOffset));
+  EXPECT_EQ(ingest::datasetFingerprint(stored, ingest::readReceivedInstance(stored).datasetOffset),
+            ingest::datasetFingerprint(other, ingest::readReceivedInstance(other).datasetOffset));
   EXPECT_EQ(countFiles(scp.archive() / "dicom", ".dcm"), 1u);
   EXPECT_NE(scp.log().find("replaced by a newer"), std::string::npos);
 }
