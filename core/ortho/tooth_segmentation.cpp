@@ -21,6 +21,7 @@ namespace divitor::ortho {
 namespace {
 
 constexpr int16_t kAirHu = -1024;
+constexpr double kCervicalBand = 1.0;  // mm above the gingival face where a crown may not widen downwards
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -77,12 +78,25 @@ Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth
     return static_cast<int16_t>(std::clamp(std::lround(hu), static_cast<long>(kAirHu), 3071L));
   };
   const int lastCrown = crownStep > 0 ? r.firstSlice : r.lastSlice, face = lastCrown - crownStep;
+  const int cervicalSlices = static_cast<int>(std::ceil(kCervicalBand / volume.spacing.z));
   // The ring of the box stays air, so that every contour closes inside it.
   for (int j = std::max(0, j0 + 1); j < std::min(volume.size[1], j0 + v.size[1] - 1); ++j)
     for (int i = std::max(0, i0 + 1); i < std::min(volume.size[0], i0 + v.size[0] - 1); ++i) {
       for (int k = r.firstSlice; k <= r.lastSlice; ++k) v.hu[v.index(i - i0, j - j0, k - k0)] = grey(i, j, k, k);
-      if (face >= 0 && face < volume.size[2] && labels.at(i, j, lastCrown) == l)
-        v.hu[v.index(i - i0, j - j0, face - k0)] = volume.at(i, j, face);
+      // Next to the gum a crown does not widen downwards (it narrows to the cervix); what
+      // does is the base fused to it on a slice the face passes through (a tilted cast).
+      for (int n = cervicalSlices - 1; n >= 0; --n) {
+        const int k = lastCrown + n * crownStep, upper = k + crownStep;
+        if (upper < r.firstSlice || upper > r.lastSlice) continue;
+        int16_t& here = v.hu[v.index(i - i0, j - j0, k - k0)];
+        here = std::min(here, v.hu[v.index(i - i0, j - j0, upper - k0)]);
+      }
+      // The face slice is plaster wherever the base is: capped by the last crown slice's
+      // values, its contour is that slice's (not the label's pixel outline, up to half a
+      // voxel wider) while its grey values still place the face between the two.
+      if (face >= 0 && face < volume.size[2])
+        v.hu[v.index(i - i0, j - j0, face - k0)] =
+            std::min(volume.at(i, j, face), v.hu[v.index(i - i0, j - j0, lastCrown - k0)]);
     }
   return v;
 }

@@ -1,9 +1,9 @@
 // End to end: phantom CT series → segmentTeeth (tooth_segmentation.h) → measureArch,
 // judged by ground-truth.json: the segmentation's error and the measurements' together.
-// DISABLED: issue 5's goal of 0.3 mm per tooth is not met through the real segmentation
-// at 0.4 mm voxels (worst: mandible mesiodistal +0.32 mm; tilted maxillary mesiodistal
-// +0.39, crown height 0.40 mm; the crowns come out slightly large). Every tooth is found;
-// enable these when the per-tooth errors are within the goal.
+// DISABLED (tilted maxillary only): issue 5's goal of 0.3 mm per tooth is not met there
+// through the real segmentation at 0.4 mm voxels: crown height up to +0.37 mm (the cervical
+// cut of a 2° tilted cast lies on a slice) and one mesiodistal width +0.30 mm. The
+// untilted mandible meets it (worst MD 0.26, VL 0.06, crown height 0.21 mm).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -76,7 +76,7 @@ void endToEnd(phantom::Jaw jaw, double tiltX, double tiltY) {
 }
 
 TEST(MeasurementsOfSegmentedTeeth, DISABLED_TiltedMaxillaryPhantomMatchesGroundTruth) { endToEnd(phantom::Jaw::Maxillary, 2, -1); }
-TEST(MeasurementsOfSegmentedTeeth, DISABLED_MandiblePhantomMatchesGroundTruth) { endToEnd(phantom::Jaw::Mandible, 0, 0); }
+TEST(MeasurementsOfSegmentedTeeth, MandiblePhantomMatchesGroundTruth) { endToEnd(phantom::Jaw::Mandible, 0, 0); }
 
 }  // namespace
 }  // namespace divitor::ortho
