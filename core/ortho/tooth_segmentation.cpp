@@ -12,6 +12,7 @@
 #include "core/contour/automatic_threshold.h"
 #include "core/error/error.h"
 #include "core/mesh/validation.h"
+#include "core/ortho/cervical_face.h"
 #include "core/ortho/tooth_grid.h"
 #include "core/ortho/tooth_separation.h"
 #include "core/surface/volume_surface.h"
@@ -41,9 +42,10 @@ int plasterThreshold(const Volume& volume, const TeethOptions& options) {
 // separating plane (tooth_separation.h): the voxels of both near the plane take the grey
 // value of a ramp that crosses the iso-value on the plane, so that the contours, which
 // interpolate linearly between pixels, put the cut on it and not on a pixel edge. On the
-// base's side the box holds one more slice: the base face's slice under the tooth's
-// footprint keeps its grey values, so the flat face at the gingival level is placed from
-// them (the surface core's face offsets) instead of on the last crown slice.
+// base's side the box holds one more slice: there and on the last crown slice the crown
+// keeps its share of each voxel as the base beside it says (cervical_face.h), so the
+// surface core's face offsets place the gingival cut where the base's face is, not on a
+// slice or half a slice into the base.
 Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth, int crownStep, int plasterHu) {
   const ToothRegion& r = labels.teeth[tooth];
   const uint8_t l = static_cast<uint8_t>(tooth + 1);
@@ -79,6 +81,12 @@ Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth
   };
   const int lastCrown = crownStep > 0 ? r.firstSlice : r.lastSlice, face = lastCrown - crownStep;
   const int cervicalSlices = static_cast<int>(std::ceil(kCervicalBand / volume.spacing.z));
+  const int tip = crownStep > 0 ? r.lastSlice : r.firstSlice;
+  const CervicalFace cut = cervicalFace(volume, labels, r, tip, iso);
+  const auto level = [](double hu) { return static_cast<int16_t>(std::clamp(std::lround(hu), static_cast<long>(kAirHu), 3071L)); };
+  const int16_t lastLevel = level(cut.crownLevel(volume, labels, r, lastCrown, lastCrown));
+  const int16_t faceLevel =
+      face >= 0 && face < volume.size[2] ? level(cut.crownLevel(volume, labels, r, face, lastCrown)) : kAirHu;
   // The ring of the box stays air, so that every contour closes inside it.
   for (int j = std::max(0, j0 + 1); j < std::min(volume.size[1], j0 + v.size[1] - 1); ++j)
     for (int i = std::max(0, i0 + 1); i < std::min(volume.size[0], i0 + v.size[0] - 1); ++i) {
@@ -91,12 +99,13 @@ Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth
         int16_t& here = v.hu[v.index(i - i0, j - j0, k - k0)];
         here = std::min(here, v.hu[v.index(i - i0, j - j0, upper - k0)]);
       }
-      // The face slice is plaster wherever the base is: capped by the last crown slice's
-      // values, its contour is that slice's (not the label's pixel outline, up to half a
-      // voxel wider) while its grey values still place the face between the two.
+      // The crown cut at the base's face (cervical_face.h): on the last crown slice and the
+      // face slice it keeps its share of each voxel, with the last crown slice's contour
+      // (not the label's pixel outline, up to half a voxel wider).
+      int16_t& last = v.hu[v.index(i - i0, j - j0, lastCrown - k0)];
       if (face >= 0 && face < volume.size[2])
-        v.hu[v.index(i - i0, j - j0, face - k0)] =
-            std::min(volume.at(i, j, face), v.hu[v.index(i - i0, j - j0, lastCrown - k0)]);
+        v.hu[v.index(i - i0, j - j0, face - k0)] = std::min<int16_t>(last, faceLevel);
+      last = std::min<int16_t>(last, lastLevel);
     }
   return v;
 }
