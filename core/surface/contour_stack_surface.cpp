@@ -12,7 +12,7 @@
 #include "core/contour/marching_squares.h"
 #include "core/contour/polygon_overlap.h"
 #include "core/error/error.h"
-#include "core/surface/adaptive_triangulation.h"
+#include "core/surface/band_tiling.h"
 #include "core/surface/capping.h"
 #include "core/surface/complex_division.h"
 #include "core/surface/layer_correspondence.h"
@@ -228,7 +228,7 @@ class SlabBuilder {
 
   void ruledBand(const std::vector<Vec2>& p, const IdLoop& pid, const std::vector<Vec2>& q, const IdLoop& qid) {
     const int m = static_cast<int>(p.size());
-    for (const auto& t : tileAdaptive(p, q)) {
+    for (const auto& t : tileBand(p, q)) {
       Triangle tri;
       for (int k = 0; k < 3; ++k)
         tri[static_cast<size_t>(k)] = t[static_cast<size_t>(k)] < m ? pid[static_cast<size_t>(t[static_cast<size_t>(k)])]

@@ -75,14 +75,10 @@ TEST(PhantomReconstruction, MaxillaryMeetsTheAccuracyGoal) {
 }
 TEST(PhantomReconstruction, MandibleMeetsTheDistanceGoal) { expectAccuracyGoal(reconstructPhantom(phantom::Jaw::Mandible, 0)); }
 TEST(PhantomReconstruction, TiltedBoxMeetsTheDistanceGoal) { expectAccuracyGoal(reconstructPhantom(phantom::Jaw::Maxillary, 6)); }
-// Not met yet: the mandible keeps 14 and the tilted box 5 self-intersecting face pairs,
-// ruled bands from a contour without a notch to one with a deep, narrow notch between
-// two crowns about to separate (both walls of the notch fan to the same few points).
-// Run with --gtest_also_run_disabled_tests to see them.
-TEST(PhantomReconstruction, DISABLED_MandibleHasNoSelfIntersection) {
-  expectNoSelfIntersection(reconstructPhantom(phantom::Jaw::Mandible, 0));
-}
-TEST(PhantomReconstruction, DISABLED_TiltedBoxHasNoSelfIntersection) {
+// The mandible had 14 and the tilted box 5 self-intersecting face pairs, each all in one
+// adaptive band that folded through itself; such a band is tiled again (band_tiling.h).
+TEST(PhantomReconstruction, MandibleHasNoSelfIntersection) { expectNoSelfIntersection(reconstructPhantom(phantom::Jaw::Mandible, 0)); }
+TEST(PhantomReconstruction, TiltedBoxHasNoSelfIntersection) {
   expectNoSelfIntersection(reconstructPhantom(phantom::Jaw::Maxillary, 6));
 }
 

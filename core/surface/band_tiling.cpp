@@ -1,0 +1,52 @@
+#include "core/surface/band_tiling.h"
+
+#include <algorithm>
+
+#include "core/mesh/self_intersections.h"
+#include "core/surface/adaptive_triangulation.h"
+#include "core/surface/optimal_tiling.h"
+
+namespace divitor::surface {
+
+namespace {
+
+size_t foldingPairs(const std::vector<Vec2>& p, const std::vector<Vec2>& q, const std::vector<BandTriangle>& triangles,
+                    size_t maxPairs) {
+  Mesh band;
+  for (const Vec2 v : p) band.vertices.push_back({v.x, v.y, 0.0});
+  for (const Vec2 v : q) band.vertices.push_back({v.x, v.y, 1.0});
+  for (const auto& t : triangles)
+    band.triangles.push_back({static_cast<uint32_t>(t[0]), static_cast<uint32_t>(t[1]), static_cast<uint32_t>(t[2])});
+  return findSelfIntersections(band, maxPairs).pairs.size();
+}
+
+// Starting offsets on Q for the minimal-area tiling: around the nearest point of Q to
+// p[0] (all offsets would cost O(m·n²)).
+std::vector<int> startsNear(const std::vector<Vec2>& p, const std::vector<Vec2>& q) {
+  const int n = static_cast<int>(q.size());
+  int nearest = 0;
+  for (int j = 1; j < n; ++j)
+    if (dot(q[static_cast<size_t>(j)] - p[0], q[static_cast<size_t>(j)] - p[0]) <
+        dot(q[static_cast<size_t>(nearest)] - p[0], q[static_cast<size_t>(nearest)] - p[0]))
+      nearest = j;
+  constexpr int kWindow = 8;
+  std::vector<int> out;
+  for (int k = -std::min(kWindow, n / 2); k <= std::min(kWindow, (n - 1) / 2); ++k) out.push_back(((nearest + k) % n + n) % n);
+  return out;
+}
+
+}  // namespace
+
+bool bandFolds(const std::vector<Vec2>& p, const std::vector<Vec2>& q, const std::vector<BandTriangle>& triangles) {
+  return foldingPairs(p, q, triangles, 1) > 0;
+}
+
+std::vector<BandTriangle> tileBand(const std::vector<Vec2>& p, const std::vector<Vec2>& q) {
+  std::vector<BandTriangle> adaptive = tileAdaptive(p, q);
+  if (p == q || !bandFolds(p, q, adaptive)) return adaptive;  // a wall under a simple loop cannot fold
+  const BandPath path = optimalPath(p, 0.0, q, 1.0, startsNear(p, q));
+  std::vector<BandTriangle> optimal = bandTriangles(path, static_cast<int>(p.size()), static_cast<int>(q.size()));
+  return bandFolds(p, q, optimal) ? adaptive : optimal;
+}
+
+}  // namespace divitor::surface

@@ -1,0 +1,22 @@
+#pragma once
+// Which tiling a band gets. The adaptive walk (adaptive_triangulation.h) looks only a few
+// points ahead on Q, so where Q has a pocket longer than that look-ahead (a slit between
+// two crowns about to separate, opening into a cavity, above a contour without one) it
+// lags at the pocket's mouth, then catches up across the pocket: the band twists across a
+// whole crown and folds through itself. A band that folds is tiled again by the
+// minimal-area tiling (optimal_tiling.h), which is global and does not lag.
+#include <vector>
+
+#include "core/surface/band.h"
+
+namespace divitor::surface {
+
+// Two triangles of the band meet other than along the edges and corners they share, with
+// P on one plane and Q on a parallel one (any heights: an affine map keeps intersections).
+bool bandFolds(const std::vector<Vec2>& p, const std::vector<Vec2>& q, const std::vector<BandTriangle>& triangles);
+
+// @pre as tileAdaptive. @post as tileAdaptive; the adaptive band unless it folds and the
+//      minimal-area band does not.
+std::vector<BandTriangle> tileBand(const std::vector<Vec2>& p, const std::vector<Vec2>& q);
+
+}  // namespace divitor::surface

@@ -1,0 +1,65 @@
+// Bands that must not fold: the adaptive walk lagging behind a long pocket of the other
+// contour, tiled again by the minimal-area band.
+#include "core/surface/band_tiling.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <numbers>
+
+#include "core/surface/adaptive_triangulation.h"
+
+namespace divitor::surface {
+namespace {
+
+std::vector<Vec2> circle(double r, int n, double from, double to, Vec2 c = {0, 0}) {
+  std::vector<Vec2> out;
+  for (int i = 0; i < n; ++i) {
+    const double a = from + (to - from) * i / n;
+    out.push_back({c.x + r * std::cos(a), c.y + r * std::sin(a)});
+  }
+  return out;
+}
+
+// A disc whose boundary turns in at the right along a narrow slit that opens into a
+// cavity near the centre: two crowns about to separate, counter-clockwise.
+std::vector<Vec2> discWithSlitAndCavity() {
+  const double r = 4.5, half = 0.25;
+  const double mouth = std::asin(half / r);
+  std::vector<Vec2> out = circle(r, 56, mouth, 2 * std::numbers::pi - mouth);
+  for (double x = r * std::cos(mouth); x > 1.5; x -= 0.4) out.push_back({x, -half});  // lower wall, inwards
+  const double open = std::asin(half / 1.0);
+  for (const Vec2 v : circle(1.0, 16, -open, -2 * std::numbers::pi + open, {0.5, 0})) out.push_back(v);  // cavity, clockwise
+  for (double x = 1.5 + 0.5; x < r * std::cos(mouth); x += 0.4) out.push_back({x, half});  // upper wall, outwards
+  return out;
+}
+
+void expectBandInvariants(const std::vector<BandTriangle>& tris, int m, int n) {
+  ASSERT_EQ(tris.size(), static_cast<size_t>(m + n));
+  std::map<std::pair<int, int>, int> uses;
+  for (const auto& t : tris)
+    for (int k = 0; k < 3; ++k) ++uses[{t[static_cast<size_t>(k)], t[static_cast<size_t>((k + 1) % 3)]}];
+  for (int i = 0; i < m; ++i) EXPECT_EQ((uses[{i, (i + 1) % m}]), 1) << "P edge " << i;
+  for (int j = 0; j < n; ++j) EXPECT_EQ((uses[{m + (j + 1) % n, m + j}]), 1) << "Q edge " << j;
+}
+
+TEST(BandTiling, APocketLongerThanTheLookAheadIsTiledWithoutAFold) {
+  const std::vector<Vec2> p = circle(5.0, 48, 0, 2 * std::numbers::pi);
+  const std::vector<Vec2> q = discWithSlitAndCavity();
+  // The premise: the walk lags at the slit's mouth and the adaptive band folds.
+  EXPECT_TRUE(bandFolds(p, q, tileAdaptive(p, q)));
+  const auto tris = tileBand(p, q);
+  expectBandInvariants(tris, static_cast<int>(p.size()), static_cast<int>(q.size()));
+  EXPECT_FALSE(bandFolds(p, q, tris));
+}
+
+TEST(BandTiling, ABandThatDoesNotFoldStaysAdaptive) {
+  const std::vector<Vec2> p = circle(5.0, 40, 0, 2 * std::numbers::pi);
+  const std::vector<Vec2> q = circle(4.0, 31, 0.1, 2 * std::numbers::pi + 0.1, {0.3, -0.2});
+  EXPECT_EQ(tileBand(p, q), tileAdaptive(p, q));
+  EXPECT_FALSE(bandFolds(p, q, tileBand(p, q)));
+}
+
+}  // namespace
+}  // namespace divitor::surface
