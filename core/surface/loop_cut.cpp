@@ -42,6 +42,20 @@ bool crossesChildren(Vec2 a, Vec2 b, const std::vector<int>& children, const std
   return false;
 }
 
+// The chord leaves loop point i less than kMinCorner off one of the loop's edges there: the
+// part on that side gets a needle (6 um wide on a tilted phantom's merge) whose two sides
+// walk to different points of the child, and its band folds.
+bool grazesAt(const std::vector<Vec2>& loop, int i, Vec2 towards) {
+  constexpr double kMinCorner = 15.0 * 3.14159265358979323846 / 180.0;
+  const int n = static_cast<int>(loop.size());
+  const Vec2 a = loop[static_cast<size_t>(i)], u = towards - a;
+  for (const int k : {(i + n - 1) % n, (i + 1) % n}) {
+    const Vec2 e = loop[static_cast<size_t>(k)] - a;
+    if (std::atan2(std::abs(cross(u, e)), dot(u, e)) < kMinCorner) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 bool chordInside(const std::vector<Vec2>& loop, int i, int j, const std::vector<const std::vector<Vec2>*>& obstacles) {
@@ -53,6 +67,7 @@ bool chordInside(const std::vector<Vec2>& loop, int i, int j, const std::vector<
   if (!contour::insideLoop(loop, mid)) return false;
   // A chord along the boundary (e.g. on an earlier cut) would give an edge to three faces.
   if (contour::distanceToLoops({loop}, mid) < 1e-3 * norm(b - a)) return false;
+  if (grazesAt(loop, i, b) || grazesAt(loop, j, a)) return false;
   for (const auto* o : obstacles)
     if (contour::insideLoop(*o, mid)) return false;
   return true;

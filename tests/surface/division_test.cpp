@@ -117,6 +117,18 @@ namespace {
 
 // The budget bounds the search: with no chord allowed to be weighed the division that
 // succeeds above gives up (and the slab takes the fallback) instead of searching on.
+// A chord that leaves its end almost along the boundary would give the part on that side a
+// needle, whose band folds: a merge of the 6°-tilted phantom had one 1° off its edge.
+TEST(Division, AChordGrazingTheBoundaryAtAnEndIsNotInside) {
+  const std::vector<Vec2> loop = rectangle(0, 0, 10, 4, 1);
+  auto at = [&](Vec2 p) {
+    return static_cast<int>(std::find_if(loop.begin(), loop.end(), [&](Vec2 v) { return norm(v - p) < 1e-9; }) - loop.begin());
+  };
+  EXPECT_FALSE(chordInside(loop, at({0, 0}), at({10, 1}), {}));  // 5.7° off the bottom edge
+  EXPECT_TRUE(chordInside(loop, at({0, 0}), at({10, 4}), {}));   // 21.8°: a diagonal
+  EXPECT_TRUE(chordInside(loop, at({3, 0}), at({3, 4}), {}));    // across
+}
+
 TEST(Division, GivesUpWhenItsChordBudgetIsSpent) {
   const auto father = outline({{0, 0}, {40, 0}, {40, 12}, {0, 10}}, 1.0);
   const std::vector<std::vector<Vec2>> children{rectangle(2, 2, 30, 8, 0.5), circle({33.5, 5}, 0.6, 12)};
