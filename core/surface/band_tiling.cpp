@@ -41,12 +41,15 @@ bool bandFolds(const std::vector<Vec2>& p, const std::vector<Vec2>& q, const std
   return foldingPairs(p, q, triangles, 1) > 0;
 }
 
-std::vector<BandTriangle> tileBand(const std::vector<Vec2>& p, const std::vector<Vec2>& q) {
+std::vector<BandTriangle> tileBand(const std::vector<Vec2>& p, const std::vector<Vec2>& q, BandFold* fold) {
+  if (fold) *fold = BandFold::None;
   std::vector<BandTriangle> adaptive = tileAdaptive(p, q);
   if (p == q || !bandFolds(p, q, adaptive)) return adaptive;  // a wall under a simple loop cannot fold
   const BandPath path = optimalPath(p, 0.0, q, 1.0, startsNear(p, q));
   std::vector<BandTriangle> optimal = bandTriangles(path, static_cast<int>(p.size()), static_cast<int>(q.size()));
-  return bandFolds(p, q, optimal) ? adaptive : optimal;
+  const bool folds = bandFolds(p, q, optimal);
+  if (fold) *fold = folds ? BandFold::Kept : BandFold::Retiled;
+  return folds ? adaptive : optimal;
 }
 
 }  // namespace divitor::surface

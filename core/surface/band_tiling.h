@@ -15,8 +15,10 @@ namespace divitor::surface {
 // P on one plane and Q on a parallel one (any heights: an affine map keeps intersections).
 bool bandFolds(const std::vector<Vec2>& p, const std::vector<Vec2>& q, const std::vector<BandTriangle>& triangles);
 
+enum class BandFold { None, Retiled, Kept };  // Kept: the minimal-area band folds too
+
 // @pre as tileAdaptive. @post as tileAdaptive; the adaptive band unless it folds and the
-//      minimal-area band does not.
-std::vector<BandTriangle> tileBand(const std::vector<Vec2>& p, const std::vector<Vec2>& q);
+//      minimal-area band does not. fold (optional) receives which happened.
+std::vector<BandTriangle> tileBand(const std::vector<Vec2>& p, const std::vector<Vec2>& q, BandFold* fold = nullptr);
 
 }  // namespace divitor::surface

@@ -36,6 +36,8 @@ StackSurfaceStats& StackSurfaceStats::operator+=(const StackSurfaceStats& o) {
   fallbacks += o.fallbacks;
   unresolved += o.unresolved;
   capFailures += o.capFailures;
+  retiledBands += o.retiledBands;
+  foldedBands += o.foldedBands;
   notes.insert(notes.end(), o.notes.begin(), o.notes.end());
   return *this;
 }
@@ -46,7 +48,8 @@ std::string StackSurfaceStats::summary() const {
          std::to_string(complexDivisions) + " complex, merges " + std::to_string(simpleMerges) + " simple + " +
          std::to_string(complexMerges) + " complex, many-to-many " + std::to_string(manyToMany) + ", births " +
          std::to_string(births) + ", deaths " + std::to_string(deaths) + ", fallbacks " + std::to_string(fallbacks) +
-         ", unresolved " + std::to_string(unresolved) + ", cap failures " + std::to_string(capFailures);
+         ", unresolved " + std::to_string(unresolved) + ", cap failures " + std::to_string(capFailures) +
+         ", re-tiled bands " + std::to_string(retiledBands) + ", folded bands " + std::to_string(foldedBands);
 }
 
 namespace {
@@ -228,7 +231,11 @@ class SlabBuilder {
 
   void ruledBand(const std::vector<Vec2>& p, const IdLoop& pid, const std::vector<Vec2>& q, const IdLoop& qid) {
     const int m = static_cast<int>(p.size());
-    for (const auto& t : tileBand(p, q)) {
+    BandFold fold = BandFold::None;
+    const std::vector<BandTriangle> band = tileBand(p, q, &fold);
+    if (fold == BandFold::Retiled) ++out_.stats.retiledBands;
+    if (fold == BandFold::Kept) ++out_.stats.foldedBands;
+    for (const auto& t : band) {
       Triangle tri;
       for (int k = 0; k < 3; ++k)
         tri[static_cast<size_t>(k)] = t[static_cast<size_t>(k)] < m ? pid[static_cast<size_t>(t[static_cast<size_t>(k)])]

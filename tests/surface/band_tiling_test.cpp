@@ -49,7 +49,9 @@ TEST(BandTiling, APocketLongerThanTheLookAheadIsTiledWithoutAFold) {
   const std::vector<Vec2> q = discWithSlitAndCavity();
   // The premise: the walk lags at the slit's mouth and the adaptive band folds.
   EXPECT_TRUE(bandFolds(p, q, tileAdaptive(p, q)));
-  const auto tris = tileBand(p, q);
+  BandFold fold = BandFold::None;
+  const auto tris = tileBand(p, q, &fold);
+  EXPECT_EQ(fold, BandFold::Retiled);
   expectBandInvariants(tris, static_cast<int>(p.size()), static_cast<int>(q.size()));
   EXPECT_FALSE(bandFolds(p, q, tris));
 }
@@ -57,8 +59,10 @@ TEST(BandTiling, APocketLongerThanTheLookAheadIsTiledWithoutAFold) {
 TEST(BandTiling, ABandThatDoesNotFoldStaysAdaptive) {
   const std::vector<Vec2> p = circle(5.0, 40, 0, 2 * std::numbers::pi);
   const std::vector<Vec2> q = circle(4.0, 31, 0.1, 2 * std::numbers::pi + 0.1, {0.3, -0.2});
-  EXPECT_EQ(tileBand(p, q), tileAdaptive(p, q));
-  EXPECT_FALSE(bandFolds(p, q, tileBand(p, q)));
+  BandFold fold = BandFold::Kept;
+  EXPECT_EQ(tileBand(p, q, &fold), tileAdaptive(p, q));
+  EXPECT_EQ(fold, BandFold::None);
+  EXPECT_FALSE(bandFolds(p, q, tileAdaptive(p, q)));
 }
 
 }  // namespace

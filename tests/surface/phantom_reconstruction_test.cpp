@@ -75,8 +75,9 @@ TEST(PhantomReconstruction, MaxillaryMeetsTheAccuracyGoal) {
 }
 TEST(PhantomReconstruction, MandibleMeetsTheDistanceGoal) { expectAccuracyGoal(reconstructPhantom(phantom::Jaw::Mandible, 0)); }
 TEST(PhantomReconstruction, TiltedBoxMeetsTheDistanceGoal) { expectAccuracyGoal(reconstructPhantom(phantom::Jaw::Maxillary, 6)); }
-// The mandible had 14 and the tilted box 5 self-intersecting face pairs, each all in one
-// adaptive band that folded through itself; such a band is tiled again (band_tiling.h).
+// The mandible had 14 self-intersecting face pairs, all in one band whose walk lagged
+// behind a slit and cavity of the upper contour (band_tiling.h re-tiles it); the tilted
+// box 5, in the band of a merge part with a needle at a grazing chord (chordInside).
 TEST(PhantomReconstruction, MandibleHasNoSelfIntersection) { expectNoSelfIntersection(reconstructPhantom(phantom::Jaw::Mandible, 0)); }
 TEST(PhantomReconstruction, TiltedBoxHasNoSelfIntersection) {
   expectNoSelfIntersection(reconstructPhantom(phantom::Jaw::Maxillary, 6));
