@@ -43,10 +43,11 @@ bool crossesChildren(Vec2 a, Vec2 b, const std::vector<int>& children, const std
 }
 
 // The chord leaves loop point i less than kMinCorner off one of the loop's edges there: the
-// part on that side gets a needle (6 um wide on a tilted phantom's merge) whose two sides
-// walk to different points of the child, and its band folds.
+// part on that side gets a needle (1°, 6 um wide on a tilted phantom's merge) whose two
+// sides walk to different points of the child, and its band folds. Only needles: long
+// chords across the base leave it 5–15° off and are often the best cut there.
 bool grazesAt(const std::vector<Vec2>& loop, int i, Vec2 towards) {
-  constexpr double kMinCorner = 15.0 * 3.14159265358979323846 / 180.0;
+  constexpr double kMinCorner = 5.0 * 3.14159265358979323846 / 180.0;
   const int n = static_cast<int>(loop.size());
   const Vec2 a = loop[static_cast<size_t>(i)], u = towards - a;
   for (const int k : {(i + n - 1) % n, (i + 1) % n}) {

@@ -15,7 +15,7 @@ using IndexLoop = std::vector<int>;
 
 // True when the segment between loop points i and j lies inside the loop: it crosses no
 // edge of the loop (other than at its ends) nor of any obstacle loop, its midpoint is
-// inside, and it leaves each end at least 15° off the loop's edges there (a needle in a
+// inside, and it leaves each end at least 5° off the loop's edges there (a needle in a
 // part folds its band). @pre i != j, loop closed with at least 4 points.
 bool chordInside(const std::vector<Vec2>& loop, int i, int j, const std::vector<const std::vector<Vec2>*>& obstacles);
 

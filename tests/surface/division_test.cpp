@@ -120,12 +120,13 @@ namespace {
 // A chord that leaves its end almost along the boundary would give the part on that side a
 // needle, whose band folds: a merge of the 6°-tilted phantom had one 1° off its edge.
 TEST(Division, AChordGrazingTheBoundaryAtAnEndIsNotInside) {
-  const std::vector<Vec2> loop = rectangle(0, 0, 10, 4, 1);
+  const std::vector<Vec2> loop = rectangle(0, 0, 20, 4, 1);
   auto at = [&](Vec2 p) {
     return static_cast<int>(std::find_if(loop.begin(), loop.end(), [&](Vec2 v) { return norm(v - p) < 1e-9; }) - loop.begin());
   };
-  EXPECT_FALSE(chordInside(loop, at({0, 0}), at({10, 1}), {}));  // 5.7° off the bottom edge
-  EXPECT_TRUE(chordInside(loop, at({0, 0}), at({10, 4}), {}));   // 21.8°: a diagonal
+  EXPECT_FALSE(chordInside(loop, at({0, 0}), at({20, 1}), {}));  // 2.9° off the bottom edge
+  EXPECT_TRUE(chordInside(loop, at({0, 0}), at({20, 2}), {}));   // 5.7°
+  EXPECT_TRUE(chordInside(loop, at({0, 0}), at({20, 4}), {}));   // 11.3°: a diagonal
   EXPECT_TRUE(chordInside(loop, at({3, 0}), at({3, 4}), {}));    // across
 }
 
