@@ -75,14 +75,11 @@ TEST(PhantomReconstruction, MaxillaryMeetsTheAccuracyGoal) {
 }
 TEST(PhantomReconstruction, MandibleMeetsTheDistanceGoal) { expectAccuracyGoal(reconstructPhantom(phantom::Jaw::Mandible, 0)); }
 TEST(PhantomReconstruction, TiltedBoxMeetsTheDistanceGoal) { expectAccuracyGoal(reconstructPhantom(phantom::Jaw::Maxillary, 6)); }
-// Not met yet: the mandible keeps 14 and the tilted box 5 self-intersecting face pairs,
-// ruled bands from a contour without a notch to one with a deep, narrow notch between
-// two crowns about to separate (both walls of the notch fan to the same few points).
-// Run with --gtest_also_run_disabled_tests to see them.
-TEST(PhantomReconstruction, DISABLED_MandibleHasNoSelfIntersection) {
-  expectNoSelfIntersection(reconstructPhantom(phantom::Jaw::Mandible, 0));
-}
-TEST(PhantomReconstruction, DISABLED_TiltedBoxHasNoSelfIntersection) {
+// The mandible had 14 self-intersecting face pairs, all in one band whose walk lagged
+// behind a slit and cavity of the upper contour (band_tiling.h re-tiles it); the tilted
+// box 5, in the band of a merge part with a needle at a grazing chord (chordInside).
+TEST(PhantomReconstruction, MandibleHasNoSelfIntersection) { expectNoSelfIntersection(reconstructPhantom(phantom::Jaw::Mandible, 0)); }
+TEST(PhantomReconstruction, TiltedBoxHasNoSelfIntersection) {
   expectNoSelfIntersection(reconstructPhantom(phantom::Jaw::Maxillary, 6));
 }
 
