@@ -57,8 +57,10 @@ Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth
   v.axes = volume.axes;
   v.origin = volume.toPatient(i0, j0, k0);
   v.hu.assign(v.voxelCount(), kAirHu);
-  const std::vector<ToothSeparation> cuts = toothSeparations(labels, volume, tooth);
   const double iso = plasterHu - 0.5;
+  const int tip = crownStep > 0 ? r.lastSlice : r.firstSlice;
+  const CervicalFace cut = cervicalFace(volume, labels, r, tip, iso);
+  const std::vector<ToothSeparation> cuts = toothSeparations(labels, volume, tooth, {cut.air, cut.plaster});
   // Steep enough to reach plaster and air within a voxel and a half of the plane.
   const double slope = (iso - kAirHu) / (1.5 * std::max(volume.spacing.x, volume.spacing.y));
   // The grey value of voxel (i, j, k) labelled as on slice labelK, or air.
@@ -81,8 +83,6 @@ Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth
   };
   const int lastCrown = crownStep > 0 ? r.firstSlice : r.lastSlice, face = lastCrown - crownStep;
   const int cervicalSlices = static_cast<int>(std::ceil(kCervicalBand / volume.spacing.z));
-  const int tip = crownStep > 0 ? r.lastSlice : r.firstSlice;
-  const CervicalFace cut = cervicalFace(volume, labels, r, tip, iso);
   const auto level = [](double hu) { return static_cast<int16_t>(std::clamp(std::lround(hu), static_cast<long>(kAirHu), 3071L)); };
   const int16_t lastLevel = level(cut.crownLevel(volume, labels, r, lastCrown, lastCrown));
   const int16_t faceLevel =

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "core/geometry/plane_fit.h"
@@ -12,10 +13,88 @@ namespace {
 
 // Fewer shared faces than this, or spread over less than a voxel: no plane.
 constexpr size_t kMinSharedFaces = 6;
+constexpr double kNeckSearch = 0.6;  // mm either way along the normal
+constexpr double kNeckStep = 0.02;   // mm
+constexpr double kNeckRadius = 2.5;  // mm of the plane sampled around the shared faces' centroid
+
+// The voxel centroid of a tooth's labels (grid mm).
+Vec3 labelCentroid(const ToothLabels& labels, const Volume& volume, size_t tooth) {
+  const ToothRegion& r = labels.teeth[tooth];
+  const uint8_t own = static_cast<uint8_t>(tooth + 1);
+  Vec3 sum{};
+  size_t count = 0;
+  for (int k = std::max(r.firstSlice, labels.firstSlice); k <= std::min(r.lastSlice, labels.lastSlice); ++k)
+    for (int j = r.j0; j < r.j1; ++j)
+      for (int i = r.i0; i < r.i1; ++i)
+        if (labels.at(i, j, k) == own) {
+          sum += gridMm(volume, i, j, k);
+          ++count;
+        }
+  return count ? sum / static_cast<double>(count) : sum;
+}
+
+// Trilinear grey value at grid position p (mm); the caller keeps p inside the volume.
+double greyAt(const Volume& volume, Vec3 p) {
+  const double x = p.x / volume.spacing.x, y = p.y / volume.spacing.y, z = p.z / volume.spacing.z;
+  const int i = std::clamp(static_cast<int>(std::floor(x)), 0, volume.size[0] - 2);
+  const int j = std::clamp(static_cast<int>(std::floor(y)), 0, volume.size[1] - 2);
+  const int k = std::clamp(static_cast<int>(std::floor(z)), 0, std::max(0, volume.size[2] - 2));
+  const double fx = std::clamp(x - i, 0.0, 1.0), fy = std::clamp(y - j, 0.0, 1.0);
+  const double fz = volume.size[2] > 1 ? std::clamp(z - k, 0.0, 1.0) : 0.0;
+  double out = 0;
+  for (int dz = 0; dz < (volume.size[2] > 1 ? 2 : 1); ++dz)
+    for (int dy = 0; dy < 2; ++dy)
+      for (int dx = 0; dx < 2; ++dx)
+        out += (dx ? fx : 1 - fx) * (dy ? fy : 1 - fy) * (dz ? fz : 1 - fz) * volume.at(i + dx, j + dy, k + dz);
+  return out;
+}
+
+// How much of the two crowns a plane cuts: over a grid of samples within kNeckRadius of
+// `centre`, the share of material (box partial-volume model, grey values interpolated)
+// where the nearest voxel is labelled a or b or is air; in the base or another tooth nothing.
+double crossSection(const Volume& volume, const ToothLabels& labels, uint8_t a, uint8_t b, Vec3 centre, Vec3 normal,
+                    const CrownGrey& grey) {
+  const Vec3 u = normalized(std::fabs(normal.z) < 0.9 ? cross(normal, Vec3{0, 0, 1}) : cross(normal, Vec3{1, 0, 0}));
+  const Vec3 v = cross(normal, u);
+  const double step = 0.5 * std::min(volume.spacing.x, volume.spacing.y);
+  const int n = static_cast<int>(kNeckRadius / step);
+  double sum = 0;
+  for (int si = -n; si <= n; ++si)
+    for (int ti = -n; ti <= n; ++ti) {
+      if (si * si + ti * ti > n * n) continue;
+      const Vec3 p = centre + u * (si * step) + v * (ti * step);
+      const int i = static_cast<int>(std::lround(p.x / volume.spacing.x));
+      const int j = static_cast<int>(std::lround(p.y / volume.spacing.y));
+      const int k = static_cast<int>(std::lround(p.z / volume.spacing.z));
+      if (i < 0 || j < 0 || i >= labels.columns || j >= labels.rows || k < labels.firstSlice || k > labels.lastSlice) continue;
+      const uint8_t l = labels.at(i, j, k);
+      const double share = std::clamp((greyAt(volume, p) - grey.air) / (grey.material - grey.air), 0.0, 1.0);
+      // The crowns' own voxels and the partial-volume air around them (no jump where a
+      // sample crosses into an unlabelled edge voxel); not the base or another tooth.
+      if (l == a || l == b || (l == 0 && share < 0.5)) sum += share;
+    }
+  return sum;
+}
+
+// Where two convex crowns touch their union is narrowest: the offset along `normal`,
+// within kNeckSearch of `point`, of the least cross-section (ties: the nearest to point).
+double neckOffset(const Volume& volume, const ToothLabels& labels, uint8_t a, uint8_t b, Vec3 point, Vec3 normal,
+                  const CrownGrey& grey) {
+  const int steps = static_cast<int>(std::lround(kNeckSearch / kNeckStep));
+  double best = 0, least = std::numeric_limits<double>::infinity();
+  for (int n = 0; n <= 2 * steps; ++n) {
+    const int signedStep = (n % 2 ? 1 : -1) * ((n + 1) / 2);  // 0, +1, -1, +2, -2, ...
+    const double t = signedStep * kNeckStep;
+    const double area = crossSection(volume, labels, a, b, point + normal * t, normal, grey);
+    if (area < least) best = t, least = area;
+  }
+  return best;
+}
 
 }  // namespace
 
-std::vector<ToothSeparation> toothSeparations(const ToothLabels& labels, const Volume& volume, size_t tooth) {
+std::vector<ToothSeparation> toothSeparations(const ToothLabels& labels, const Volume& volume, size_t tooth,
+                                              const CrownGrey& grey) {
   const ToothRegion& r = labels.teeth[tooth];
   const uint8_t own = static_cast<uint8_t>(tooth + 1);
   std::map<uint8_t, std::vector<Vec3>> shared;  // neighbour label → face centres
@@ -48,8 +127,17 @@ std::vector<ToothSeparation> toothSeparations(const ToothLabels& labels, const V
     if (!plane) continue;
     ToothSeparation s;
     s.neighbour = static_cast<size_t>(label - 1);
-    s.point = plane->centroid;
-    s.normal = dot(plane->normal, centroid - plane->centroid) >= 0 ? plane->normal : -plane->normal;
+    // Square to the line between the two crowns, across the slices (a crown stands
+    // upright on the scanner's table): a plane fitted to the label boundary's staircase is
+    // a few degrees off, and a cut tilted by θ leaves a rim r·sin θ beyond the contact on
+    // both crowns (0.1-0.2 mm over a 2 mm cut face), which their widths pick up.
+    Vec3 across = centroid - labelCentroid(labels, volume, s.neighbour);
+    across.z = 0;
+    s.normal = norm(across) > 0 ? normalized(across)
+                                : (dot(plane->normal, centroid - plane->centroid) >= 0 ? plane->normal : -plane->normal);
+    // Both teeth of a contact get the same plane: searched from the lower label's side.
+    const Vec3 canonical = own < label ? s.normal : -s.normal;
+    s.point = plane->centroid + canonical * neckOffset(volume, labels, own, label, plane->centroid, canonical, grey);
     double far = 0;
     for (const Vec3& f : faces) far = std::max(far, norm(f - plane->centroid));
     s.reach = far + 2 * voxel;

@@ -1,10 +1,10 @@
 #pragma once
 // Where a labelled tooth meets a neighbour, the plane between them at sub-voxel precision.
-// The label boundary follows voxel faces, up to half a voxel off the contact on either
-// side (0.2 mm at 0.4 mm voxels, most of the 0.3 mm a width may be off); the
-// least-squares plane through the centres of those faces is not quantised. The tooth's
-// volume for its own mesh (tooth_segmentation.cpp) is then cut by these planes through a
-// grey-value ramp, which the iso-contours interpolate exactly.
+// The label boundary lies wherever the two floods met (tooth_labelling.h), up to a voxel or
+// more off the contact and in voxel steps. The plane is square to the line between the two
+// crowns and lies where their union is narrowest: for convex crowns, at the contact. The
+// tooth's volume for its own mesh (tooth_segmentation.cpp) is then cut by these planes
+// through a grey-value ramp, which the iso-contours interpolate exactly.
 #include <cstddef>
 #include <vector>
 
@@ -26,8 +26,15 @@ inline Vec3 gridMm(const Volume& volume, double i, double j, double k) {
   return {i * volume.spacing.x, j * volume.spacing.y, k * volume.spacing.z};
 }
 
+// Grey levels of air and plaster: a voxel's share of material is (v - air) / (material - air).
+struct CrownGrey {
+  double air = -1000, material = 1000;
+};
+
 // One plane per neighbour that shares at least a few voxel faces spread over more than a
-// line with the tooth (a contact of a voxel or two is left to the labels).
-std::vector<ToothSeparation> toothSeparations(const ToothLabels& labels, const Volume& volume, size_t tooth);
+// line with the tooth (a contact of a voxel or two is left to the labels). Both teeth of a
+// contact get the same plane (normals opposite).
+std::vector<ToothSeparation> toothSeparations(const ToothLabels& labels, const Volume& volume, size_t tooth,
+                                              const CrownGrey& grey);
 
 }  // namespace divitor::ortho

@@ -1,9 +1,10 @@
 // End to end: phantom CT series → segmentTeeth (tooth_segmentation.h) → measureArch,
 // judged by ground-truth.json: the segmentation's error and the measurements' together.
-// DISABLED (tilted maxillary only): issue 5's goal of 0.3 mm per tooth is not met there
-// through the real segmentation at 0.4 mm voxels: crown height up to +0.37 mm (the cervical
-// cut of a 2° tilted cast lies on a slice) and one mesiodistal width +0.30 mm. The
-// untilted mandible meets it (worst MD 0.26, VL 0.06, crown height 0.21 mm).
+// DISABLED (tilted maxillary only): issue 5's goal of 0.3 mm per tooth is not met in
+// general through the real segmentation at 0.4 mm voxels: on this phantom the worst
+// mesiodistal width is 0.30 mm and over seeds 2-5 crown heights reach 0.32 mm (the crown's
+// top is 0.1-0.2 mm low). The untilted mandible meets it (worst MD 0.21, VL 0.07, crown
+// height 0.24 mm).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -7,69 +7,85 @@
 namespace divitor::ortho {
 namespace {
 
-// Two teeth side by side on 5 slices, split along the line i = 9.6 + 0.3·j (index units):
-// the labels follow it in steps of a whole pixel.
-struct SplitLabels {
+constexpr double kAir = -1000, kPlaster = 1400;
+
+// Two upright round crowns (radius 2.1 mm, 4 mm apart: they interpenetrate by 0.2 mm as
+// plaster crowns in contact do) meeting at x = 5 mm, voxelised with a box
+// partial-volume model (4×4 samples per pixel), 0.2 mm pixels on 5 slices. The labels
+// split the plaster where the floods met: `boundary` mm, off the contact.
+struct TouchingCrowns {
   Volume volume;
   ToothLabels labels;
-  static double boundary(int j) { return 9.6 + 0.3 * j; }
 
-  SplitLabels() {
-    volume.size = {24, 12, 5};
-    volume.spacing = {0.4, 0.4, 0.5};
-    volume.hu.assign(volume.voxelCount(), 1800);
+  explicit TouchingCrowns(double boundary, double secondCentreY = 2.4) {
+    volume.size = {50, 24, 5};
+    volume.spacing = {0.2, 0.2, 0.4};
+    volume.hu.assign(volume.voxelCount(), 0);
     labels.firstSlice = 0;
     labels.lastSlice = 4;
-    labels.columns = 24;
-    labels.rows = 12;
+    labels.columns = 50;
+    labels.rows = 24;
     labels.labels.assign(volume.voxelCount(), 0);
     labels.teeth.resize(2);
-    for (size_t t = 0; t < 2; ++t) {
-      labels.teeth[t].fdi = 11 + static_cast<int>(t);
-      labels.teeth[t].firstSlice = 0;
-      labels.teeth[t].lastSlice = 4;
-      labels.teeth[t].i0 = 24;
-      labels.teeth[t].i1 = 0;
-      labels.teeth[t].j0 = 1;
-      labels.teeth[t].j1 = 11;
-    }
-    for (int k = 0; k < 5; ++k)
-      for (int j = 1; j < 11; ++j)
-        for (int i = 2; i < 22; ++i) {
-          const size_t t = i < boundary(j) ? 0 : 1;
+    for (size_t t = 0; t < 2; ++t) labels.teeth[t] = {11 + static_cast<int>(t), 0, 4, -1, 50, 0, 24, 0, 0, false};
+    const double cx[2] = {3.0, 7.0}, cy[2] = {2.4, secondCentreY};
+    for (int j = 0; j < 24; ++j)
+      for (int i = 0; i < 50; ++i) {
+        double share = 0;
+        for (int sj = 0; sj < 4; ++sj)
+          for (int si = 0; si < 4; ++si) {
+            const double x = (i - 0.375 + si * 0.25) * 0.2, y = (j - 0.375 + sj * 0.25) * 0.2;
+            bool in = false;
+            for (int t = 0; t < 2; ++t) in = in || std::hypot(x - cx[t], y - cy[t]) <= 2.1;
+            share += in ? 1.0 / 16 : 0;
+          }
+        for (int k = 0; k < 5; ++k) {
+          volume.hu[volume.index(i, j, k)] = static_cast<int16_t>(std::lround(kAir + share * (kPlaster - kAir)));
+          if (share < 0.5) continue;
+          const size_t t = i * 0.2 < boundary ? 0 : 1;
           labels.labels[volume.index(i, j, k)] = static_cast<uint8_t>(t + 1);
           ToothRegion& r = labels.teeth[t];
           r.i0 = std::min(r.i0, i);
           r.i1 = std::max(r.i1, i + 1);
+          r.j0 = std::min(r.j0, j);
+          r.j1 = std::max(r.j1, j + 1);
           ++r.voxels;
         }
+      }
   }
 };
 
-TEST(ToothSeparation, FitsThePlaneBetweenTheStepsOfTheLabels) {
-  const SplitLabels s;
-  const auto cuts = toothSeparations(s.labels, s.volume, 0);
-  ASSERT_EQ(cuts.size(), 1u);
-  EXPECT_EQ(cuts[0].neighbour, 1u);
-  // The true plane in grid mm: x = 0.4·(9.6 + 0.3·y/0.4) → normal ∝ (1, −0.3, 0), pointing
-  // into tooth 0 (towards −x).
-  const Vec3 truth = normalized(Vec3{-1, 0.3, 0});
-  EXPECT_GT(dot(cuts[0].normal, truth), std::cos(3 * M_PI / 180)) << cuts[0].normal.x << " " << cuts[0].normal.y;
-  // On the plane to a fifth of a pixel (the labels alone are up to half a pixel off).
-  for (int j = 1; j < 11; ++j) {
-    const Vec3 onTruth = gridMm(s.volume, SplitLabels::boundary(j), j, 2);
-    EXPECT_NEAR(dot(onTruth - cuts[0].point, cuts[0].normal), 0, 0.2 * 0.4) << "row " << j;
+TEST(ToothSeparation, CutsAtTheContactWhereverTheFloodsMet) {
+  for (double boundary : {4.6, 5.0, 5.4}) {
+    SCOPED_TRACE("label boundary at x = " + std::to_string(boundary));
+    const TouchingCrowns c(boundary);
+    const auto cuts = toothSeparations(c.labels, c.volume, 0, {kAir, kPlaster});
+    ASSERT_EQ(cuts.size(), 1u);
+    EXPECT_EQ(cuts[0].neighbour, 1u);
+    EXPECT_GT(dot(cuts[0].normal, Vec3{-1, 0, 0}), 0.9999);  // into tooth 0, along the centre line
+    EXPECT_NEAR(cuts[0].point.x, 5.0, 0.05);
+    const auto other = toothSeparations(c.labels, c.volume, 1, {kAir, kPlaster});
+    ASSERT_EQ(other.size(), 1u);
+    EXPECT_LT(dot(other[0].normal, cuts[0].normal), -0.9999);  // the same plane, facing the other tooth
+    EXPECT_NEAR(norm(other[0].point - cuts[0].point), 0, 1e-9);
   }
-  const auto other = toothSeparations(s.labels, s.volume, 1);
-  ASSERT_EQ(other.size(), 1u);
-  EXPECT_LT(dot(other[0].normal, cuts[0].normal), -0.999);  // the same plane, facing the other tooth
+}
+
+TEST(ToothSeparation, SquareToTheLineBetweenTheCrowns) {
+  // The second crown 0.8 mm further along y: the contact normal turns by atan(0.8 / 4.08).
+  const TouchingCrowns c(5.2, 3.2);
+  const auto cuts = toothSeparations(c.labels, c.volume, 0, {kAir, kPlaster});
+  ASSERT_EQ(cuts.size(), 1u);
+  const Vec3 truth = normalized(Vec3{-4.0, -0.8, 0});  // centre to centre
+  // Within 3°: the label centroids carry the flood boundary's error.
+  EXPECT_GT(dot(cuts[0].normal, truth), std::cos(3 * M_PI / 180)) << cuts[0].normal.x << " " << cuts[0].normal.y;
 }
 
 TEST(ToothSeparation, NoPlaneForAToothWithoutNeighbours) {
-  SplitLabels s;
-  for (auto& l : s.labels.labels)
+  TouchingCrowns c(5.0);
+  for (auto& l : c.labels.labels)
     if (l == 2) l = 0;
-  EXPECT_TRUE(toothSeparations(s.labels, s.volume, 0).empty());
+  EXPECT_TRUE(toothSeparations(c.labels, c.volume, 0, {kAir, kPlaster}).empty());
 }
 
 }  // namespace
