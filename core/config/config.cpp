@@ -61,17 +61,13 @@ class Reader {
   void text(pugi::xml_node n, const char* name, std::string& out) const {
     if (auto v = x_.text(n, name)) out = *v;
   }
-  void address(pugi::xml_node n, const char* name, std::string& out) const {
+  // ipv4Only: DCMTK 3.6.7 accepts IPv4 connections only, so the SCP's listen address is IPv4.
+  void address(pugi::xml_node n, const char* name, std::string& out, bool ipv4Only = false) const {
     auto v = x_.text(n, name);
     if (!v) return;
+    if (ipv4Only && !isIpv4Address(*v))
+      x_.failAttribute(n, name, "not a numeric IPv4 address (the SCP listens on IPv4 only)");
     if (!isNumericAddress(*v)) x_.failAttribute(n, name, "not a numeric IPv4 or IPv6 address");
-    out = *v;
-  }
-  // DCMTK 3.6.7 accepts IPv4 connections only, so the SCP's own listen address is IPv4.
-  void ipv4Address(pugi::xml_node n, const char* name, std::string& out) const {
-    auto v = x_.text(n, name);
-    if (!v) return;
-    if (!isIpv4Address(*v)) x_.failAttribute(n, name, "not a numeric IPv4 address (the SCP listens on IPv4 only)");
     out = *v;
   }
   void path(pugi::xml_node n, const char* name, std::filesystem::path& out) const {
@@ -127,7 +123,7 @@ void readScp(const Reader& r, pugi::xml_node n, ScpConfig& s) {
               {"allow", "sop-classes"});
   r.text(n, "aet", s.aet);
   if (!isAeTitle(s.aet)) x.failAttribute(n, "aet", "an AE title is 1..16 printable characters without backslash");
-  r.ipv4Address(n, "bind", s.bind);
+  r.address(n, "bind", s.bind, /*ipv4Only=*/true);
   r.integer(n, "port", s.port, 1, 65535);
   r.integer(n, "max-associations", s.maxAssociations, 1, 256);
   r.duration(n, "stable-seconds", s.stable, seconds(1), seconds(86400));

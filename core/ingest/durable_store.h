@@ -74,9 +74,11 @@ class DurableStore {
   StoreResult placeNew(const StoreRequest& request, const ReceivedInstance& instance, const std::string& fingerprint,
                        const std::function<void()>& awaitFileSync, bool replacing);
   std::mutex& lockFor(const std::string& sopInstanceUid);
-  // Renames a received file to its place under the archive root, creating its folders durably.
+  // Whether the received dataset is the one the row names: fingerprints of one algorithm
+  // that differ say no; otherwise the bytes decide (a stored file that no longer parses: no).
   bool sameDataset(const archive::InstanceRecord& existing, const std::string& fingerprint,
                    const std::filesystem::path& received, const ReceivedInstance& instance) const;
+  // Renames a received file to its place under the archive root, creating its folders durably.
   void renameIntoPlace(const std::filesystem::path& file, const std::filesystem::path& relative);
   void unindexQuietly(const std::string& sopInstanceUid);
   void warn(const std::string& line) const;

@@ -24,6 +24,10 @@ namespace {
 constexpr int16_t kAirHu = -1024;
 constexpr double kCervicalBand = 1.0;  // mm above the gingival face where a crown may not widen downwards
 
+int16_t clampedHu(double hu) {
+  return static_cast<int16_t>(std::clamp(std::lround(hu), static_cast<long>(kAirHu), 3071L));
+}
+
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -37,6 +41,18 @@ int plasterThreshold(const Volume& volume, const TeethOptions& options) {
   return static_cast<int>(std::ceil(contour::automaticThreshold(volume, "teeth")));
 }
 
+// Air and plaster for the separating planes' cross-sections, one pair for the whole arch
+// (both teeth of a contact must weigh it alike): the histogram's peaks, or without two
+// peaks (a configured threshold) air and its mirror about the iso-value.
+CrownGrey crownGrey(const Volume& volume, double iso) {
+  try {
+    const contour::HistogramPeaks peaks = contour::histogramPeaks(volume, "teeth");
+    if (peaks.air < iso && iso < peaks.material) return {peaks.air, peaks.material};
+  } catch (const Error&) {
+  }
+  return {kAirHu, 2 * iso - kAirHu};
+}
+
 // The tooth's voxels in a box one voxel larger all round, everything else air: its own
 // iso-surface is then the tooth alone. Where it meets a neighbour it is cut by their
 // separating plane (tooth_separation.h): the voxels of both near the plane take the grey
@@ -46,7 +62,8 @@ int plasterThreshold(const Volume& volume, const TeethOptions& options) {
 // keeps its share of each voxel as the base beside it says (cervical_face.h), so the
 // surface core's face offsets place the gingival cut where the base's face is, not on a
 // slice or half a slice into the base.
-Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth, int crownStep, int plasterHu) {
+Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth, int crownStep, int plasterHu,
+                   const std::vector<ToothSeparation>& cuts) {
   const ToothRegion& r = labels.teeth[tooth];
   const uint8_t l = static_cast<uint8_t>(tooth + 1);
   const int below = crownStep > 0 ? 2 : 1, above = crownStep > 0 ? 1 : 2;
@@ -58,9 +75,6 @@ Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth
   v.origin = volume.toPatient(i0, j0, k0);
   v.hu.assign(v.voxelCount(), kAirHu);
   const double iso = plasterHu - 0.5;
-  const int tip = crownStep > 0 ? r.lastSlice : r.firstSlice;
-  const CervicalFace cut = cervicalFace(volume, labels, r, tip, iso);
-  const std::vector<ToothSeparation> cuts = toothSeparations(labels, volume, tooth, {cut.air, cut.plaster});
   // Steep enough to reach plaster and air within a voxel and a half of the plane.
   const double slope = (iso - kAirHu) / (1.5 * std::max(volume.spacing.x, volume.spacing.y));
   // The grey value of voxel (i, j, k) labelled as on slice labelK, or air.
@@ -79,14 +93,15 @@ Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth
     }
     if (label != l && !nearOwnPlane) return kAirHu;
     const double hu = std::min<double>(volume.at(i, j, k), ramp);
-    return static_cast<int16_t>(std::clamp(std::lround(hu), static_cast<long>(kAirHu), 3071L));
+    return clampedHu(hu);
   };
   const int lastCrown = crownStep > 0 ? r.firstSlice : r.lastSlice, face = lastCrown - crownStep;
   const int cervicalSlices = static_cast<int>(std::ceil(kCervicalBand / volume.spacing.z));
-  const auto level = [](double hu) { return static_cast<int16_t>(std::clamp(std::lround(hu), static_cast<long>(kAirHu), 3071L)); };
-  const int16_t lastLevel = level(cut.crownLevel(volume, labels, r, lastCrown, lastCrown));
+  const int tip = crownStep > 0 ? r.lastSlice : r.firstSlice;
+  const CervicalFace cut = cervicalFace(volume, labels, r, tip, iso);
+  const int16_t lastLevel = clampedHu(cut.crownLevel(volume, labels, r, lastCrown, lastCrown));
   const int16_t faceLevel =
-      face >= 0 && face < volume.size[2] ? level(cut.crownLevel(volume, labels, r, face, lastCrown)) : kAirHu;
+      face >= 0 && face < volume.size[2] ? clampedHu(cut.crownLevel(volume, labels, r, face, lastCrown)) : kAirHu;
   // The ring of the box stays air, so that every contour closes inside it.
   for (int j = std::max(0, j0 + 1); j < std::min(volume.size[1], j0 + v.size[1] - 1); ++j)
     for (int i = std::max(0, i0 + 1); i < std::min(volume.size[0], i0 + v.size[0] - 1); ++i) {
@@ -121,6 +136,7 @@ void meshTeeth(const Volume& volume, const ToothLabels& labels, int plasterHu, i
   }
   result.teeth.resize(found.size());
   result.summary.resize(found.size());
+  const auto cuts = toothSeparations(labels, volume, crownGrey(volume, plasterHu - 0.5));
   std::atomic<size_t> next{0};
   auto work = [&] {
     for (size_t n = next++; n < found.size(); n = next++) {
@@ -131,7 +147,7 @@ void meshTeeth(const Volume& volume, const ToothLabels& labels, int plasterHu, i
       const ToothRegion& r = labels.teeth[t];
       ToothMesh& tooth = result.teeth[n];
       tooth.fdi = r.fdi;
-      const Volume box = toothVolume(volume, labels, t, crownStep, plasterHu);
+      const Volume box = toothVolume(volume, labels, t, crownStep, plasterHu, cuts[t]);
       ValidationOptions check;
       check.checkSelfIntersections = false;
       // A branching the stack surface leaves open is tried again without the stepped

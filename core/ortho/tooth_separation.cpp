@@ -17,22 +17,6 @@ constexpr double kNeckSearch = 0.6;  // mm either way along the normal
 constexpr double kNeckStep = 0.02;   // mm
 constexpr double kNeckRadius = 2.5;  // mm of the plane sampled around the shared faces' centroid
 
-// The voxel centroid of a tooth's labels (grid mm).
-Vec3 labelCentroid(const ToothLabels& labels, const Volume& volume, size_t tooth) {
-  const ToothRegion& r = labels.teeth[tooth];
-  const uint8_t own = static_cast<uint8_t>(tooth + 1);
-  Vec3 sum{};
-  size_t count = 0;
-  for (int k = std::max(r.firstSlice, labels.firstSlice); k <= std::min(r.lastSlice, labels.lastSlice); ++k)
-    for (int j = r.j0; j < r.j1; ++j)
-      for (int i = r.i0; i < r.i1; ++i)
-        if (labels.at(i, j, k) == own) {
-          sum += gridMm(volume, i, j, k);
-          ++count;
-        }
-  return count ? sum / static_cast<double>(count) : sum;
-}
-
 // Trilinear grey value at grid position p (mm); the caller keeps p inside the volume.
 double greyAt(const Volume& volume, Vec3 p) {
   const double x = p.x / volume.spacing.x, y = p.y / volume.spacing.y, z = p.z / volume.spacing.z;
@@ -93,55 +77,65 @@ double neckOffset(const Volume& volume, const ToothLabels& labels, uint8_t a, ui
 
 }  // namespace
 
-std::vector<ToothSeparation> toothSeparations(const ToothLabels& labels, const Volume& volume, size_t tooth,
-                                              const CrownGrey& grey) {
-  const ToothRegion& r = labels.teeth[tooth];
-  const uint8_t own = static_cast<uint8_t>(tooth + 1);
-  std::map<uint8_t, std::vector<Vec3>> shared;  // neighbour label → face centres
-  Vec3 sum{};
-  size_t count = 0;
-  if (r.firstSlice < 0) return {};
-  for (int k = r.firstSlice; k <= r.lastSlice; ++k)
-    for (int j = r.j0; j < r.j1; ++j)
-      for (int i = r.i0; i < r.i1; ++i) {
-        if (labels.at(i, j, k) != own) continue;
-        sum += gridMm(volume, i, j, k);
-        ++count;
-        const int n[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k}, {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
-        for (const auto& q : n) {
-          if (q[0] < 0 || q[0] >= labels.columns || q[1] < 0 || q[1] >= labels.rows || q[2] < labels.firstSlice ||
-              q[2] > labels.lastSlice)
-            continue;
-          const uint8_t other = labels.at(q[0], q[1], q[2]);
-          if (other == 0 || other == own) continue;
-          shared[other].push_back(gridMm(volume, (i + q[0]) / 2.0, (j + q[1]) / 2.0, (k + q[2]) / 2.0));
+std::vector<std::vector<ToothSeparation>> toothSeparations(const ToothLabels& labels, const Volume& volume,
+                                                           const CrownGrey& grey) {
+  const size_t teeth = labels.teeth.size();
+  std::vector<Vec3> centroids(teeth);
+  // (lower label, higher label) → centres of the voxel faces they share, each seen once
+  // from the lower label's side.
+  std::map<std::pair<uint8_t, uint8_t>, std::vector<Vec3>> shared;
+  for (size_t t = 0; t < teeth; ++t) {
+    const ToothRegion& r = labels.teeth[t];
+    const uint8_t own = static_cast<uint8_t>(t + 1);
+    Vec3 sum{};
+    size_t count = 0;
+    if (r.firstSlice < 0) continue;
+    for (int k = r.firstSlice; k <= r.lastSlice; ++k)
+      for (int j = r.j0; j < r.j1; ++j)
+        for (int i = r.i0; i < r.i1; ++i) {
+          if (labels.at(i, j, k) != own) continue;
+          sum += gridMm(volume, i, j, k);
+          ++count;
+          const int n[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k}, {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
+          for (const auto& q : n) {
+            if (q[0] < 0 || q[0] >= labels.columns || q[1] < 0 || q[1] >= labels.rows || q[2] < labels.firstSlice ||
+                q[2] > labels.lastSlice)
+              continue;
+            const uint8_t other = labels.at(q[0], q[1], q[2]);
+            if (other <= own) continue;  // air, itself, or a pair the lower label already saw
+            shared[{own, other}].push_back(gridMm(volume, (i + q[0]) / 2.0, (j + q[1]) / 2.0, (k + q[2]) / 2.0));
+          }
         }
-      }
-  if (count == 0) return {};
-  const Vec3 centroid = sum / static_cast<double>(count);
+    if (count > 0) centroids[t] = sum / static_cast<double>(count);
+  }
   const double voxel = std::max({volume.spacing.x, volume.spacing.y, volume.spacing.z});
-  std::vector<ToothSeparation> out;
-  for (const auto& [label, faces] : shared) {
+  std::vector<std::vector<ToothSeparation>> out(teeth);
+  for (const auto& [pair, faces] : shared) {
     if (faces.size() < kMinSharedFaces) continue;
     const auto plane = fitPlane(faces, voxel);
     if (!plane) continue;
-    ToothSeparation s;
-    s.neighbour = static_cast<size_t>(label - 1);
+    const auto [a, b] = pair;
+    const size_t ta = a - 1u, tb = b - 1u;
     // Square to the line between the two crowns, across the slices (a crown stands
     // upright on the scanner's table): a plane fitted to the label boundary's staircase is
     // a few degrees off, and a cut tilted by θ leaves a rim r·sin θ beyond the contact on
     // both crowns (0.1-0.2 mm over a 2 mm cut face), which their widths pick up.
-    Vec3 across = centroid - labelCentroid(labels, volume, s.neighbour);
+    Vec3 across = centroids[ta] - centroids[tb];
     across.z = 0;
-    s.normal = norm(across) > 0 ? normalized(across)
-                                : (dot(plane->normal, centroid - plane->centroid) >= 0 ? plane->normal : -plane->normal);
-    // Both teeth of a contact get the same plane: searched from the lower label's side.
-    const Vec3 canonical = own < label ? s.normal : -s.normal;
-    s.point = plane->centroid + canonical * neckOffset(volume, labels, own, label, plane->centroid, canonical, grey);
+    const Vec3 intoA = norm(across) > 0 ? normalized(across)
+                                        : (dot(plane->normal, centroids[ta] - plane->centroid) >= 0 ? plane->normal
+                                                                                                     : -plane->normal);
     double far = 0;
     for (const Vec3& f : faces) far = std::max(far, norm(f - plane->centroid));
+    ToothSeparation s;
+    s.point = plane->centroid + intoA * neckOffset(volume, labels, a, b, plane->centroid, intoA, grey);
     s.reach = far + 2 * voxel;
-    out.push_back(s);
+    s.neighbour = tb;
+    s.normal = intoA;
+    out[ta].push_back(s);
+    s.neighbour = ta;
+    s.normal = -intoA;
+    out[tb].push_back(s);
   }
   return out;
 }

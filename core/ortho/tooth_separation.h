@@ -31,10 +31,11 @@ struct CrownGrey {
   double air = -1000, material = 1000;
 };
 
-// One plane per neighbour that shares at least a few voxel faces spread over more than a
-// line with the tooth (a contact of a voxel or two is left to the labels). Both teeth of a
-// contact get the same plane (normals opposite).
-std::vector<ToothSeparation> toothSeparations(const ToothLabels& labels, const Volume& volume, size_t tooth,
-                                              const CrownGrey& grey);
+// For every tooth (indexed as labels.teeth), one plane per neighbour that shares at least a
+// few voxel faces spread over more than a line with it (a contact of a voxel or two is left
+// to the labels). Each contact is computed once: both teeth get the same plane, normals
+// opposite.
+std::vector<std::vector<ToothSeparation>> toothSeparations(const ToothLabels& labels, const Volume& volume,
+                                                           const CrownGrey& grey);
 
 }  // namespace divitor::ortho

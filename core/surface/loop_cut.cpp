@@ -61,6 +61,7 @@ bool grazesAt(const std::vector<Vec2>& loop, int i, Vec2 towards) {
 
 bool chordInside(const std::vector<Vec2>& loop, int i, int j, const std::vector<const std::vector<Vec2>*>& obstacles) {
   const Vec2 a = loop[static_cast<size_t>(i)], b = loop[static_cast<size_t>(j)];
+  if (grazesAt(loop, i, b) || grazesAt(loop, j, a)) return false;  // O(1): before the O(n) tests
   if (crossesLoop(loop, a, b, i, j)) return false;
   for (const auto* o : obstacles)
     if (crossesLoop(*o, a, b, -1, -1)) return false;
@@ -68,7 +69,6 @@ bool chordInside(const std::vector<Vec2>& loop, int i, int j, const std::vector<
   if (!contour::insideLoop(loop, mid)) return false;
   // A chord along the boundary (e.g. on an earlier cut) would give an edge to three faces.
   if (contour::distanceToLoops({loop}, mid) < 1e-3 * norm(b - a)) return false;
-  if (grazesAt(loop, i, b) || grazesAt(loop, j, a)) return false;
   for (const auto* o : obstacles)
     if (contour::insideLoop(*o, mid)) return false;
   return true;

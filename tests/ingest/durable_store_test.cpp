@@ -180,6 +180,21 @@ TEST_F(DurableStoreTest, RowsWithSha256FingerprintsStillRecogniseIdenticalDuplic
   EXPECT_EQ(store.store(request(received(store, 1, 1500), 1)).outcome, StoreOutcome::DuplicateRejected);
 }
 
+TEST_F(DurableStoreTest, AStoredFileThatNoLongerParsesIsNotAnIdenticalDuplicate) {
+  // Its bytes were damaged on disk: a resend of the same dataset replaces it (keep-newer)
+  // instead of being acknowledged as already stored.
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::KeepNewer);
+  store.recover();
+  const fs::path first = received(store, 1);
+  const std::string bytes = divitor::testing::readFile(first);
+  ASSERT_EQ(store.store(request(first, 1)).outcome, StoreOutcome::Stored);
+  divitor::testing::writeFile(archived(1), "not DICOM any more");
+  const StoreResult r = store.store(request(received(store, 1), 1));
+  EXPECT_EQ(r.outcome, StoreOutcome::Replaced) << r.message;
+  EXPECT_EQ(divitor::testing::readFile(archived(1)), bytes);
+}
+
 TEST_F(DurableStoreTest, HostileUidsNeverBecomePaths) {
   archive::SqliteIndex index(archive.indexPath());
   DurableStore store(archive, index, config::DuplicatePolicy::Reject);

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include "core/dicom/series.h"
@@ -29,7 +30,12 @@ struct Worst {
   double md = 0, vl = 0, height = 0;
 };
 
-void endToEnd(phantom::Jaw jaw, double tiltX, double tiltY) {
+struct Segmented {
+  json cast;  // the ground truth's cast
+  ArchMeasurements measurements;
+};
+
+Segmented segmentPhantom(phantom::Jaw jaw, double tiltX, double tiltY) {
   testing::TempDir dir("divitor-measure-e2e");
   phantom::PhantomRequest request;
   request.exam.jaw = jaw;
@@ -41,12 +47,19 @@ void endToEnd(phantom::Jaw jaw, double tiltX, double tiltY) {
   const Volume volume =
       dicom::loadVolume(dicom::assembleSeries(dicom::collectFiles({dir.path() / phantom::jawName(jaw)})));
   std::ifstream in(dir.path() / "ground-truth.json");
-  const json cast = json::parse(in)["casts"][0];
-
+  Segmented out;
+  out.cast = json::parse(in)["casts"][0];
   const batch::Arch arch = jaw == phantom::Jaw::Maxillary ? batch::Arch::Maxillary : batch::Arch::Mandible;
   const TeethResult teeth = segmentTeeth(volume, arch, {});
-  ASSERT_EQ(teeth.teeth.size(), 14u);
-  const ArchMeasurements m = measureArch(teeth.teeth, arch);
+  EXPECT_EQ(teeth.teeth.size(), 14u);
+  out.measurements = measureArch(teeth.teeth, arch);
+  return out;
+}
+
+void endToEnd(phantom::Jaw jaw, double tiltX, double tiltY) {
+  const Segmented seg = segmentPhantom(jaw, tiltX, tiltY);
+  const json& cast = seg.cast;
+  const ArchMeasurements& m = seg.measurements;
   Worst w;
   for (const json& t : cast["teeth"]) {
     const int fdi = t["fdi"].get<int>();
@@ -74,6 +87,41 @@ void endToEnd(phantom::Jaw jaw, double tiltX, double tiltY) {
               "%.3f), inter-molar %.3f (truth %.3f)\n",
               phantom::jawName(jaw), tiltX, tiltY, w.md, w.vl, w.height, *icw->value, lm["interCanineWidth"].get<double>(),
               *imw->value, lm["interMolarWidth"].get<double>());
+}
+
+// The crowns of a tilted cast keep their width down to the gum: neither the base fused to
+// the lowest crown slices nor the face slice's pixel outline widens them (each did by
+// 0.13-0.2 mm, well inside the 0.3 mm goal, so the goal alone would not notice).
+TEST(MeasurementsOfSegmentedTeeth, TiltedCrownsDoNotFlareAtTheGum) {
+  const Segmented seg = segmentPhantom(phantom::Jaw::Maxillary, 2, -1);
+  for (const json& t : seg.cast["teeth"]) {
+    const int fdi = t["fdi"].get<int>();
+    const Measurement* vl = seg.measurements.find("vestibulolingual-width", fdi);
+    ASSERT_TRUE(vl && vl->value) << fdi;
+    EXPECT_NEAR(*vl->value, t["vestibulolingualWidth"].get<double>(), 0.1) << "tooth " << fdi;
+  }
+}
+
+// The gingival cut lies at the gum line (the base's face beside the tooth), not half a
+// slice into the base where the crown's own grey values would put it.
+TEST(MeasurementsOfSegmentedTeeth, TheCervicalCutIsAtTheGumLine) {
+  // Measured 0.17 mm worst on the tilted maxillary (0.39 with the cut placed from the
+  // crown's own grey values), 0.2 allowed.
+  for (const auto& [jaw, tiltX, tiltY] : {std::tuple{phantom::Jaw::Maxillary, 2.0, -1.0}, std::tuple{phantom::Jaw::Mandible, 0.0, 0.0}}) {
+    const Segmented seg = segmentPhantom(jaw, tiltX, tiltY);
+    double worst = 0;
+    for (const json& t : seg.cast["teeth"]) {
+      const int fdi = t["fdi"].get<int>();
+      const ToothLandmarks* l = seg.measurements.tooth(fdi);
+      ASSERT_TRUE(l) << fdi;
+      const Vec3 crown = vec(t["crownDirection"]);
+      const double gum = dot(vec(t["tip"]), crown) - t["crownHeight"].get<double>();
+      const double error = dot(l->cervicalPoint, crown) - gum;
+      EXPECT_NEAR(error, 0, 0.2) << phantom::jawName(jaw) << " tooth " << fdi;
+      worst = std::max(worst, std::fabs(error));
+    }
+    std::printf("%s tilt (%g, %g): cervical cut within %.3f mm of the gum line\n", phantom::jawName(jaw), tiltX, tiltY, worst);
+  }
 }
 
 TEST(MeasurementsOfSegmentedTeeth, DISABLED_TiltedMaxillaryPhantomMatchesGroundTruth) { endToEnd(phantom::Jaw::Maxillary, 2, -1); }

@@ -59,13 +59,16 @@ TEST(ToothSeparation, CutsAtTheContactWhereverTheFloodsMet) {
   for (double boundary : {4.6, 5.0, 5.4}) {
     SCOPED_TRACE("label boundary at x = " + std::to_string(boundary));
     const TouchingCrowns c(boundary);
-    const auto cuts = toothSeparations(c.labels, c.volume, 0, {kAir, kPlaster});
+    const auto all = toothSeparations(c.labels, c.volume, {kAir, kPlaster});
+    ASSERT_EQ(all.size(), 2u);
+    const auto& cuts = all[0];
     ASSERT_EQ(cuts.size(), 1u);
     EXPECT_EQ(cuts[0].neighbour, 1u);
     EXPECT_GT(dot(cuts[0].normal, Vec3{-1, 0, 0}), 0.9999);  // into tooth 0, along the centre line
     EXPECT_NEAR(cuts[0].point.x, 5.0, 0.05);
-    const auto other = toothSeparations(c.labels, c.volume, 1, {kAir, kPlaster});
+    const auto& other = all[1];
     ASSERT_EQ(other.size(), 1u);
+    EXPECT_EQ(other[0].neighbour, 0u);
     EXPECT_LT(dot(other[0].normal, cuts[0].normal), -0.9999);  // the same plane, facing the other tooth
     EXPECT_NEAR(norm(other[0].point - cuts[0].point), 0, 1e-9);
   }
@@ -74,7 +77,7 @@ TEST(ToothSeparation, CutsAtTheContactWhereverTheFloodsMet) {
 TEST(ToothSeparation, SquareToTheLineBetweenTheCrowns) {
   // The second crown 0.8 mm further along y: the contact normal turns by atan(0.8 / 4.08).
   const TouchingCrowns c(5.2, 3.2);
-  const auto cuts = toothSeparations(c.labels, c.volume, 0, {kAir, kPlaster});
+  const auto cuts = toothSeparations(c.labels, c.volume, {kAir, kPlaster})[0];
   ASSERT_EQ(cuts.size(), 1u);
   const Vec3 truth = normalized(Vec3{-4.0, -0.8, 0});  // centre to centre
   // Within 3°: the label centroids carry the flood boundary's error.
@@ -85,7 +88,9 @@ TEST(ToothSeparation, NoPlaneForAToothWithoutNeighbours) {
   TouchingCrowns c(5.0);
   for (auto& l : c.labels.labels)
     if (l == 2) l = 0;
-  EXPECT_TRUE(toothSeparations(c.labels, c.volume, 0, {kAir, kPlaster}).empty());
+  const auto all = toothSeparations(c.labels, c.volume, {kAir, kPlaster});
+  EXPECT_TRUE(all[0].empty());
+  EXPECT_TRUE(all[1].empty());
 }
 
 }  // namespace
