@@ -3,9 +3,10 @@
 // is no surface at all (the crown continues into the base), so the grey values under its
 // footprint cannot place the cut; the base beside it can. With a box-shaped partial-volume
 // model a voxel of the base's face slice holds the base's share s of its cube; the crown,
-// cut there, holds the other 1 − s of it. Measured from the unlabelled pixels in a ring
-// around the tooth (the base on its buccal and lingual sides), so on a tilted cast it is
-// the face's height at the tooth, not at a slice.
+// cut there, holds the other 1 − s of it. Measured in a ring of unlabelled pixels around
+// the tooth (the base on its buccal and lingual sides): each pixel's column says where the
+// face crosses it, and a plane through those heights, read at the tooth's centre, is the
+// face's height at the tooth, also where the face slopes (a tilted cast).
 #include "core/image/volume.h"
 #include "core/ortho/tooth_labelling.h"
 
@@ -13,13 +14,18 @@ namespace divitor::ortho {
 
 struct CervicalFace {
   double air = 0, plaster = 0;  // grey levels: beside the tooth's tip, and 2·iso − air
+  double gumSlice = 0;          // the face's height at the tooth's centre, as a fractional slice index
+  int crownStep = 1;            // +1: the crown rises towards increasing k
+  // The base's share of a voxel of slice k under a face at gumSlice.
+  double baseShare(int k) const;
   // The grey value a crown voxel of slice k keeps once cut at the face: plaster scaled to
   // the crown's share of the voxel.
-  double crownLevel(const Volume& volume, const ToothLabels& labels, const ToothRegion& tooth, int k, int labelK) const;
+  double crownLevel(int k) const { return air + (1 - baseShare(k)) * (plaster - air); }
 };
 
-// @pre tooth has voxels; tipSlice holds labels (its ring is air, far from the base).
-CervicalFace cervicalFace(const Volume& volume, const ToothLabels& labels, const ToothRegion& tooth, int tipSlice,
+// @pre tooth has voxels; its tip slice (the last towards crownStep) holds labels, and its
+// ring there is air, far from the base.
+CervicalFace cervicalFace(const Volume& volume, const ToothLabels& labels, const ToothRegion& tooth, int crownStep,
                           double iso);
 
 }  // namespace divitor::ortho

@@ -11,6 +11,7 @@
 
 #include "core/contour/automatic_threshold.h"
 #include "core/error/error.h"
+#include "core/geometry/plane_fit.h"
 #include "core/mesh/validation.h"
 #include "core/ortho/cervical_face.h"
 #include "core/ortho/tooth_grid.h"
@@ -23,6 +24,8 @@ namespace {
 
 constexpr int16_t kAirHu = -1024;
 constexpr double kCervicalBand = 1.0;  // mm above the gingival face where a crown may not widen downwards
+constexpr double kGumPlaneExtent = 5.0;   // mm the teeth must spread across the arch to fit its gum plane
+const double kMaxTilt = 20 * std::acos(-1.0) / 180;  // a cast tilted more on the table is not a gum plane
 
 int16_t clampedHu(double hu) {
   return static_cast<int16_t>(std::clamp(std::lround(hu), static_cast<long>(kAirHu), 3071L));
@@ -97,15 +100,19 @@ Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth
   };
   const int lastCrown = crownStep > 0 ? r.firstSlice : r.lastSlice, face = lastCrown - crownStep;
   const int cervicalSlices = static_cast<int>(std::ceil(kCervicalBand / volume.spacing.z));
-  const int tip = crownStep > 0 ? r.lastSlice : r.firstSlice;
-  const CervicalFace cut = cervicalFace(volume, labels, r, tip, iso);
-  const int16_t lastLevel = clampedHu(cut.crownLevel(volume, labels, r, lastCrown, lastCrown));
-  const int16_t faceLevel =
-      face >= 0 && face < volume.size[2] ? clampedHu(cut.crownLevel(volume, labels, r, face, lastCrown)) : kAirHu;
+  const int tip = crownStep > 0 ? r.lastSlice : r.firstSlice, beyondTip = tip + crownStep;
+  const CervicalFace cut = cervicalFace(volume, labels, r, crownStep, iso);
+  const int16_t lastLevel = clampedHu(cut.crownLevel(lastCrown));
+  const int16_t faceLevel = face >= 0 && face < volume.size[2] ? clampedHu(cut.crownLevel(face)) : kAirHu;
   // The ring of the box stays air, so that every contour closes inside it.
   for (int j = std::max(0, j0 + 1); j < std::min(volume.size[1], j0 + v.size[1] - 1); ++j)
     for (int i = std::max(0, i0 + 1); i < std::min(volume.size[0], i0 + v.size[0] - 1); ++i) {
       for (int k = r.firstSlice; k <= r.lastSlice; ++k) v.hu[v.index(i - i0, j - j0, k - k0)] = grey(i, j, k, k);
+      // The slice beyond the tip keeps the grey values that say how far above it the
+      // cusps reach (face_offset.h), below the threshold: the tip slice stays the last.
+      if (beyondTip >= 0 && beyondTip < volume.size[2])
+        v.hu[v.index(i - i0, j - j0, beyondTip - k0)] =
+            std::min<int16_t>(grey(i, j, beyondTip, tip), static_cast<int16_t>(plasterHu - 1));
       // Next to the gum a crown does not widen downwards (it narrows to the cervix); what
       // does is the base fused to it on a slice the face passes through (a tilted cast).
       for (int n = cervicalSlices - 1; n >= 0; --n) {
@@ -125,6 +132,23 @@ Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth
   return v;
 }
 
+// The direction the crowns stand in (grid frame, towards the tips): square to the plane
+// through the gum line beside every tooth, so that on a cast tilted on the scanner's table
+// the teeth's contact planes tilt with it; with fewer than three teeth spanning a plane,
+// or an implausible one, the slice axis.
+Vec3 crownAxis(const Volume& volume, const ToothLabels& labels, int crownStep, double iso) {
+  std::vector<Vec3> gum;
+  for (const ToothRegion& r : labels.teeth) {
+    if (r.voxels == 0) continue;
+    const CervicalFace face = cervicalFace(volume, labels, r, crownStep, iso);
+    gum.push_back(gridMm(volume, (r.i0 + r.i1 - 1) / 2.0, (r.j0 + r.j1 - 1) / 2.0, face.gumSlice));
+  }
+  const Vec3 slices{0, 0, static_cast<double>(crownStep)};
+  const auto plane = fitPlane(gum, kGumPlaneExtent);
+  if (!plane || std::fabs(plane->normal.z) < std::cos(kMaxTilt)) return slices;
+  return plane->normal.z * crownStep > 0 ? plane->normal : -plane->normal;
+}
+
 void meshTeeth(const Volume& volume, const ToothLabels& labels, int plasterHu, int threads, TeethResult& result) {
   const int crownStep = result.levels.crownStep;
   std::vector<size_t> found;
@@ -136,7 +160,8 @@ void meshTeeth(const Volume& volume, const ToothLabels& labels, int plasterHu, i
   }
   result.teeth.resize(found.size());
   result.summary.resize(found.size());
-  const auto cuts = toothSeparations(labels, volume, crownGrey(volume, plasterHu - 0.5));
+  const double iso = plasterHu - 0.5;
+  const auto cuts = toothSeparations(labels, volume, crownGrey(volume, iso), crownAxis(volume, labels, crownStep, iso));
   std::atomic<size_t> next{0};
   auto work = [&] {
     for (size_t n = next++; n < found.size(); n = next++) {

@@ -78,7 +78,7 @@ double neckOffset(const Volume& volume, const ToothLabels& labels, uint8_t a, ui
 }  // namespace
 
 std::vector<std::vector<ToothSeparation>> toothSeparations(const ToothLabels& labels, const Volume& volume,
-                                                           const CrownGrey& grey) {
+                                                           const CrownGrey& grey, Vec3 crownAxis) {
   const size_t teeth = labels.teeth.size();
   std::vector<Vec3> centroids(teeth);
   // (lower label, higher label) → centres of the voxel faces they share, each seen once
@@ -116,12 +116,13 @@ std::vector<std::vector<ToothSeparation>> toothSeparations(const ToothLabels& la
     if (!plane) continue;
     const auto [a, b] = pair;
     const size_t ta = a - 1u, tb = b - 1u;
-    // Square to the line between the two crowns, across the slices (a crown stands
-    // upright on the scanner's table): a plane fitted to the label boundary's staircase is
-    // a few degrees off, and a cut tilted by θ leaves a rim r·sin θ beyond the contact on
-    // both crowns (0.1-0.2 mm over a 2 mm cut face), which their widths pick up.
+    // Square to the line between the two crowns, across the crown axis (the centroids of
+    // a molar and a premolar lie at different heights): a plane fitted to the label
+    // boundary's staircase is a few degrees off, and a cut tilted by θ leaves a rim
+    // r·sin θ beyond the contact on both crowns (0.1-0.2 mm over a 2 mm cut face), which
+    // their widths pick up.
     Vec3 across = centroids[ta] - centroids[tb];
-    across.z = 0;
+    across -= crownAxis * dot(across, crownAxis);
     const Vec3 intoA = norm(across) > 0 ? normalized(across)
                                         : (dot(plane->normal, centroids[ta] - plane->centroid) >= 0 ? plane->normal
                                                                                                      : -plane->normal);

@@ -34,8 +34,9 @@ struct CrownGrey {
 // For every tooth (indexed as labels.teeth), one plane per neighbour that shares at least a
 // few voxel faces spread over more than a line with it (a contact of a voxel or two is left
 // to the labels). Each contact is computed once: both teeth get the same plane, normals
-// opposite.
+// opposite. crownAxis (unit, grid frame, either sign): the direction the crowns stand in;
+// the planes contain it.
 std::vector<std::vector<ToothSeparation>> toothSeparations(const ToothLabels& labels, const Volume& volume,
-                                                           const CrownGrey& grey);
+                                                           const CrownGrey& grey, Vec3 crownAxis);
 
 }  // namespace divitor::ortho

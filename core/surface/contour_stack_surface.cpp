@@ -10,6 +10,7 @@
 
 #include "core/contour/adaptive_resampling.h"
 #include "core/contour/marching_squares.h"
+#include "core/contour/medial_axis.h"
 #include "core/contour/polygon_overlap.h"
 #include "core/error/error.h"
 #include "core/surface/band_tiling.h"
@@ -36,6 +37,7 @@ StackSurfaceStats& StackSurfaceStats::operator+=(const StackSurfaceStats& o) {
   fallbacks += o.fallbacks;
   unresolved += o.unresolved;
   capFailures += o.capFailures;
+  domeCaps += o.domeCaps;
   retiledBands += o.retiledBands;
   foldedBands += o.foldedBands;
   notes.insert(notes.end(), o.notes.begin(), o.notes.end());
@@ -49,12 +51,14 @@ std::string StackSurfaceStats::summary() const {
          std::to_string(complexMerges) + " complex, many-to-many " + std::to_string(manyToMany) + ", births " +
          std::to_string(births) + ", deaths " + std::to_string(deaths) + ", fallbacks " + std::to_string(fallbacks) +
          ", unresolved " + std::to_string(unresolved) + ", cap failures " + std::to_string(capFailures) +
+         ", dome caps " + std::to_string(domeCaps) +
          ", re-tiled bands " + std::to_string(retiledBands) + ", folded bands " + std::to_string(foldedBands);
 }
 
 namespace {
 
 constexpr uint32_t kExtra = 0x80000000u;  // slab-local new vertex (chord, fallback contour)
+constexpr double kFanSine = 0.02;   // least sine between a dome fan's edge and its spoke
 using IdLoop = std::vector<uint32_t>;
 
 struct SlabOutput {
@@ -155,10 +159,11 @@ class SlabBuilder {
            strictlyInside(small, big);
   }
 
-  // The face offset from the layer at z towards `direction`, 0 without an estimator.
-  double offsetOf(const contour::Region& region, double z, int direction) const {
-    return o_.faceOffset ? o_.faceOffset(region, z, direction) : 0.0;
+  // The face beyond the layer at z towards `direction`; offset 0 without an estimator.
+  FaceEstimate faceOf(const contour::Region& region, double z, int direction) const {
+    return o_.faceOffset ? o_.faceOffset(region, z, direction) : FaceEstimate{};
   }
+  double offsetOf(const contour::Region& region, double z, int direction) const { return faceOf(region, z, direction).offset; }
 
   IdLoop copyAt(const std::vector<Vec2>& loop, double z) {
     IdLoop ids;
@@ -361,7 +366,8 @@ class SlabBuilder {
   }
 
   // A cap closes material below it (top) or above it; with a face estimator it is
-  // lifted off the layer to where the material really ends, joined by a vertical wall.
+  // lifted off the layer to where the material really ends, joined by a vertical wall,
+  // or, over a dome, rises to its summit (domeCap).
   void cap(const Layer& layer, const std::vector<IdLoop>& ids, int index, bool top, bool withHoles) {
     std::vector<int> members{index};
     if (withHoles)
@@ -369,7 +375,9 @@ class SlabBuilder {
     contour::Region region;
     for (const int m : members) region.push_back(&layer.contours[static_cast<size_t>(m)].points);
     const size_t extraBefore = out_.extra.size();
-    const double h = offsetOf(region, layer.z, top ? 1 : -1);
+    const FaceEstimate face = faceOf(region, layer.z, top ? 1 : -1);
+    if (members.size() == 1 && domeCap(*region[0], ids[static_cast<size_t>(index)], layer.z, top, face)) return;
+    const double h = face.offset;
     std::vector<IdLoop> lifted;
     for (const int m : members)
       lifted.push_back(h > 0 ? copyAt(layer.contours[static_cast<size_t>(m)].points, layer.z + (top ? h : -h))
@@ -385,12 +393,47 @@ class SlabBuilder {
       return;
     }
     if (h > 0)
-      for (size_t k = 0; k < members.size(); ++k) {
-        const auto& pts = *region[k];
-        const IdLoop& own = ids[static_cast<size_t>(members[k])];
-        if (top) ruledBand(pts, own, pts, lifted[k]);
-        else ruledBand(pts, lifted[k], pts, own);
-      }
+      for (size_t k = 0; k < members.size(); ++k) wall(*region[k], ids[static_cast<size_t>(members[k])], lifted[k], top);
+  }
+
+  // The vertical wall from a loop on its layer to its copy lifted off it.
+  void wall(const std::vector<Vec2>& pts, const IdLoop& own, const IdLoop& lifted, bool top) {
+    if (top) ruledBand(pts, own, pts, lifted);
+    else ruledBand(pts, lifted, pts, own);
+  }
+
+  // A cusp's tip ends in a point between the layers, which a flat cap at the mean height
+  // cuts off by up to half a slice. Where the face has a summit (face_offset.h) well
+  // inside the loop (not at its rim, as on a sloping plateau), the cap is a
+  // fan from the loop to the summit, on a wall as high as keeps the mean height: a cone
+  // of rim height r and apex a has mean r + (a − r)/3. Only for a loop star-shaped from
+  // the summit, so the fan cannot fold. False: cap it flat.
+  bool domeCap(const std::vector<Vec2>& loop, const IdLoop& ids, double z, bool top, const FaceEstimate& face) {
+    if (!face.summit || contour::orientedArea(loop) <= 0) return false;
+    const double apex = face.summitOffset;
+    const double rim = std::clamp((3 * face.offset - apex) / 2, 0.0, face.offset);
+    const Vec2 s = *face.summit;
+    double perimeter = 0;
+    const size_t n = loop.size();
+    for (size_t i = 0; i < n; ++i) {
+      const Vec2 a = loop[i], b = loop[(i + 1) % n], e = b - a;
+      const double len = norm(e);
+      // Star-shaped: the summit strictly left of every edge, at a clear angle.
+      if (cross(e, s - a) < kFanSine * len * norm(s - a)) return false;
+      perimeter += len;
+    }
+    // Central: at least half the loop's mean inner radius (2·area / perimeter) from its rim.
+    if (contour::distanceToLoops({loop}, s) < contour::orientedArea(loop) / perimeter) return false;
+    const bool onWall = rim > 0.1 * apex;  // else the wall's faces would be slivers
+    const IdLoop ring = onWall ? copyAt(loop, z + (top ? rim : -rim)) : ids;
+    const uint32_t tip = addExtra(s, z + (top ? apex : -apex));
+    for (size_t i = 0; i < n; ++i) {
+      const uint32_t a = ring[i], b = ring[(i + 1) % n];
+      out_.triangles.push_back(top ? Triangle{a, b, tip} : Triangle{b, a, tip});
+    }
+    if (onWall) wall(loop, ids, ring, top);
+    ++out_.stats.domeCaps;
+    return true;
   }
 
   // The fallback: the union of the event's regions as an intermediate contour at mid-height.

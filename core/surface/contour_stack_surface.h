@@ -39,6 +39,7 @@ struct StackSurfaceStats {
   size_t fallbacks = 0;       // events resolved by the intermediate-contour fallback
   size_t unresolved = 0;      // events even the fallback could not resolve: capped on both sides
   size_t capFailures = 0;     // caps the triangulation refused (the mesh is then open there)
+  size_t domeCaps = 0;        // caps rising to a summit (a cusp's tip) instead of flat
   size_t retiledBands = 0;    // adaptive bands that folded, tiled again (band_tiling.h)
   size_t foldedBands = 0;     // ... whose minimal-area band folds too: kept, they self-intersect
   std::vector<std::string> notes;  // one line per fallback / unresolved event: where and what

@@ -29,7 +29,7 @@ VolumeSurface surfaceFromVolume(const Volume& volume, const VolumeSurfaceOptions
       const GreyLevels levels{peaks.air, peaks.material, sc.isoValue};
       if (levels.air < levels.iso && levels.iso < levels.material)
         so.faceOffset = [&volume, levels](const contour::Region& region, double z, int direction) {
-          return faceOffset(volume, levels, region, z, direction);
+          return faceEstimate(volume, levels, region, z, direction);
         };
     } catch (const Error&) {
     }

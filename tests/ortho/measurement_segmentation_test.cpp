@@ -1,10 +1,5 @@
 // End to end: phantom CT series → segmentTeeth (tooth_segmentation.h) → measureArch,
 // judged by ground-truth.json: the segmentation's error and the measurements' together.
-// DISABLED (tilted maxillary only): issue 5's goal of 0.3 mm per tooth is not met in
-// general through the real segmentation at 0.4 mm voxels: on this phantom the worst
-// mesiodistal width is 0.30 mm and over seeds 2-5 crown heights reach 0.32 mm (the crown's
-// top is 0.1-0.2 mm low). The untilted mandible meets it (worst MD 0.21, VL 0.07, crown
-// height 0.24 mm).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -56,7 +51,10 @@ Segmented segmentPhantom(phantom::Jaw jaw, double tiltX, double tiltY) {
   return out;
 }
 
-void endToEnd(phantom::Jaw jaw, double tiltX, double tiltY) {
+// Every tooth's widths and crown height within `tolerance` of the truth (the issue's goal
+// is 0.3 mm), the cross-arch widths within 0.3 mm, the right canine's cusp tip within
+// tipTolerance of its true place.
+void endToEnd(phantom::Jaw jaw, double tiltX, double tiltY, double tolerance, double tipTolerance = 0.3) {
   const Segmented seg = segmentPhantom(jaw, tiltX, tiltY);
   const json& cast = seg.cast;
   const ArchMeasurements& m = seg.measurements;
@@ -68,9 +66,9 @@ void endToEnd(phantom::Jaw jaw, double tiltX, double tiltY) {
     const Measurement* vl = m.find("vestibulolingual-width", fdi);
     const Measurement* ch = m.find("crown-height", fdi);
     ASSERT_TRUE(md && vl && ch && md->value && vl->value && ch->value);
-    EXPECT_NEAR(*md->value, t["mesiodistalWidth"].get<double>(), 0.3);
-    EXPECT_NEAR(*vl->value, t["vestibulolingualWidth"].get<double>(), 0.3);
-    EXPECT_NEAR(*ch->value, t["crownHeight"].get<double>(), 0.3);
+    EXPECT_NEAR(*md->value, t["mesiodistalWidth"].get<double>(), tolerance);
+    EXPECT_NEAR(*vl->value, t["vestibulolingualWidth"].get<double>(), tolerance);
+    EXPECT_NEAR(*ch->value, t["crownHeight"].get<double>(), tolerance);
     w.md = std::max(w.md, std::fabs(*md->value - t["mesiodistalWidth"].get<double>()));
     w.vl = std::max(w.vl, std::fabs(*vl->value - t["vestibulolingualWidth"].get<double>()));
     w.height = std::max(w.height, std::fabs(*ch->value - t["crownHeight"].get<double>()));
@@ -82,7 +80,7 @@ void endToEnd(phantom::Jaw jaw, double tiltX, double tiltY) {
   EXPECT_NEAR(*icw->value, lm["interCanineWidth"].get<double>(), 0.3);
   EXPECT_NEAR(*imw->value, lm["interMolarWidth"].get<double>(), 0.3);
   const std::string right = jaw == phantom::Jaw::Maxillary ? "13" : "43";
-  EXPECT_LT(norm(icw->landmarks[0].position - vec(lm["canineCuspTips"][right])), 0.3);
+  EXPECT_LT(norm(icw->landmarks[0].position - vec(lm["canineCuspTips"][right])), tipTolerance);
   std::printf("%s tilt (%g, %g) segmented: max error MD %.3f, VL %.3f, crown height %.3f mm; inter-canine %.3f (truth "
               "%.3f), inter-molar %.3f (truth %.3f)\n",
               phantom::jawName(jaw), tiltX, tiltY, w.md, w.vl, w.height, *icw->value, lm["interCanineWidth"].get<double>(),
@@ -105,9 +103,12 @@ TEST(MeasurementsOfSegmentedTeeth, TiltedCrownsDoNotFlareAtTheGum) {
 // The gingival cut lies at the gum line (the base's face beside the tooth), not half a
 // slice into the base where the crown's own grey values would put it.
 TEST(MeasurementsOfSegmentedTeeth, TheCervicalCutIsAtTheGumLine) {
-  // Measured 0.17 mm worst on the tilted maxillary (0.39 with the cut placed from the
-  // crown's own grey values), 0.2 allowed.
-  for (const auto& [jaw, tiltX, tiltY] : {std::tuple{phantom::Jaw::Maxillary, 2.0, -1.0}, std::tuple{phantom::Jaw::Mandible, 0.0, 0.0}}) {
+  // Measured 0.021 mm worst on the tilted maxillary, 0.033 on the mandible; 0.17 with the
+  // face read as the median of the ring around the tooth (taken where the ring is
+  // fullest, not at the tooth, on a sloping face), 0.39 with the cut placed from the
+  // crown's own grey values.
+  for (const auto& [jaw, tiltX, tiltY] : {std::tuple{phantom::Jaw::Maxillary, 2.0, -1.0}, std::tuple{phantom::Jaw::Mandible, 0.0, 0.0},
+                                         std::tuple{phantom::Jaw::Mandible, -3.0, 2.0}}) {
     const Segmented seg = segmentPhantom(jaw, tiltX, tiltY);
     double worst = 0;
     for (const json& t : seg.cast["teeth"]) {
@@ -117,15 +118,42 @@ TEST(MeasurementsOfSegmentedTeeth, TheCervicalCutIsAtTheGumLine) {
       const Vec3 crown = vec(t["crownDirection"]);
       const double gum = dot(vec(t["tip"]), crown) - t["crownHeight"].get<double>();
       const double error = dot(l->cervicalPoint, crown) - gum;
-      EXPECT_NEAR(error, 0, 0.2) << phantom::jawName(jaw) << " tooth " << fdi;
+      EXPECT_NEAR(error, 0, 0.08) << phantom::jawName(jaw) << " tooth " << fdi;
       worst = std::max(worst, std::fabs(error));
     }
     std::printf("%s tilt (%g, %g): cervical cut within %.3f mm of the gum line\n", phantom::jawName(jaw), tiltX, tiltY, worst);
   }
 }
 
-TEST(MeasurementsOfSegmentedTeeth, DISABLED_TiltedMaxillaryPhantomMatchesGroundTruth) { endToEnd(phantom::Jaw::Maxillary, 2, -1); }
-TEST(MeasurementsOfSegmentedTeeth, MandiblePhantomMatchesGroundTruth) { endToEnd(phantom::Jaw::Mandible, 0, 0); }
+// The crowns reach their tips: a cusp ends in a dome between two slices, which a flat cap
+// cut off by up to 0.22 mm (face_offset.h's summit), and the slice beyond the tip must
+// keep its grey values for the summit to be seen.
+TEST(MeasurementsOfSegmentedTeeth, CrownsReachTheirTips) {
+  for (const auto& [jaw, tiltX, tiltY] : {std::tuple{phantom::Jaw::Maxillary, 2.0, -1.0}, std::tuple{phantom::Jaw::Mandible, 0.0, 0.0}}) {
+    const Segmented seg = segmentPhantom(jaw, tiltX, tiltY);
+    double worst = 0;
+    for (const json& t : seg.cast["teeth"]) {
+      const int fdi = t["fdi"].get<int>();
+      const ToothLandmarks* l = seg.measurements.tooth(fdi);
+      ASSERT_TRUE(l) << fdi;
+      const Vec3 crown = vec(t["crownDirection"]);
+      const double error = dot(l->highestPoint - vec(t["tip"]), crown);
+      EXPECT_NEAR(error, 0, 0.08) << phantom::jawName(jaw) << " tooth " << fdi;
+      worst = std::max(worst, std::fabs(error));
+    }
+    std::printf("%s tilt (%g, %g): crown tips within %.3f mm of the true tips\n", phantom::jawName(jaw), tiltX, tiltY, worst);
+  }
+}
+
+// Tilted casts: the contact planes tilt with the teeth (square to the gum plane, not to the
+// slices); square to the slices the tilted maxillary's worst mesiodistal error was 0.30 mm.
+TEST(MeasurementsOfSegmentedTeeth, TiltedMaxillaryPhantomMatchesGroundTruth) { endToEnd(phantom::Jaw::Maxillary, 2, -1, 0.25); }
+// A known limit: the mesh's summit is the highest point across the slices, and on a cast
+// tilted by θ the tip along the crown axis lies R·sin θ beside it on a dome of radius R
+// (0.39 mm for this canine at 3.6°); the inter-canine width, between two tips moved alike,
+// stays within 0.1 mm.
+TEST(MeasurementsOfSegmentedTeeth, TiltedMandiblePhantomMatchesGroundTruth) { endToEnd(phantom::Jaw::Mandible, -3, 2, 0.3, 0.45); }
+TEST(MeasurementsOfSegmentedTeeth, MandiblePhantomMatchesGroundTruth) { endToEnd(phantom::Jaw::Mandible, 0, 0, 0.3); }
 
 }  // namespace
 }  // namespace divitor::ortho

@@ -59,7 +59,7 @@ TEST(ToothSeparation, CutsAtTheContactWhereverTheFloodsMet) {
   for (double boundary : {4.6, 5.0, 5.4}) {
     SCOPED_TRACE("label boundary at x = " + std::to_string(boundary));
     const TouchingCrowns c(boundary);
-    const auto all = toothSeparations(c.labels, c.volume, {kAir, kPlaster});
+    const auto all = toothSeparations(c.labels, c.volume, {kAir, kPlaster}, {0, 0, 1});
     ASSERT_EQ(all.size(), 2u);
     const auto& cuts = all[0];
     ASSERT_EQ(cuts.size(), 1u);
@@ -77,7 +77,7 @@ TEST(ToothSeparation, CutsAtTheContactWhereverTheFloodsMet) {
 TEST(ToothSeparation, SquareToTheLineBetweenTheCrowns) {
   // The second crown 0.8 mm further along y: the contact normal turns by atan(0.8 / 4.08).
   const TouchingCrowns c(5.2, 3.2);
-  const auto cuts = toothSeparations(c.labels, c.volume, {kAir, kPlaster})[0];
+  const auto cuts = toothSeparations(c.labels, c.volume, {kAir, kPlaster}, {0, 0, 1})[0];
   ASSERT_EQ(cuts.size(), 1u);
   const Vec3 truth = normalized(Vec3{-4.0, -0.8, 0});  // centre to centre
   // Within 3°: the label centroids carry the flood boundary's error.
@@ -88,7 +88,7 @@ TEST(ToothSeparation, NoPlaneForAToothWithoutNeighbours) {
   TouchingCrowns c(5.0);
   for (auto& l : c.labels.labels)
     if (l == 2) l = 0;
-  const auto all = toothSeparations(c.labels, c.volume, {kAir, kPlaster});
+  const auto all = toothSeparations(c.labels, c.volume, {kAir, kPlaster}, {0, 0, 1});
   EXPECT_TRUE(all[0].empty());
   EXPECT_TRUE(all[1].empty());
 }

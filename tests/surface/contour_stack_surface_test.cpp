@@ -186,7 +186,7 @@ TEST(ContourStackSurface, CapsAndStepRingsGoWhereTheFaceEstimateSaysAndStayClose
   int calls = 0;
   o.faceOffset = [&](const contour::Region&, double, int) {
     ++calls;
-    return 0.3;
+    return FaceEstimate{0.3, std::nullopt, 0};
   };
   const StackSurface s = surfaceFromContours(c, o);
   const MeshReport r = checkClosed(s, 1);
@@ -206,6 +206,47 @@ TEST(ContourStackSurface, CapsAndStepRingsGoWhereTheFaceEstimateSaysAndStayClose
   }
   EXPECT_NEAR(lo, -0.3, 1e-12);
   EXPECT_NEAR(hi, 9.3, 1e-12);
+}
+
+TEST(ContourStackSurface, ADomeCapRisesToItsSummit) {
+  // A disc whose face estimate has a summit at its centre: the top cap is a fan to it, on
+  // a wall that keeps the mean height (rim = (3·0.2 − 0.5)/2 = 0.05), the bottom cap flat.
+  const auto c = stackOf([](Vec2 p, double) { return disc(p, {1, -2}, 4); }, 3);
+  StackSurfaceOptions o;
+  o.faceOffset = [&](const contour::Region&, double z, int direction) {
+    if (direction > 0 && z > 1.5) return FaceEstimate{0.2, Vec2{1.5, -2}, 0.5};
+    return FaceEstimate{0.3, std::nullopt, 0};
+  };
+  const StackSurface s = surfaceFromContours(c, o);
+  const MeshReport r = checkClosed(s, 1);
+  EXPECT_EQ(s.stats.domeCaps, 1u);
+  double hi = -1e9;
+  Vec3 top{};
+  for (const Vec3& v : s.mesh.vertices)
+    if (v.z > hi) hi = v.z, top = v;
+  EXPECT_NEAR(top.z, 2.5, 1e-12);
+  EXPECT_NEAR(top.x, 1.5, 1e-12);
+  // The cone keeps the mean height: the volume of a flat cap 0.2 above the last layer.
+  const double area = layerArea(c.layers[2]);
+  EXPECT_NEAR(r.volume, area * (2 + 0.3 + 0.2), 0.002 * area * 2.5);
+}
+
+TEST(ContourStackSurface, ASummitAtTheRimOrOutsideTheLoopGivesAFlatCap) {
+  // A sloping plateau has its highest column at the rim; a C-shaped loop is not star-shaped
+  // from a summit in its mouth: a fan there would fold or lean, so both stay flat.
+  const auto ring = [](Vec2 p) { return std::min(disc(p, {0, 0}, 8), -disc(p, {0, 0}, 4)); };
+  const auto cShape = stackOf([&](Vec2 p, double) { return std::min(ring(p), p.x + 2); }, 3);
+  const auto plain = stackOf([](Vec2 p, double) { return disc(p, {0, 0}, 6); }, 3);
+  for (const auto& [stack, summit] : {std::pair{&cShape, Vec2{1, 0}}, std::pair{&plain, Vec2{5.8, 0}}}) {
+    StackSurfaceOptions o;
+    o.faceOffset = [summit = summit](const contour::Region&, double, int) { return FaceEstimate{0.2, summit, 0.5}; };
+    const StackSurface s = surfaceFromContours(*stack, o);
+    checkClosed(s, 1);
+    EXPECT_EQ(s.stats.domeCaps, 0u);
+    double hi = -1e9;
+    for (const Vec3& v : s.mesh.vertices) hi = std::max(hi, v.z);
+    EXPECT_NEAR(hi, 2.2, 1e-12);
+  }
 }
 
 TEST(ContourStackSurface, EmptyContainerGivesEmptyMesh) {
