@@ -15,28 +15,41 @@ constexpr double kHighest = std::numeric_limits<double>::max();
 
 int position(int fdi) { return fdi % 10; }
 
-// Summit of a surface region: the area centroid of the triangles whose corners (all with
-// keep[v], when given) lie within `depth` below the highest such corner along `up`, set at
-// that height (the highest vertex alone wanders over a flat cusp). heights[v] = vertex v along up.
+// Summit of a surface region: the area centroid of the surface (triangles whose corners
+// all have keep[v], when given) within `depth` below its highest corner along `up`, each
+// triangle clipped at that depth, set at that height (the highest vertex alone wanders over
+// a flat cusp). Clipped, not only the triangles wholly inside: a summit fan's spokes reach
+// deeper than the depth, and on a tilted cast the part of the surface above a plane square
+// to the crown axis is a cap centred on the tip, not on the slices' summit.
+// heights[v] = vertex v along up.
 std::optional<Vec3> summitOf(const Mesh& mesh, Vec3 up, const std::vector<double>& heights, const std::vector<char>* keep,
                              double depth) {
   double top = kLowest;
+  size_t highest = 0;
   for (size_t v = 0; v < heights.size(); ++v)
-    if (!keep || (*keep)[v]) top = std::max(top, heights[v]);
+    if ((!keep || (*keep)[v]) && heights[v] > top) top = heights[v], highest = v;
   if (top == kLowest) return std::nullopt;
   const double floor = top - depth;
   Vec3 sum{};
   double area = 0;
   for (const Triangle& t : mesh.triangles) {
-    bool all = true;
-    for (uint32_t v : t) all = all && heights[v] >= floor && (!keep || (*keep)[v]);
-    if (!all) continue;
-    const Vec3 a = mesh.vertices[t[0]], b = mesh.vertices[t[1]], c = mesh.vertices[t[2]];
-    const double ar = 0.5 * norm(cross(b - a, c - a));
-    sum += (a + b + c) / 3.0 * ar;
-    area += ar;
+    if (keep && !((*keep)[t[0]] && (*keep)[t[1]] && (*keep)[t[2]])) continue;
+    // The triangle's part above the floor: a polygon of up to four corners.
+    Vec3 part[4];
+    int n = 0;
+    for (int c = 0; c < 3; ++c) {
+      const uint32_t a = t[static_cast<size_t>(c)], b = t[static_cast<size_t>((c + 1) % 3)];
+      const double ha = heights[a] - floor, hb = heights[b] - floor;
+      if (ha >= 0) part[n++] = mesh.vertices[a];
+      if ((ha >= 0) != (hb >= 0)) part[n++] = mesh.vertices[a] + (mesh.vertices[b] - mesh.vertices[a]) * (ha / (ha - hb));
+    }
+    for (int k = 1; k + 1 < n; ++k) {
+      const double ar = 0.5 * norm(cross(part[k] - part[0], part[k + 1] - part[0]));
+      sum += (part[0] + part[k] + part[k + 1]) / 3.0 * ar;
+      area += ar;
+    }
   }
-  if (area <= 0) return std::nullopt;
+  if (area <= 0) return mesh.vertices[highest];
   const Vec3 centroid = sum / area;
   return centroid + up * (top - dot(centroid, up));
 }

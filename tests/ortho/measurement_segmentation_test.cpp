@@ -30,10 +30,11 @@ struct Segmented {
   ArchMeasurements measurements;
 };
 
-Segmented segmentPhantom(phantom::Jaw jaw, double tiltX, double tiltY) {
+Segmented segmentPhantom(phantom::Jaw jaw, double tiltX, double tiltY, uint64_t seed = 1) {
   testing::TempDir dir("divitor-measure-e2e");
   phantom::PhantomRequest request;
   request.exam.jaw = jaw;
+  request.exam.seed = seed;
   request.exam.tiltX = tiltX;
   request.exam.tiltY = tiltY;
   request.surfaceSpacing = 2;  // the true surface is not used here
@@ -54,8 +55,9 @@ Segmented segmentPhantom(phantom::Jaw jaw, double tiltX, double tiltY) {
 // Every tooth's widths and crown height within `tolerance` of the truth (the goal
 // is 0.3 mm), the cross-arch widths within 0.3 mm, the right canine's cusp tip within
 // tipTolerance of its true place.
-void endToEnd(phantom::Jaw jaw, double tiltX, double tiltY, double tolerance, double tipTolerance = 0.3) {
-  const Segmented seg = segmentPhantom(jaw, tiltX, tiltY);
+void endToEnd(phantom::Jaw jaw, double tiltX, double tiltY, double tolerance, double tipTolerance = 0.3,
+              uint64_t seed = 1) {
+  const Segmented seg = segmentPhantom(jaw, tiltX, tiltY, seed);
   const json& cast = seg.cast;
   const ArchMeasurements& m = seg.measurements;
   Worst w;
@@ -80,11 +82,12 @@ void endToEnd(phantom::Jaw jaw, double tiltX, double tiltY, double tolerance, do
   EXPECT_NEAR(*icw->value, lm["interCanineWidth"].get<double>(), 0.3);
   EXPECT_NEAR(*imw->value, lm["interMolarWidth"].get<double>(), 0.3);
   const std::string right = jaw == phantom::Jaw::Maxillary ? "13" : "43";
-  EXPECT_LT(norm(icw->landmarks[0].position - vec(lm["canineCuspTips"][right])), tipTolerance);
-  std::printf("%s tilt (%g, %g) segmented: max error MD %.3f, VL %.3f, crown height %.3f mm; inter-canine %.3f (truth "
-              "%.3f), inter-molar %.3f (truth %.3f)\n",
-              phantom::jawName(jaw), tiltX, tiltY, w.md, w.vl, w.height, *icw->value, lm["interCanineWidth"].get<double>(),
-              *imw->value, lm["interMolarWidth"].get<double>());
+  const double tipError = norm(icw->landmarks[0].position - vec(lm["canineCuspTips"][right]));
+  EXPECT_LT(tipError, tipTolerance);
+  std::printf("seed %d %s tilt (%g, %g) segmented: max error MD %.3f, VL %.3f, crown height %.3f mm; inter-canine %.3f (truth "
+              "%.3f), inter-molar %.3f (truth %.3f); canine tip off by %.3f\n",
+              static_cast<int>(seed), phantom::jawName(jaw), tiltX, tiltY, w.md, w.vl, w.height, *icw->value, lm["interCanineWidth"].get<double>(),
+              *imw->value, lm["interMolarWidth"].get<double>(), tipError);
 }
 
 // The crowns of a tilted cast keep their width down to the gum: neither the base fused to
@@ -148,12 +151,20 @@ TEST(MeasurementsOfSegmentedTeeth, CrownsReachTheirTips) {
 // Tilted casts: the contact planes tilt with the teeth (square to the gum plane, not to the
 // slices); square to the slices the tilted maxillary's worst mesiodistal error was 0.30 mm.
 TEST(MeasurementsOfSegmentedTeeth, TiltedMaxillaryPhantomMatchesGroundTruth) { endToEnd(phantom::Jaw::Maxillary, 2, -1, 0.25); }
-// A known limit: the mesh's summit is the highest point across the slices, and on a cast
-// tilted by θ the tip along the crown axis lies R·sin θ beside it on a dome of radius R
-// (0.39 mm for this canine at 3.6°); the inter-canine width, between two tips moved alike,
-// stays within 0.1 mm.
+// A known limit: a cusp tip's place on a dome is ill-conditioned (0.35 mm beside the apex
+// of a canine's dome, radius about 2.6 mm, the surface is 0.024 mm lower), and through 0.4 mm
+// slices tilted by 3.6° the canine's tip lands up to 0.36 mm off (seeds 1-5; at most 0.26 at
+// 2.2°); the inter-canine width stays within 0.25 mm.
 TEST(MeasurementsOfSegmentedTeeth, TiltedMandiblePhantomMatchesGroundTruth) { endToEnd(phantom::Jaw::Mandible, -3, 2, 0.3, 0.45); }
 TEST(MeasurementsOfSegmentedTeeth, MandiblePhantomMatchesGroundTruth) { endToEnd(phantom::Jaw::Mandible, 0, 0, 0.3); }
+// Other casts (tooth sizes, bubbles, noise): the goal holds on each (worst 0.25 mm measured).
+TEST(MeasurementsOfSegmentedTeeth, OtherSeedsMatchGroundTruth) {
+  for (uint64_t seed = 2; seed <= 5; ++seed) {
+    endToEnd(phantom::Jaw::Mandible, 0, 0, 0.3, 0.3, seed);
+    endToEnd(phantom::Jaw::Maxillary, 2, -1, 0.3, 0.3, seed);
+    endToEnd(phantom::Jaw::Mandible, -3, 2, 0.3, 0.45, seed);
+  }
+}
 
 }  // namespace
 }  // namespace divitor::ortho
