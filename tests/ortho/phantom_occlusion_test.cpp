@@ -124,6 +124,7 @@ TEST_P(PhantomOcclusion, MatchesTheTrueTransform) {
 
 INSTANTIATE_TEST_SUITE_P(Pairs, PhantomOcclusion,
                          ::testing::Values(PairCase{"level", 0, 0, 0, 0, 15}, PairCase{"x1_shifted", 1, 0, 4, -3, 12},
+                                           PairCase{"y1", 0, 1, 0, 0, 15}, PairCase{"xy1_shifted", 1, -1, -5, 3, 15},
                                            PairCase{"y3_gap20", 0, 3, 0, 0, 20},
                                            PairCase{"xy3_shifted", 3, 3, -8, 6, 15},
                                            PairCase{"x3_ym1", 3, -1, 0, 10, 10}),
