@@ -3,54 +3,56 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/contour/contour.h"
-
 namespace divitor::contour {
 
 namespace {
 
-Box2 boundsOfRegion(const Region& r) {
-  Box2 b;
-  for (const auto* loop : r)
-    for (const Vec2 p : *loop) b.add(p);
-  return b;
+// The scan rows whose line y = (row + ½)·h crosses [lo, hi): half-open, so a vertex on a
+// line counts once.
+std::pair<int, int> rowsCrossing(double lo, double hi, double h) {
+  return {static_cast<int>(std::ceil(lo / h - 0.5)), static_cast<int>(std::ceil(hi / h - 0.5)) - 1};
 }
 
-// The crossings (row, x) of every loop edge with the lines y = y0 + (row + 0.5)·h, sorted
-// by row then x: one flat array, so no allocation per line.
-struct Crossing {
-  int row;
-  double x;
-  bool operator<(const Crossing& o) const { return row != o.row ? row < o.row : x < o.x; }
-};
+}  // namespace
 
-std::vector<Crossing> crossings(const Region& r, double y0, double h, int rows) {
-  std::vector<Crossing> xs;
-  for (const auto* loop : r) {
-    const size_t n = loop->size();
-    for (size_t i = 0; i < n; ++i) {
-      const Vec2 a = (*loop)[i], b = (*loop)[(i + 1) % n];
-      const double lo = std::min(a.y, b.y), hi = std::max(a.y, b.y);
-      const int first = std::max(static_cast<int>(std::ceil((lo - y0) / h - 0.5)), 0);
-      const int last = std::min(static_cast<int>(std::ceil((hi - y0) / h - 0.5)) - 1, rows - 1);  // half-open [lo, hi)
-      for (int row = first; row <= last; ++row) {
-        const double y = y0 + (row + 0.5) * h;
-        xs.push_back({row, a.x + (y - a.y) * (b.x - a.x) / (b.y - a.y)});
+// Bucketed by row (a counting pass, then a fill): a region's rows hold a handful of
+// crossings each, where one sort of all of them was most of a division's time.
+ScanLines::ScanLines(const Region& region, double h) : h_(h) {
+  for (const auto* loop : region)
+    for (const Vec2 p : *loop) bounds_.add(p);
+  if (region.empty() || bounds_.lo.y > bounds_.hi.y) return;
+  firstRow_ = rowsCrossing(bounds_.lo.y, bounds_.hi.y, h).first;
+  const int rows = std::max(0, rowsCrossing(bounds_.lo.y, bounds_.hi.y, h).second - firstRow_ + 1);
+  start_.assign(static_cast<size_t>(rows) + 1, 0);
+  auto forEachCrossing = [&](auto visit) {
+    for (const auto* loop : region) {
+      const size_t n = loop->size();
+      for (size_t i = 0; i < n; ++i) {
+        const Vec2 a = (*loop)[i], b = (*loop)[(i + 1) % n];
+        const auto [first, last] = rowsCrossing(std::min(a.y, b.y), std::max(a.y, b.y), h);
+        for (int row = first; row <= last; ++row) visit(static_cast<size_t>(row - firstRow_), a, b, (row + 0.5) * h);
       }
     }
-  }
-  std::sort(xs.begin(), xs.end());
-  return xs;
+  };
+  forEachCrossing([&](size_t r, Vec2, Vec2, double) { ++start_[r + 1]; });
+  for (size_t r = 1; r < start_.size(); ++r) start_[r] += start_[r - 1];
+  xs_.resize(start_.back());
+  std::vector<size_t> fill(start_.begin(), start_.end() - 1);
+  forEachCrossing([&](size_t r, Vec2 a, Vec2 b, double y) { xs_[fill[r]++] = a.x + (y - a.y) * (b.x - a.x) / (b.y - a.y); });
+  for (size_t r = 0; r + 1 < start_.size(); ++r)
+    std::sort(xs_.begin() + static_cast<std::ptrdiff_t>(start_[r]), xs_.begin() + static_cast<std::ptrdiff_t>(start_[r + 1]));
 }
 
+namespace {
+
 // Length of the intersection of two even-odd interval lists on one line.
-double sharedLength(const Crossing* a, size_t na, const Crossing* b, size_t nb) {
+double sharedLength(const double* a, size_t na, const double* b, size_t nb) {
   double total = 0;
   size_t i = 0, j = 0;
   while (i + 1 < na && j + 1 < nb) {
-    const double lo = std::max(a[i].x, b[j].x), hi = std::min(a[i + 1].x, b[j + 1].x);
+    const double lo = std::max(a[i], b[j]), hi = std::min(a[i + 1], b[j + 1]);
     if (hi > lo) total += hi - lo;
-    if (a[i + 1].x < b[j + 1].x) i += 2;
+    if (a[i + 1] < b[j + 1]) i += 2;
     else j += 2;
   }
   return total;
@@ -58,32 +60,31 @@ double sharedLength(const Crossing* a, size_t na, const Crossing* b, size_t nb) 
 
 }  // namespace
 
-double overlapArea(const Region& a, const Region& b, double h) {
-  const Box2 ba = boundsOfRegion(a), bb = boundsOfRegion(b);
-  if (!ba.overlaps(bb)) return 0;
-  const double y0 = std::max(ba.lo.y, bb.lo.y), y1 = std::min(ba.hi.y, bb.hi.y);
-  const int rows = std::max(1, static_cast<int>(std::ceil((y1 - y0) / h)));
-  const double step = (y1 - y0) / rows;
-  if (step <= 0) return 0;
-  const auto xa = crossings(a, y0, step, rows), xb = crossings(b, y0, step, rows);
+double ScanLines::overlap(const ScanLines& other) const {
+  if (start_.empty() || other.start_.empty() || !bounds_.overlaps(other.bounds_)) return 0;
+  const int lastA = firstRow_ + static_cast<int>(start_.size()) - 2;
+  const int lastB = other.firstRow_ + static_cast<int>(other.start_.size()) - 2;
   double length = 0;
-  size_t i = 0, j = 0;
-  while (i < xa.size() && j < xb.size()) {
-    const int row = std::max(xa[i].row, xb[j].row);
-    while (i < xa.size() && xa[i].row < row) ++i;
-    while (j < xb.size() && xb[j].row < row) ++j;
-    size_t i1 = i, j1 = j;
-    while (i1 < xa.size() && xa[i1].row == row) ++i1;
-    while (j1 < xb.size() && xb[j1].row == row) ++j1;
-    if (i1 > i && j1 > j) length += sharedLength(&xa[i], i1 - i, &xb[j], j1 - j);
-    if (i1 == i && j1 == j) break;
-    if (i1 > i && j1 > j) { i = i1; j = j1; }
+  for (int row = std::max(firstRow_, other.firstRow_); row <= std::min(lastA, lastB); ++row) {
+    const size_t ra = static_cast<size_t>(row - firstRow_), rb = static_cast<size_t>(row - other.firstRow_);
+    length += sharedLength(xs_.data() + start_[ra], start_[ra + 1] - start_[ra], other.xs_.data() + other.start_[rb],
+                           other.start_[rb + 1] - other.start_[rb]);
   }
-  return length * step;
+  return length * h_;
 }
 
-double overlapArea(const std::vector<Vec2>& a, const std::vector<Vec2>& b, double h) {
-  return overlapArea(Region{&a}, Region{&b}, h);
+double overlapArea(const Region& a, const Region& b, double h) {
+  Box2 ba, bb;
+  for (const auto* loop : a)
+    for (const Vec2 p : *loop) ba.add(p);
+  for (const auto* loop : b)
+    for (const Vec2 p : *loop) bb.add(p);
+  if (!ba.overlaps(bb)) return 0;
+  return ScanLines(a, h).overlap(ScanLines(b, h));
+}
+
+double overlapArea(const std::vector<Vec2>& a, const std::vector<Vec2>& b, double lineSpacing) {
+  return overlapArea(Region{&a}, Region{&b}, lineSpacing);
 }
 
 }  // namespace divitor::contour

@@ -53,7 +53,7 @@ std::pair<int, int> circleChord(const std::vector<Vec2>& poly, Vec2 centre) {
 
 std::optional<SeparatingCut> cutAtNarrowest(const Piece& piece, std::vector<Vec2>& points,
                                             const std::vector<const std::vector<Vec2>*>& obstacles,
-                                            const std::vector<contour::Region>& children, const DivisionOptions& o,
+                                            const ChildRegions& children, const DivisionOptions& o,
                                             CutBudget& budget) {
   const std::vector<Vec2> poly = pointsOf(piece.loop, points);
   std::vector<std::vector<Vec2>> loops{poly};
@@ -94,6 +94,7 @@ std::optional<Division> complexDivision(const std::vector<Vec2>& father, const s
   Division d;
   d.points = father;
   CutBudget budget{o.strictCutTries, o.lastCutTries};  // shared by all the division's cuts
+  const ChildRegions scanned(children, o.lineSpacing);
   std::vector<Piece> open(1);
   open[0].loop.resize(father.size());
   std::iota(open[0].loop.begin(), open[0].loop.end(), 0);
@@ -107,7 +108,7 @@ std::optional<Division> complexDivision(const std::vector<Vec2>& father, const s
       d.childOfPart.push_back(piece.children[0]);
       continue;
     }
-    auto cut = cutAtNarrowest(piece, d.points, obstacles, children, o, budget);
+    auto cut = cutAtNarrowest(piece, d.points, obstacles, scanned, o, budget);
     if (!cut) return std::nullopt;
     ++d.cuts;
     open.push_back({std::move(cut->first), std::move(cut->firstChildren)});

@@ -30,8 +30,7 @@ bool crossesLoop(const std::vector<Vec2>& loop, Vec2 a, Vec2 b, int skipA, int s
 // The chord, less `margin` at each end (where children come close to the father it
 // starts on), crosses a child's boundary: a cheap test before the overlap areas that
 // measure how much it cuts off.
-bool crossesChildren(Vec2 a, Vec2 b, const std::vector<int>& children, const std::vector<contour::Region>& regions,
-                     double margin) {
+bool crossesChildren(Vec2 a, Vec2 b, const std::vector<int>& children, const ChildRegions& regions, double margin) {
   const double len = norm(b - a);
   if (len <= 4 * margin) return false;
   const Vec2 u = (b - a) * (1.0 / len);
@@ -105,14 +104,23 @@ std::vector<Vec2> pointsOf(const IndexLoop& loop, const std::vector<Vec2>& point
   return out;
 }
 
-std::vector<int> partOfChildren(const std::vector<std::vector<Vec2>>& parts, const std::vector<contour::Region>& children,
-                                double lineSpacing, std::vector<double>* stray) {
+ChildRegions::ChildRegions(const std::vector<contour::Region>& r, double lineSpacing) : regions(r) {
+  scans.reserve(r.size());
+  for (const contour::Region& region : r) scans.emplace_back(region, lineSpacing);
+}
+
+std::vector<int> partOfChildren(const std::vector<std::vector<Vec2>>& parts,
+                                const std::vector<const contour::ScanLines*>& children, double lineSpacing,
+                                std::vector<double>* stray) {
+  std::vector<contour::ScanLines> scanned;
+  scanned.reserve(parts.size());
+  for (const auto& part : parts) scanned.emplace_back(contour::Region{&part}, lineSpacing);
   std::vector<int> out(children.size(), -1);
   if (stray) stray->assign(children.size(), 0.0);
   for (size_t c = 0; c < children.size(); ++c) {
     double best = 0, total = 0;
     for (size_t p = 0; p < parts.size(); ++p) {
-      const double a = contour::overlapArea(contour::Region{&parts[p]}, children[c], lineSpacing);
+      const double a = scanned[p].overlap(*children[c]);
       total += a;
       if (a > best) {
         best = a;
@@ -128,7 +136,7 @@ std::vector<double> strayWidths(double lineSpacing) { return {0.0, lineSpacing, 
 
 std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int b, std::vector<Vec2>& points,
                                               const std::vector<const std::vector<Vec2>*>& obstacles,
-                                              const std::vector<int>& children, const std::vector<contour::Region>& regions,
+                                              const std::vector<int>& children, const ChildRegions& regions,
                                               double chordSpacing, double lineSpacing, double strayWidth,
                                               CutBudget* budget) {
   const int n = static_cast<int>(piece.size());
@@ -142,10 +150,10 @@ std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int
   const size_t before = points.size();
   auto [first, second] = cutLoop(piece, a, b, points, chordSpacing);
   const std::vector<std::vector<Vec2>> parts{pointsOf(first, points), pointsOf(second, points)};
-  std::vector<contour::Region> childRegions;
-  for (const int c : children) childRegions.push_back(regions[static_cast<size_t>(c)]);
+  std::vector<const contour::ScanLines*> childScans;
+  for (const int c : children) childScans.push_back(&regions.scans[static_cast<size_t>(c)]);
   std::vector<double> stray;
-  const std::vector<int> side = partOfChildren(parts, childRegions, lineSpacing, &stray);
+  const std::vector<int> side = partOfChildren(parts, childScans, lineSpacing, &stray);
   const double allowed = norm(poly[static_cast<size_t>(a)] - poly[static_cast<size_t>(b)]) * std::max(strayWidth, 1e-6 * lineSpacing);
   if (std::any_of(stray.begin(), stray.end(), [&](double s) { return s > allowed; })) {
     points.resize(before);

@@ -26,11 +26,20 @@ std::pair<IndexLoop, IndexLoop> cutLoop(const IndexLoop& loop, int a, int b, std
 
 std::vector<Vec2> pointsOf(const IndexLoop& loop, const std::vector<Vec2>& points);
 
-// For each child region the part it overlaps most (-1 if none); children are regions
-// (an outer loop with its holes, even-odd). `stray` (optional) receives, per child, its
-// area in the other parts.
+// A division's children: regions (an outer loop with its holes, even-odd) and their scan
+// lines, computed once for the thousands of cuts one division weighs against them.
+struct ChildRegions {
+  ChildRegions(const std::vector<contour::Region>& regions, double lineSpacing);
+  std::vector<contour::Region> regions;
+  std::vector<contour::ScanLines> scans;
+  size_t size() const { return regions.size(); }
+  const contour::Region& operator[](size_t i) const { return regions[i]; }
+};
+
+// For each child the part it overlaps most (-1 if none). `stray` (optional) receives, per
+// child, its area in the other parts. @pre children scanned at lineSpacing.
 std::vector<int> partOfChildren(const std::vector<std::vector<Vec2>>& parts,
-                                const std::vector<contour::Region>& children, double lineSpacing,
+                                const std::vector<const contour::ScanLines*>& children, double lineSpacing,
                                 std::vector<double>* stray = nullptr);
 
 // A cut of `piece` at its positions a, b that leaves at least one of `children` on each
@@ -66,7 +75,7 @@ struct CutBudget {
 // budget: counted and obeyed; none: no limit.
 std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int b, std::vector<Vec2>& points,
                                               const std::vector<const std::vector<Vec2>*>& obstacles,
-                                              const std::vector<int>& children, const std::vector<contour::Region>& regions,
+                                              const std::vector<int>& children, const ChildRegions& regions,
                                               double chordSpacing, double lineSpacing, double strayWidth = 1e300,
                                               CutBudget* budget = nullptr);
 

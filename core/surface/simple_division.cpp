@@ -24,7 +24,7 @@ std::pair<Vec2, Vec2> closestPoints(const std::vector<Vec2>& a, const std::vecto
 
 std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::vector<Vec2>& points,
                                                   const std::vector<const std::vector<Vec2>*>& obstacles, int ca, int cb,
-                                                  const std::vector<int>& children, const std::vector<contour::Region>& regions,
+                                                  const std::vector<int>& children, const ChildRegions& regions,
                                                   const DivisionOptions& o, double strayWidth, CutBudget* budget) {
   const auto [qa, qb] = closestPoints(*regions[static_cast<size_t>(ca)][0], *regions[static_cast<size_t>(cb)][0]);
   const Vec2 mid = (qa + qb) * 0.5;
@@ -74,8 +74,9 @@ std::optional<Division> simpleDivision(const std::vector<Vec2>& father, const st
   // A chord between the children first, then any that separates them.
   std::optional<SeparatingCut> cut;
   CutBudget budget{o.strictCutTries, o.lastCutTries};
+  const ChildRegions scanned(children, o.lineSpacing);
   for (const double width : strayWidths(o.lineSpacing))
-    if (!cut) cut = cutNearClosestPoints(whole, d.points, obstacles, 0, 1, {0, 1}, children, o, width, &budget);
+    if (!cut) cut = cutNearClosestPoints(whole, d.points, obstacles, 0, 1, {0, 1}, scanned, o, width, &budget);
   if (!cut) return std::nullopt;
   d.parts = {std::move(cut->first), std::move(cut->second)};
   d.childOfPart = {cut->firstChildren[0], cut->secondChildren[0]};

@@ -34,7 +34,7 @@ std::optional<Division> simpleDivision(const std::vector<Vec2>& father, const st
 // chord length × strayWidth of any child on the wrong side.
 std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::vector<Vec2>& points,
                                                   const std::vector<const std::vector<Vec2>*>& obstacles, int a, int b,
-                                                  const std::vector<int>& children, const std::vector<contour::Region>& regions,
+                                                  const std::vector<int>& children, const ChildRegions& regions,
                                                   const DivisionOptions& options, double strayWidth,
                                                   CutBudget* budget = nullptr);
 
