@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace divitor::contour {
 
@@ -73,6 +75,15 @@ Vec2 edgePoint(const PaddedGrid<T>& g, const EdgeIds& ids, int id, double iso) {
   return {I - 1 + t * (I2 - I), J - 1 + t * (J2 - J)};
 }
 
+// Flags a[0..8] and b[0..8] all equal: the eight cells between them cross nothing.
+bool uniformRun(const unsigned char* a, const unsigned char* b) {
+  uint64_t wa, wb;
+  std::memcpy(&wa, a, 8);
+  std::memcpy(&wb, b, 8);
+  constexpr uint64_t kAll = 0x0101010101010101ull;
+  return wa == wb && (wa == 0 || wa == kAll) && a[8] == a[0] && b[8] == a[0];
+}
+
 template <class T>
 std::vector<std::vector<Vec2>> trace(const PaddedGrid<T>& g, double iso) {
   const EdgeIds ids{g.width(), g.height()};
@@ -96,6 +107,12 @@ std::vector<std::vector<Vec2>> trace(const PaddedGrid<T>& g, double iso) {
     countB = g.materialRow(J + 1, iso, rowB.data());
     if (countA == 0 && countB == 0) continue;  // nothing crosses between two empty rows
     for (int I = 0; I + 1 < ids.W; ++I) {
+      // Eight cells at once where both rows hold nine equal flags (all air or all
+      // material): most of a slice, and the per-cell test was most of the contouring.
+      if (I + 9 <= ids.W && uniformRun(rowA.data() + I, rowB.data() + I)) {
+        I += 7;
+        continue;
+      }
       const bool in[4] = {rowA[static_cast<size_t>(I)] != 0, rowA[static_cast<size_t>(I + 1)] != 0,
                           rowB[static_cast<size_t>(I + 1)] != 0, rowB[static_cast<size_t>(I)] != 0};
       const int count = in[0] + in[1] + in[2] + in[3];
