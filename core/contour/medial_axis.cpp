@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/contour/contour.h"
+#include "core/contour/loop_index.h"
 
 namespace divitor::contour {
 
@@ -58,19 +59,15 @@ MedialAxis medialAxis(const std::vector<std::vector<Vec2>>& loops, double spacin
   MedialAxis axis;
   std::map<std::pair<long long, long long>, int> index;  // Voronoi vertices shared by facets
   const double quantum = spacing * 1e-3;
-  auto inside = [&](Vec2 p) {
-    bool in = false;
-    for (const auto& loop : loops) in ^= insideLoop(loop, p);
-    return in;
-  };
+  const LoopIndex edges(loops);
   auto vertexId = [&](cv::Point2f f) -> int {
     const Vec2 p{f.x + origin.x, f.y + origin.y};
     const std::pair<long long, long long> key{std::llround(p.x / quantum), std::llround(p.y / quantum)};
     if (auto it = index.find(key); it != index.end()) return it->second;
     int id = -1;
-    if (inside(p)) {
+    if (edges.inside(p)) {
       id = static_cast<int>(axis.points.size());
-      axis.points.push_back({p, distanceToLoops(loops, p)});
+      axis.points.push_back({p, edges.distance(p)});
     }
     index.emplace(key, id);
     return id;
