@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <tuple>
 #include <nlohmann/json.hpp>
 
@@ -103,6 +104,24 @@ TEST(MeasurementsOfSegmentedTeeth, TiltedCrownsDoNotFlareAtTheGum) {
   }
 }
 
+// The worst |error(truth tooth, its landmarks)| over the arch, each within tolerance.
+double worstToothError(const Segmented& seg, const std::function<double(const json&, const ToothLandmarks&)>& error,
+                       double tolerance) {
+  double worst = 0;
+  for (const json& t : seg.cast["teeth"]) {
+    const int fdi = t["fdi"].get<int>();
+    const ToothLandmarks* l = seg.measurements.tooth(fdi);
+    if (!l) {
+      ADD_FAILURE() << "tooth " << fdi << " not measured";
+      continue;
+    }
+    const double e = error(t, *l);
+    EXPECT_NEAR(e, 0, tolerance) << "tooth " << fdi;
+    worst = std::max(worst, std::fabs(e));
+  }
+  return worst;
+}
+
 // The gingival cut lies at the gum line (the base's face beside the tooth), not half a
 // slice into the base where the crown's own grey values would put it.
 TEST(MeasurementsOfSegmentedTeeth, TheCervicalCutIsAtTheGumLine) {
@@ -112,18 +131,14 @@ TEST(MeasurementsOfSegmentedTeeth, TheCervicalCutIsAtTheGumLine) {
   // crown's own grey values.
   for (const auto& [jaw, tiltX, tiltY] : {std::tuple{phantom::Jaw::Maxillary, 2.0, -1.0}, std::tuple{phantom::Jaw::Mandible, 0.0, 0.0},
                                          std::tuple{phantom::Jaw::Mandible, -3.0, 2.0}}) {
-    const Segmented seg = segmentPhantom(jaw, tiltX, tiltY);
-    double worst = 0;
-    for (const json& t : seg.cast["teeth"]) {
-      const int fdi = t["fdi"].get<int>();
-      const ToothLandmarks* l = seg.measurements.tooth(fdi);
-      ASSERT_TRUE(l) << fdi;
-      const Vec3 crown = vec(t["crownDirection"]);
-      const double gum = dot(vec(t["tip"]), crown) - t["crownHeight"].get<double>();
-      const double error = dot(l->cervicalPoint, crown) - gum;
-      EXPECT_NEAR(error, 0, 0.08) << phantom::jawName(jaw) << " tooth " << fdi;
-      worst = std::max(worst, std::fabs(error));
-    }
+    SCOPED_TRACE(phantom::jawName(jaw));
+    const double worst = worstToothError(
+        segmentPhantom(jaw, tiltX, tiltY),
+        [](const json& t, const ToothLandmarks& l) {
+          const Vec3 crown = vec(t["crownDirection"]);
+          return dot(l.cervicalPoint, crown) - (dot(vec(t["tip"]), crown) - t["crownHeight"].get<double>());
+        },
+        0.08);
     std::printf("%s tilt (%g, %g): cervical cut within %.3f mm of the gum line\n", phantom::jawName(jaw), tiltX, tiltY, worst);
   }
 }
@@ -133,17 +148,11 @@ TEST(MeasurementsOfSegmentedTeeth, TheCervicalCutIsAtTheGumLine) {
 // keep its grey values for the summit to be seen.
 TEST(MeasurementsOfSegmentedTeeth, CrownsReachTheirTips) {
   for (const auto& [jaw, tiltX, tiltY] : {std::tuple{phantom::Jaw::Maxillary, 2.0, -1.0}, std::tuple{phantom::Jaw::Mandible, 0.0, 0.0}}) {
-    const Segmented seg = segmentPhantom(jaw, tiltX, tiltY);
-    double worst = 0;
-    for (const json& t : seg.cast["teeth"]) {
-      const int fdi = t["fdi"].get<int>();
-      const ToothLandmarks* l = seg.measurements.tooth(fdi);
-      ASSERT_TRUE(l) << fdi;
-      const Vec3 crown = vec(t["crownDirection"]);
-      const double error = dot(l->highestPoint - vec(t["tip"]), crown);
-      EXPECT_NEAR(error, 0, 0.08) << phantom::jawName(jaw) << " tooth " << fdi;
-      worst = std::max(worst, std::fabs(error));
-    }
+    SCOPED_TRACE(phantom::jawName(jaw));
+    const double worst = worstToothError(
+        segmentPhantom(jaw, tiltX, tiltY),
+        [](const json& t, const ToothLandmarks& l) { return dot(l.highestPoint - vec(t["tip"]), vec(t["crownDirection"])); },
+        0.08);
     std::printf("%s tilt (%g, %g): crown tips within %.3f mm of the true tips\n", phantom::jawName(jaw), tiltX, tiltY, worst);
   }
 }
