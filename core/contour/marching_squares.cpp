@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
+#include <type_traits>
 
 namespace divitor::contour {
 
@@ -29,10 +31,26 @@ class PaddedGrid {
     }
     const T* src = v_ + static_cast<size_t>(J - 1) * static_cast<size_t>(w_);
     int count = 0;
-    for (int i = 0; i < w_; ++i) {
-      const unsigned char m = static_cast<double>(src[i]) > iso;
-      row[i + 1] = m;
-      count += m;
+    if constexpr (std::is_integral_v<T>) {
+      // v > iso for an integer v is v >= floor(iso) + 1: an integer compare the compiler
+      // vectorises (this loop reads every pixel of every slice).
+      const double first = std::floor(iso) + 1;
+      if (first > std::numeric_limits<T>::max()) {
+        std::fill(row, row + w_ + 2, static_cast<unsigned char>(0));
+        return 0;
+      }
+      const T t = first < std::numeric_limits<T>::min() ? std::numeric_limits<T>::min() : static_cast<T>(first);
+      for (int i = 0; i < w_; ++i) {
+        const unsigned char m = src[i] >= t;
+        row[i + 1] = m;
+        count += m;
+      }
+    } else {
+      for (int i = 0; i < w_; ++i) {
+        const unsigned char m = static_cast<double>(src[i]) > iso;
+        row[i + 1] = m;
+        count += m;
+      }
     }
     return count;
   }

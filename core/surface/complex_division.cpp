@@ -67,13 +67,14 @@ std::optional<SeparatingCut> cutAtNarrowest(const Piece& piece, std::vector<Vec2
   const contour::MedialAxis axis = contour::medialAxis(loops, spacing);
   const std::vector<contour::MedialPoint> candidates = necks(axis);
   const size_t tries = std::min<size_t>(candidates.size(), 200);
+  const std::vector<double> whole = pieceOverlaps(piece.loop, points, piece.children, children, o.lineSpacing);
   // Strict first (the chord passes between the children), then any separating chord.
   for (const double width : strayWidths(o.lineSpacing)) {
     for (size_t c = 0; c < tries && !budget.exhausted(width); ++c) {
       const auto [a, b] = circleChord(poly, candidates[c].centre);
       if (a < 0 || b < 0) continue;
       if (auto cut = trySeparatingCut(piece.loop, a, b, points, inside, piece.children, children, o.chordSpacing, o.lineSpacing,
-                                      width, &budget))
+                                      width, &budget, &whole))
         return cut;
     }
     // No neck separates them: the simple-division search between each pair of children.

@@ -111,16 +111,24 @@ ChildRegions::ChildRegions(const std::vector<contour::Region>& r, double lineSpa
 
 std::vector<int> partOfChildren(const std::vector<std::vector<Vec2>>& parts,
                                 const std::vector<const contour::ScanLines*>& children, double lineSpacing,
-                                std::vector<double>* stray) {
-  std::vector<contour::ScanLines> scanned;
-  scanned.reserve(parts.size());
-  for (const auto& part : parts) scanned.emplace_back(contour::Region{&part}, lineSpacing);
+                                std::vector<double>* stray, const std::vector<double>* whole) {
+  // overlap[p][c]: part p's overlap with child c.
+  std::vector<std::vector<double>> overlap(parts.size(), std::vector<double>(children.size(), 0.0));
+  const bool fromWhole = whole && parts.size() == 2 && whole->size() == children.size();
+  const size_t small = fromWhole && parts[1].size() < parts[0].size() ? 1 : 0;
+  for (size_t p = 0; p < parts.size(); ++p) {
+    if (fromWhole && p != small) continue;
+    const contour::ScanLines scanned(contour::Region{&parts[p]}, lineSpacing);
+    for (size_t c = 0; c < children.size(); ++c) overlap[p][c] = scanned.overlap(*children[c]);
+  }
+  if (fromWhole)
+    for (size_t c = 0; c < children.size(); ++c) overlap[1 - small][c] = std::max(0.0, (*whole)[c] - overlap[small][c]);
   std::vector<int> out(children.size(), -1);
   if (stray) stray->assign(children.size(), 0.0);
   for (size_t c = 0; c < children.size(); ++c) {
     double best = 0, total = 0;
     for (size_t p = 0; p < parts.size(); ++p) {
-      const double a = scanned[p].overlap(*children[c]);
+      const double a = overlap[p][c];
       total += a;
       if (a > best) {
         best = a;
@@ -132,13 +140,22 @@ std::vector<int> partOfChildren(const std::vector<std::vector<Vec2>>& parts,
   return out;
 }
 
+std::vector<double> pieceOverlaps(const IndexLoop& piece, const std::vector<Vec2>& points, const std::vector<int>& children,
+                                  const ChildRegions& regions, double lineSpacing) {
+  const std::vector<Vec2> loop = pointsOf(piece, points);
+  const contour::ScanLines scanned(contour::Region{&loop}, lineSpacing);
+  std::vector<double> out;
+  for (const int c : children) out.push_back(scanned.overlap(regions.scans[static_cast<size_t>(c)]));
+  return out;
+}
+
 std::vector<double> strayWidths(double lineSpacing) { return {0.0, lineSpacing, 1e300}; }
 
 std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int b, std::vector<Vec2>& points,
                                               const std::vector<const std::vector<Vec2>*>& obstacles,
                                               const std::vector<int>& children, const ChildRegions& regions,
                                               double chordSpacing, double lineSpacing, double strayWidth,
-                                              CutBudget* budget) {
+                                              CutBudget* budget, const std::vector<double>* whole) {
   const int n = static_cast<int>(piece.size());
   const int gap = std::abs(a - b);
   if (a == b || std::min(gap, n - gap) < 2) return std::nullopt;
@@ -153,7 +170,7 @@ std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int
   std::vector<const contour::ScanLines*> childScans;
   for (const int c : children) childScans.push_back(&regions.scans[static_cast<size_t>(c)]);
   std::vector<double> stray;
-  const std::vector<int> side = partOfChildren(parts, childScans, lineSpacing, &stray);
+  const std::vector<int> side = partOfChildren(parts, childScans, lineSpacing, &stray, whole);
   const double allowed = norm(poly[static_cast<size_t>(a)] - poly[static_cast<size_t>(b)]) * std::max(strayWidth, 1e-6 * lineSpacing);
   if (std::any_of(stray.begin(), stray.end(), [&](double s) { return s > allowed; })) {
     points.resize(before);

@@ -37,10 +37,18 @@ struct ChildRegions {
 };
 
 // For each child the part it overlaps most (-1 if none). `stray` (optional) receives, per
-// child, its area in the other parts. @pre children scanned at lineSpacing.
+// child, its area in the other parts. `whole` (optional, two parts only): each child's
+// overlap with the loop the parts were cut from; the larger part's is then that less the
+// smaller's (the parts share the chord, so on every scan line their intervals partition
+// the loop's), and only the smaller part is scanned. @pre children scanned at lineSpacing.
 std::vector<int> partOfChildren(const std::vector<std::vector<Vec2>>& parts,
                                 const std::vector<const contour::ScanLines*>& children, double lineSpacing,
-                                std::vector<double>* stray = nullptr);
+                                std::vector<double>* stray = nullptr, const std::vector<double>* whole = nullptr);
+
+// Each of `children`'s overlap with the loop `piece` (indices into points): partOfChildren's
+// `whole`, computed once for all the cuts weighed on one piece.
+std::vector<double> pieceOverlaps(const IndexLoop& piece, const std::vector<Vec2>& points, const std::vector<int>& children,
+                                  const ChildRegions& regions, double lineSpacing);
 
 // A cut of `piece` at its positions a, b that leaves at least one of `children` on each
 // side (children given by index into `regions`); nullopt (and `points` unchanged) when
@@ -72,12 +80,12 @@ struct CutBudget {
   }
 };
 
-// budget: counted and obeyed; none: no limit.
+// budget: counted and obeyed; none: no limit. whole: pieceOverlaps of piece and children.
 std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int b, std::vector<Vec2>& points,
                                               const std::vector<const std::vector<Vec2>*>& obstacles,
                                               const std::vector<int>& children, const ChildRegions& regions,
                                               double chordSpacing, double lineSpacing, double strayWidth = 1e300,
-                                              CutBudget* budget = nullptr);
+                                              CutBudget* budget = nullptr, const std::vector<double>* whole = nullptr);
 
 // The stray widths tried in turn: a chord clear of every child, one that cuts at most a
 // scanline-wide sliver off a child, any separating chord.

@@ -30,6 +30,7 @@ std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::v
   const Vec2 mid = (qa + qb) * 0.5;
   double radius = std::max(o.roiFactor * norm(qa - qb), 2 * o.chordSpacing);
   const std::vector<Vec2> poly = pointsOf(piece, points);
+  std::vector<double> whole;  // the piece's overlaps with the children, once chords are weighed
   for (int growth = 0; growth <= o.roiGrowthSteps; ++growth, radius *= 2) {
     std::vector<int> inRoi;
     for (size_t i = 0; i < poly.size(); ++i)
@@ -54,10 +55,11 @@ std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::v
     } else {
       std::sort(chords.begin(), chords.end());
     }
+    if (!chords.empty() && whole.empty()) whole = pieceOverlaps(piece, points, children, regions, o.lineSpacing);
     for (const auto& [len, ab] : chords) {
       if (budget && budget->exhausted(strayWidth)) return std::nullopt;
       if (auto cut = trySeparatingCut(piece, ab.first, ab.second, points, obstacles, children, regions, o.chordSpacing, o.lineSpacing,
-                                      strayWidth, budget))
+                                      strayWidth, budget, &whole))
         return cut;
     }
   }
