@@ -20,27 +20,60 @@ std::pair<Vec2, Vec2> closestPoints(const std::vector<Vec2>& a, const std::vecto
   return out;
 }
 
+using Chords = std::vector<std::pair<double, std::pair<int, int>>>;  // (length, (a, b))
+
+Chords chordsWithin(const std::vector<Vec2>& poly, const std::vector<int>& inRoi) {
+  Chords chords;
+  for (size_t x = 0; x < inRoi.size(); ++x)
+    for (size_t y = x + 1; y < inRoi.size(); ++y) {
+      const int a = inRoi[x], b = inRoi[y];
+      chords.push_back({norm(poly[static_cast<size_t>(a)] - poly[static_cast<size_t>(b)]), {a, b}});
+    }
+  return chords;
+}
+
+double distanceToSegment(Vec2 p, Vec2 a, Vec2 b) {
+  const Vec2 ab = b - a;
+  const double len2 = dot(ab, ab);
+  const double t = len2 > 0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+  return norm(p - (a + ab * t));
+}
+
+// Chords with an end beyond `weighed` (the largest region already searched) that pass
+// within `gap` of the children's closest points: where the children nearly touch along
+// a long straight gap (a tilted base's top face ending within a slice), the only chord
+// between them ends far from the closest points but still runs through them.
+Chords chordsThrough(const std::vector<Vec2>& poly, Vec2 mid, double gap, double weighed) {
+  Chords chords;
+  for (size_t a = 0; a < poly.size(); ++a)
+    for (size_t b = a + 1; b < poly.size(); ++b) {
+      if (norm(poly[a] - mid) <= weighed && norm(poly[b] - mid) <= weighed) continue;
+      if (distanceToSegment(mid, poly[a], poly[b]) <= gap)
+        chords.push_back({norm(poly[a] - poly[b]), {static_cast<int>(a), static_cast<int>(b)}});
+    }
+  return chords;
+}
+
 }  // namespace
 
 std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::vector<Vec2>& points,
                                                   const std::vector<const std::vector<Vec2>*>& obstacles, int ca, int cb,
                                                   const std::vector<int>& children, const std::vector<contour::Region>& regions,
-                                                  const DivisionOptions& o, double strayWidth, CutBudget* budget) {
+                                                  const DivisionOptions& o, double strayWidth, CutBudget* budget,
+                                                  bool throughGap) {
   const auto [qa, qb] = closestPoints(*regions[static_cast<size_t>(ca)][0], *regions[static_cast<size_t>(cb)][0]);
   const Vec2 mid = (qa + qb) * 0.5;
   double radius = std::max(o.roiFactor * norm(qa - qb), 2 * o.chordSpacing);
   const std::vector<Vec2> poly = pointsOf(piece, points);
-  for (int growth = 0; growth <= o.roiGrowthSteps; ++growth, radius *= 2) {
+  const double firstRadius = radius;
+  const bool strict = CutBudget::strictPass(strayWidth);
+  for (int growth = 0; growth <= o.roiGrowthSteps + (strict && throughGap ? 1 : 0); ++growth, radius *= 2) {
     std::vector<int> inRoi;
     for (size_t i = 0; i < poly.size(); ++i)
       if (norm(poly[i] - mid) <= radius) inRoi.push_back(static_cast<int>(i));
     // Piece points inside the region, paired; shortest chords first.
-    std::vector<std::pair<double, std::pair<int, int>>> chords;
-    for (size_t x = 0; x < inRoi.size(); ++x)
-      for (size_t y = x + 1; y < inRoi.size(); ++y) {
-        const int a = inRoi[x], b = inRoi[y];
-        chords.push_back({norm(poly[static_cast<size_t>(a)] - poly[static_cast<size_t>(b)]), {a, b}});
-      }
+    std::vector<std::pair<double, std::pair<int, int>>> chords =
+        growth <= o.roiGrowthSteps ? chordsWithin(poly, inRoi) : chordsThrough(poly, mid, firstRadius, radius / 2);
     // Each separating try costs overlap areas of every child; past the shortest few
     // hundred chords a larger region finds the cut sooner than longer chords in this one
     // (a complex division of a base into 14 crowns otherwise tries every pair, for
@@ -75,7 +108,7 @@ std::optional<Division> simpleDivision(const std::vector<Vec2>& father, const st
   std::optional<SeparatingCut> cut;
   CutBudget budget{o.strictCutTries, o.lastCutTries};
   for (const double width : strayWidths(o.lineSpacing))
-    if (!cut) cut = cutNearClosestPoints(whole, d.points, obstacles, 0, 1, {0, 1}, children, o, width, &budget);
+    if (!cut) cut = cutNearClosestPoints(whole, d.points, obstacles, 0, 1, {0, 1}, children, o, width, &budget, true);
   if (!cut) return std::nullopt;
   d.parts = {std::move(cut->first), std::move(cut->second)};
   d.childOfPart = {cut->firstChildren[0], cut->secondChildren[0]};

@@ -83,5 +83,18 @@ TEST(PhantomReconstruction, TiltedBoxHasNoSelfIntersection) {
   expectNoSelfIntersection(reconstructPhantom(phantom::Jaw::Maxillary, 6));
 }
 
+// At a few tilts one slice ends a base face across a long straight gap between two
+// children (mandible −8°: the base's front under the incisors; maxillary 3°: a merge), and
+// the only clean division chord ends far outside the region around their closest points:
+// the search there took a short chord through both children (242 and 73 pairs, mean 0.20
+// and 0.31 voxel) until the strict passes also weighed the chords through that region.
+void expectAllGoals(const Scored& s) {
+  expectClosedAndClose(s);
+  expectAccuracyGoal(s);
+  expectNoSelfIntersection(s);
+}
+TEST(PhantomReconstruction, MandibleTiltedMinus8MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, -8)); }
+TEST(PhantomReconstruction, MaxillaryTilted3MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, 3)); }
+
 }  // namespace
 }  // namespace divitor::surface
