@@ -1,17 +1,20 @@
 #include "core/surface/contour_stack_surface.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <map>
 #include <optional>
 #include <set>
 #include <thread>
+#include <unordered_map>
 
 #include "core/contour/adaptive_resampling.h"
 #include "core/contour/marching_squares.h"
 #include "core/contour/polygon_overlap.h"
 #include "core/error/error.h"
+#include "core/mesh/triangle_intersection.h"
 #include "core/surface/band_tiling.h"
 #include "core/surface/capping.h"
 #include "core/surface/complex_division.h"
@@ -126,7 +129,11 @@ class SlabBuilder {
     for (const auto& e : events)
       if (e.kind == EventKind::Birth) born_.insert(e.upper[0]);
       else if (e.kind == EventKind::Death) dead_.insert(e.lower[0]);
-    for (const auto& e : events) handle(e);
+    // Caps last: a cap lifted off its layer is checked against the slab's bands (cap()).
+    for (const auto& e : events)
+      if (e.kind != EventKind::Birth && e.kind != EventKind::Death) handle(e);
+    for (const auto& e : events)
+      if (e.kind == EventKind::Birth || e.kind == EventKind::Death) handle(e);
     return std::move(out_);
   }
 
@@ -362,14 +369,15 @@ class SlabBuilder {
 
   // A cap closes material below it (top) or above it; with a face estimator it is
   // lifted off the layer to where the material really ends, joined by a vertical wall.
-  void cap(const Layer& layer, const std::vector<IdLoop>& ids, int index, bool top, bool withHoles) {
+  // lift: the fraction of the face offset the cap is lifted by.
+  void cap(const Layer& layer, const std::vector<IdLoop>& ids, int index, bool top, bool withHoles, double lift = 1.0) {
     std::vector<int> members{index};
     if (withHoles)
       for (const int c : contour::childrenOf(layer, index)) members.push_back(c);
     contour::Region region;
     for (const int m : members) region.push_back(&layer.contours[static_cast<size_t>(m)].points);
-    const size_t extraBefore = out_.extra.size();
-    const double h = offsetOf(region, layer.z, top ? 1 : -1);
+    const size_t extraBefore = out_.extra.size(), trianglesBefore = out_.triangles.size();
+    const double h = lift * offsetOf(region, layer.z, top ? 1 : -1);
     std::vector<IdLoop> lifted;
     for (const int m : members)
       lifted.push_back(h > 0 ? copyAt(layer.contours[static_cast<size_t>(m)].points, layer.z + (top ? h : -h))
@@ -384,13 +392,74 @@ class SlabBuilder {
       ++out_.stats.capFailures;
       return;
     }
-    if (h > 0)
+    if (h > 0) {
       for (size_t k = 0; k < members.size(); ++k) {
         const auto& pts = *region[k];
         const IdLoop& own = ids[static_cast<size_t>(members[k])];
         if (top) ruledBand(pts, own, pts, lifted[k]);
         else ruledBand(pts, lifted[k], pts, own);
       }
+      // A band of the slab may lean over the lifted cap (a pit in the base closing under a
+      // tilted face while the outer contour moves across it): the face is lowered towards
+      // the layer until it clears the band, but not onto it (where the other slab's cap of
+      // a one-slice pit would lie too).
+      if (lift > 1.0 / 16 && crossesEarlier(trianglesBefore)) {
+        out_.triangles.resize(trianglesBefore);
+        out_.extra.resize(extraBefore);
+        cap(layer, ids, index, top, withHoles, lift / 2);
+      }
+    }
+  }
+
+  Vec3 position(uint32_t id) {
+    if (id & kExtra) return out_.extra[id & ~kExtra];
+    if (positions_.empty())
+      for (const auto& side : {std::pair{&lo_, &loIds_}, std::pair{&hi_, &hiIds_}})
+        for (size_t c = 0; c < side.second->size(); ++c)
+          for (size_t k = 0; k < (*side.second)[c].size(); ++k) {
+            const Vec2 p = side.first->contours[c].points[k];
+            positions_[(*side.second)[c][k]] = {p.x, p.y, side.first->z};
+          }
+    return positions_.at(id);
+  }
+
+  // A triangle from `from` on meets one before it (sharing no vertex with it).
+  bool crossesEarlier(size_t from) {
+    struct Placed {
+      std::array<Vec3, 3> v;
+      Vec3 lo, hi;
+    };
+    auto place = [&](const Triangle& t) {
+      Placed p{{position(t[0]), position(t[1]), position(t[2])}, {}, {}};
+      p.lo = p.hi = p.v[0];
+      for (const Vec3 v : p.v) {
+        p.lo = {std::min(p.lo.x, v.x), std::min(p.lo.y, v.y), std::min(p.lo.z, v.z)};
+        p.hi = {std::max(p.hi.x, v.x), std::max(p.hi.y, v.y), std::max(p.hi.z, v.z)};
+      }
+      return p;
+    };
+    std::vector<Placed> added;
+    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    for (size_t t = from; t < out_.triangles.size(); ++t) {
+      added.push_back(place(out_.triangles[t]));
+      lo = {std::min(lo.x, added.back().lo.x), std::min(lo.y, added.back().lo.y), std::min(lo.z, added.back().lo.z)};
+      hi = {std::max(hi.x, added.back().hi.x), std::max(hi.y, added.back().hi.y), std::max(hi.z, added.back().hi.z)};
+    }
+    auto apart = [](Vec3 alo, Vec3 ahi, Vec3 blo, Vec3 bhi) {
+      return alo.x > bhi.x || blo.x > ahi.x || alo.y > bhi.y || blo.y > ahi.y || alo.z > bhi.z || blo.z > ahi.z;
+    };
+    for (size_t t = 0; t < from; ++t) {
+      const Triangle& ot = out_.triangles[t];
+      const Placed o = place(ot);
+      if (apart(o.lo, o.hi, lo, hi)) continue;
+      for (size_t k = 0; k < added.size(); ++k) {
+        const Triangle& nt = out_.triangles[from + k];
+        if (std::find_first_of(ot.begin(), ot.end(), nt.begin(), nt.end()) != ot.end()) continue;
+        const Placed& a = added[k];
+        if (!apart(o.lo, o.hi, a.lo, a.hi) && trianglesIntersect(o.v[0], o.v[1], o.v[2], a.v[0], a.v[1], a.v[2])) return true;
+      }
+    }
+    return false;
   }
 
   // The fallback: the union of the event's regions as an intermediate contour at mid-height.
@@ -420,6 +489,57 @@ class SlabBuilder {
     return ok;
   }
 
+  // A fallback for a division or merge whose children lie strictly inside the father (the
+  // cusps of one crown parting within a slice, one bulging past every straight chord):
+  // vertical walls under the father and the children and a flat ring between them, where
+  // the volume puts the face (else at mid-height). It cannot cross itself, whatever the
+  // shapes. Children and father without holes only.
+  bool steppedRing(const LayerEvent& e) {
+    const bool fatherBelow = e.lower.size() == 1;
+    const Layer& fl = fatherBelow ? lo_ : hi_;
+    const Layer& cl = fatherBelow ? hi_ : lo_;
+    const int f = fatherBelow ? e.lower[0] : e.upper[0];
+    const std::vector<int>& children = fatherBelow ? e.upper : e.lower;
+    const auto& father = fl.contours[static_cast<size_t>(f)];
+    if (father.hole || !contour::childrenOf(fl, f).empty()) return false;
+    contour::Region ring{&father.points};
+    for (const int c : children) {
+      const auto& child = cl.contours[static_cast<size_t>(c)];
+      if (child.hole || !contour::childrenOf(cl, c).empty() || !strictlyInside(child.points, father.points)) return false;
+      ring.push_back(&child.points);
+    }
+    const int direction = fatherBelow ? 1 : -1;
+    const double h = offsetOf(ring, fl.z, direction);
+    const double z = h > 0 && h < std::abs(hi_.z - lo_.z) ? fl.z + direction * h : 0.5 * (lo_.z + hi_.z);
+    const size_t trianglesBefore = out_.triangles.size(), extraBefore = out_.extra.size();
+    const IdLoop rim = copyAt(father.points, z);
+    std::vector<IdLoop> feet;
+    for (const int c : children) feet.push_back(copyAt(cl.contours[static_cast<size_t>(c)].points, z));
+    std::vector<CapLoop> loops{{&father.points, &rim}};
+    for (size_t k = 0; k < children.size(); ++k) loops.push_back({ring[k + 1], &feet[k]});
+    try {
+      const auto tris = capTriangles(loops, fatherBelow);
+      out_.triangles.insert(out_.triangles.end(), tris.begin(), tris.end());
+    } catch (const Error&) {
+      out_.triangles.resize(trianglesBefore);
+      out_.extra.resize(extraBefore);
+      return false;
+    }
+    const std::vector<IdLoop>& fIds = fatherBelow ? loIds_ : hiIds_;
+    const std::vector<IdLoop>& cIds = fatherBelow ? hiIds_ : loIds_;
+    wall(father.points, fIds[static_cast<size_t>(f)], rim, fatherBelow);
+    for (size_t k = 0; k < children.size(); ++k)
+      wall(*ring[k + 1], cIds[static_cast<size_t>(children[k])], feet[k], !fatherBelow);
+    return true;
+  }
+
+  // A vertical wall between a loop on its layer and its copy in the slab; onLower: the
+  // layer is the slab's lower one.
+  void wall(const std::vector<Vec2>& loop, const IdLoop& onLayer, const IdLoop& copy, bool onLower) {
+    if (onLower) ruledBand(loop, onLayer, loop, copy);
+    else ruledBand(loop, copy, loop, onLayer);
+  }
+
   void unresolvable(const LayerEvent& e) {
     // Last resort: close both sides flat; the surface stays closed, the slab is lost there.
     ++out_.stats.unresolved;
@@ -441,8 +561,9 @@ class SlabBuilder {
     }
     else ok = pairwiseParts(e);
     if (ok) return;
-    const bool fell = intermediateContour(e);
-    out_.stats.notes.push_back(std::string(fell ? "fallback" : "unresolved") + " at z " + std::to_string(lo_.z) + "-" +
+    const bool nested = !o_.forceFallback && (e.lower.size() == 1) != (e.upper.size() == 1) && steppedRing(e);
+    const bool fell = nested || intermediateContour(e);
+    out_.stats.notes.push_back(std::string(nested ? "fallback (stepped ring)" : fell ? "fallback" : "unresolved") + " at z " + std::to_string(lo_.z) + "-" +
                                std::to_string(hi_.z) + ": " + eventName(e.kind) + " " + std::to_string(e.lower.size()) +
                                " -> " + std::to_string(e.upper.size()) + (lo_.contours[static_cast<size_t>(e.lower[0])].hole ? " (holes)" : ""));
     if (fell) ++out_.stats.fallbacks;
@@ -489,6 +610,7 @@ class SlabBuilder {
   const StackSurfaceOptions& o_;
   std::set<int> born_, dead_;
   std::vector<std::pair<int, int>> pairs_;  // kept overlaps (lower, upper)
+  std::unordered_map<uint32_t, Vec3> positions_;  // layer vertex id -> position, filled on demand
   SlabOutput out_;
 };
 

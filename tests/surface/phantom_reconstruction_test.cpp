@@ -95,6 +95,13 @@ void expectAllGoals(const Scored& s) {
 }
 TEST(PhantomReconstruction, MandibleTiltedMinus8MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, -8)); }
 TEST(PhantomReconstruction, MaxillaryTilted3MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, 3)); }
+// Mandible at 4°: a molar's cusp parts from the crown bulging past every straight chord
+// (the division was unresolved, both sides capped: 352 pairs, not closed); its children lie
+// inside the father, so a stepped ring resolves it. At 4° and 6° a pit of the base lives in
+// one slice and the outer band leans over it: its lifted caps crossed the band (121 and 83
+// pairs) and are now lowered until they clear it.
+TEST(PhantomReconstruction, MandibleTilted4MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 4)); }
+TEST(PhantomReconstruction, MandibleTilted6MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 6)); }
 
 }  // namespace
 }  // namespace divitor::surface
