@@ -65,21 +65,13 @@ std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::v
   const Vec2 mid = (qa + qb) * 0.5;
   double radius = std::max(o.roiFactor * norm(qa - qb), 2 * o.chordSpacing);
   const std::vector<Vec2> poly = pointsOf(piece, points);
-  const double firstRadius = radius;
-  const bool strict = CutBudget::strictPass(strayWidth);
-  for (int growth = 0; growth <= o.roiGrowthSteps + (strict && throughGap ? 1 : 0); ++growth, radius *= 2) {
-    std::vector<int> inRoi;
-    for (size_t i = 0; i < poly.size(); ++i)
-      if (norm(poly[i] - mid) <= radius) inRoi.push_back(static_cast<int>(i));
-    // Piece points inside the region, paired; shortest chords first.
-    std::vector<std::pair<double, std::pair<int, int>>> chords =
-        growth <= o.roiGrowthSteps ? chordsWithin(poly, inRoi) : chordsThrough(poly, mid, firstRadius, radius / 2);
-    // Each separating try costs overlap areas of every child; past the shortest few
-    // hundred chords a larger region finds the cut sooner than longer chords in this one
-    // (a complex division of a base into 14 crowns otherwise tries every pair, for
-    // minutes). The stricter passes reject chords through a child cheaply first
-    // (trySeparatingCut), so they look at every chord: the one between the children is
-    // often not among the shortest.
+  // Each separating try costs overlap areas of every child; past the shortest few
+  // hundred chords a larger region finds the cut sooner than longer chords in this one
+  // (a complex division of a base into 14 crowns otherwise tries every pair, for
+  // minutes). The stricter passes reject chords through a child cheaply first
+  // (trySeparatingCut), so they look at every chord: the one between the children is
+  // often not among the shortest. Stops when the budget is spent.
+  auto tryChords = [&](Chords chords, CutBudget* b) -> std::optional<SeparatingCut> {
     constexpr size_t kMaxChordTries = 256;
     if (strayWidth >= 1e299 && chords.size() > kMaxChordTries) {
       std::partial_sort(chords.begin(), chords.begin() + kMaxChordTries, chords.end());
@@ -88,13 +80,28 @@ std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::v
       std::sort(chords.begin(), chords.end());
     }
     for (const auto& [len, ab] : chords) {
-      if (budget && budget->exhausted(strayWidth)) return std::nullopt;
-      if (auto cut = trySeparatingCut(piece, ab.first, ab.second, points, obstacles, children, regions, o.chordSpacing, o.lineSpacing,
-                                      strayWidth, budget))
+      if (b && b->exhausted(strayWidth)) break;
+      if (auto cut = trySeparatingCut(piece, ab.first, ab.second, points, obstacles, children, regions, o.chordSpacing,
+                                      o.lineSpacing, strayWidth, b))
         return cut;
     }
+    return std::nullopt;
+  };
+  const double firstRadius = radius;
+  double weighed = 0;  // the largest region whose chords were all weighed
+  for (int growth = 0; growth <= o.roiGrowthSteps; ++growth, radius *= 2) {
+    if (budget && budget->exhausted(strayWidth)) break;
+    std::vector<int> inRoi;
+    for (size_t i = 0; i < poly.size(); ++i)
+      if (norm(poly[i] - mid) <= radius) inRoi.push_back(static_cast<int>(i));
+    if (auto cut = tryChords(chordsWithin(poly, inRoi), budget)) return cut;
+    if (!budget || !budget->exhausted(strayWidth)) weighed = radius;
   }
-  return std::nullopt;
+  if (!throughGap || !CutBudget::strictPass(strayWidth)) return std::nullopt;
+  // The chords through the gap get a budget of their own: a long father spends the shared
+  // one on the growing regions (a 512² arch's front strip under a tilted face).
+  CutBudget through{o.strictCutTries, 0};
+  return tryChords(chordsThrough(poly, mid, firstRadius, weighed), budget ? &through : nullptr);
 }
 
 std::optional<Division> simpleDivision(const std::vector<Vec2>& father, const std::vector<const std::vector<Vec2>*>& obstacles,

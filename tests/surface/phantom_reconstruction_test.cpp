@@ -21,11 +21,12 @@ struct Scored {
   double voxel = 0;
 };
 
-Scored reconstructPhantom(phantom::Jaw jaw, double tiltX) {
+Scored reconstructPhantom(phantom::Jaw jaw, double tiltX, int size = 256) {
   testing::TempDir dir("divitor-phantom-recon");
   phantom::PhantomRequest request;
   request.exam.jaw = jaw;
   request.exam.tiltX = tiltX;
+  request.exam.size = size;
   request.out = dir.path();
   const phantom::PhantomReport written = phantom::writePhantom(request);
   const auto series = dicom::assembleSeries(dicom::collectFiles({written.seriesFolders.at(0)}));
@@ -102,6 +103,13 @@ TEST(PhantomReconstruction, MaxillaryTilted3MeetsAllGoals) { expectAllGoals(reco
 // pairs) and are now lowered until they clear it.
 TEST(PhantomReconstruction, MandibleTilted4MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 4)); }
 TEST(PhantomReconstruction, MandibleTilted6MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 6)); }
+// At 512² the front strip of the tilted maxillary parts from the incisors along a 25 mm
+// gap: the strict chords of the growing regions spent the division's budget before the one
+// through the gap was weighed, and the merge was unresolved (1000+ pairs, 3 components,
+// 2-3 s); the chords through the gap now have a budget of their own (about 8 s here).
+TEST(PhantomReconstruction, MaxillaryTilted6At512MeetsAllGoals) {
+  expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, 6, 512));
+}
 
 }  // namespace
 }  // namespace divitor::surface
