@@ -107,7 +107,7 @@ bool facesIntersect(const Mesh& m, const Triangle& a, const Triangle& b) {
 
 }  // namespace
 
-SelfIntersections findSelfIntersections(const Mesh& mesh, size_t maxPairs) {
+SelfIntersections findSelfIntersections(const Mesh& mesh, size_t maxPairs, const std::vector<uint32_t>* groups) {
   SelfIntersections out;
   std::vector<uint32_t> faces;
   for (uint32_t f = 0; f < mesh.triangles.size(); ++f) {
@@ -139,6 +139,7 @@ SelfIntersections findSelfIntersections(const Mesh& mesh, size_t maxPairs) {
       const uint32_t i = entries[p].second;
       for (size_t q = p + 1; q < end; ++q) {
         const uint32_t j = entries[q].second;
+        if (groups && (*groups)[faces[i]] == (*groups)[faces[j]]) continue;
         if (!overlap(boxes[i], boxes[j])) continue;
         // Test each pair once: in the cell holding the low corner of the boxes' overlap.
         const Vec3 lo{std::max(boxes[i].lo.x, boxes[j].lo.x), std::max(boxes[i].lo.y, boxes[j].lo.y),

@@ -18,6 +18,9 @@ struct SelfIntersections {
 // faces sharing an edge only if they fold onto each other; two faces on the same three
 // vertices always do. Degenerate faces (weld.h isDegenerateTriangle) are skipped: the
 // validation reports them on their own.
-SelfIntersections findSelfIntersections(const Mesh& mesh, size_t maxPairs = 1000);
+// groups (optional, one per face): faces of one group are not tested against each other
+// (a surface built in pieces, each known to be clean on its own).
+SelfIntersections findSelfIntersections(const Mesh& mesh, size_t maxPairs = 1000,
+                                        const std::vector<uint32_t>* groups = nullptr);
 
 }  // namespace divitor

@@ -1,7 +1,6 @@
 #include "core/surface/contour_stack_surface.h"
 
 #include <algorithm>
-#include <array>
 #include <atomic>
 #include <cmath>
 #include <map>
@@ -14,7 +13,7 @@
 #include "core/contour/marching_squares.h"
 #include "core/contour/polygon_overlap.h"
 #include "core/error/error.h"
-#include "core/mesh/triangle_intersection.h"
+#include "core/mesh/self_intersections.h"
 #include "core/surface/band_tiling.h"
 #include "core/surface/capping.h"
 #include "core/surface/complex_division.h"
@@ -294,6 +293,7 @@ class SlabBuilder {
               const std::vector<const std::vector<Vec2>*>& obstacles, const Layer& childLayer,
               const std::vector<IdLoop>& childIds, const std::vector<int>& children, bool fatherBelow) {
     const size_t extraBefore = out_.extra.size();
+    partStarts_.clear();
     auto rings = divideInto(father, fatherIds, fatherZ, obstacles, childLayer, children);
     if (!rings) return false;
     auto childPoints = [&](size_t k) -> const std::vector<Vec2>& {
@@ -313,11 +313,13 @@ class SlabBuilder {
         const IdLoop raised = copyAt(father, *ringZ);
         rings = divideInto(father, raised, *ringZ, obstacles, childLayer, children);
         if (!rings) return false;
+        partStarts_.push_back(out_.triangles.size());
         if (fatherBelow) ruledBand(father, fatherIds, father, raised);
         else ruledBand(father, raised, father, fatherIds);
       }
     }
     for (size_t k = 0; k < children.size(); ++k) {
+      partStarts_.push_back(out_.triangles.size());
       const Ring& part = (*rings)[k];
       const int child = children[k];
       const auto& cp = childPoints(k);
@@ -403,7 +405,7 @@ class SlabBuilder {
       // tilted face while the outer contour moves across it): the face is lowered towards
       // the layer until it clears the band, but not onto it (where the other slab's cap of
       // a one-slice pit would lie too).
-      if (lift > 1.0 / 16 && crossesEarlier(trianglesBefore)) {
+      if (lift > 1.0 / 16 && meets({trianglesBefore}, true)) {
         out_.triangles.resize(trianglesBefore);
         out_.extra.resize(extraBefore);
         cap(layer, ids, index, top, withHoles, lift / 2);
@@ -423,43 +425,52 @@ class SlabBuilder {
     return positions_.at(id);
   }
 
-  // A triangle from `from` on meets one before it (sharing no vertex with it).
-  bool crossesEarlier(size_t from) {
-    struct Placed {
-      std::array<Vec3, 3> v;
-      Vec3 lo, hi;
-    };
-    auto place = [&](const Triangle& t) {
-      Placed p{{position(t[0]), position(t[1]), position(t[2])}, {}, {}};
-      p.lo = p.hi = p.v[0];
-      for (const Vec3 v : p.v) {
-        p.lo = {std::min(p.lo.x, v.x), std::min(p.lo.y, v.y), std::min(p.lo.z, v.z)};
-        p.hi = {std::max(p.hi.x, v.x), std::max(p.hi.y, v.y), std::max(p.hi.z, v.z)};
+  // The slab's triangles in groups starting at `starts` (the last one runs to the end) meet
+  // one another across groups, or withEarlier, one before starts[0]: other than along
+  // shared edges and corners (self_intersections.h).
+  bool meets(const std::vector<size_t>& starts, bool withEarlier) {
+    using Box = std::pair<Vec3, Vec3>;
+    auto boxOf = [&](const Triangle& t) {
+      Box b{position(t[0]), position(t[0])};
+      for (const uint32_t v : t) {
+        const Vec3 p = position(v);
+        b.first = {std::min(b.first.x, p.x), std::min(b.first.y, p.y), std::min(b.first.z, p.z)};
+        b.second = {std::max(b.second.x, p.x), std::max(b.second.y, p.y), std::max(b.second.z, p.z)};
       }
-      return p;
+      return b;
     };
-    std::vector<Placed> added;
-    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-    for (size_t t = from; t < out_.triangles.size(); ++t) {
-      added.push_back(place(out_.triangles[t]));
-      lo = {std::min(lo.x, added.back().lo.x), std::min(lo.y, added.back().lo.y), std::min(lo.z, added.back().lo.z)};
-      hi = {std::max(hi.x, added.back().hi.x), std::max(hi.y, added.back().hi.y), std::max(hi.z, added.back().hi.z)};
+    Box box{{1e300, 1e300, 1e300}, {-1e300, -1e300, -1e300}};
+    for (size_t t = starts[0]; t < out_.triangles.size(); ++t) {
+      const Box b = boxOf(out_.triangles[t]);
+      box.first = {std::min(box.first.x, b.first.x), std::min(box.first.y, b.first.y), std::min(box.first.z, b.first.z)};
+      box.second = {std::max(box.second.x, b.second.x), std::max(box.second.y, b.second.y), std::max(box.second.z, b.second.z)};
     }
-    auto apart = [](Vec3 alo, Vec3 ahi, Vec3 blo, Vec3 bhi) {
-      return alo.x > bhi.x || blo.x > ahi.x || alo.y > bhi.y || blo.y > ahi.y || alo.z > bhi.z || blo.z > ahi.z;
-    };
-    for (size_t t = 0; t < from; ++t) {
-      const Triangle& ot = out_.triangles[t];
-      const Placed o = place(ot);
-      if (apart(o.lo, o.hi, lo, hi)) continue;
-      for (size_t k = 0; k < added.size(); ++k) {
-        const Triangle& nt = out_.triangles[from + k];
-        if (std::find_first_of(ot.begin(), ot.end(), nt.begin(), nt.end()) != ot.end()) continue;
-        const Placed& a = added[k];
-        if (!apart(o.lo, o.hi, a.lo, a.hi) && trianglesIntersect(o.v[0], o.v[1], o.v[2], a.v[0], a.v[1], a.v[2])) return true;
+    // Only the earlier triangles near the new ones, in a local mesh; group 0 for them.
+    Mesh local;
+    std::vector<uint32_t> groups;
+    std::unordered_map<uint32_t, uint32_t> index;
+    auto add = [&](const Triangle& t, uint32_t group) {
+      Triangle l;
+      for (size_t k = 0; k < 3; ++k) {
+        const auto [it, fresh] = index.try_emplace(t[k], static_cast<uint32_t>(local.vertices.size()));
+        if (fresh) local.vertices.push_back(position(t[k]));
+        l[k] = it->second;
       }
+      local.triangles.push_back(l);
+      groups.push_back(group);
+    };
+    for (size_t t = 0; withEarlier && t < starts[0]; ++t) {
+      const Box b = boxOf(out_.triangles[t]);
+      if (b.first.x <= box.second.x && box.first.x <= b.second.x && b.first.y <= box.second.y && box.first.y <= b.second.y &&
+          b.first.z <= box.second.z && box.first.z <= b.second.z)
+        add(out_.triangles[t], 0);
     }
-    return false;
+    uint32_t group = 0;
+    for (size_t t = starts[0]; t < out_.triangles.size(); ++t) {
+      while (group < starts.size() && starts[group] <= t) ++group;
+      add(out_.triangles[t], group);
+    }
+    return !findSelfIntersections(local, 1, &groups).pairs.empty();
   }
 
   // The fallback: the union of the event's regions as an intermediate contour at mid-height.
@@ -547,7 +558,24 @@ class SlabBuilder {
     for (const int b : e.upper) cap(hi_, hiIds_, b, false, false);
   }
 
+  // The division's bands (from `from` on) cross one another (a chord that leaves part of
+  // a child on the wrong side, a cusp bulging past it): the stepped ring replaces them where
+  // it applies, else they are kept.
+  bool replacedByRing(const LayerEvent& e, size_t from, size_t extraFrom) {
+    if (o_.forceFallback || (e.lower.size() == 1) == (e.upper.size() == 1) || partStarts_.empty() || !meets(partStarts_, false))
+      return false;
+    const std::vector<Triangle> triangles(out_.triangles.begin() + static_cast<std::ptrdiff_t>(from), out_.triangles.end());
+    const std::vector<Vec3> extra(out_.extra.begin() + static_cast<std::ptrdiff_t>(extraFrom), out_.extra.end());
+    out_.triangles.resize(from);
+    out_.extra.resize(extraFrom);
+    if (steppedRing(e)) return true;
+    out_.triangles.insert(out_.triangles.end(), triangles.begin(), triangles.end());
+    out_.extra.insert(out_.extra.end(), extra.begin(), extra.end());
+    return false;
+  }
+
   void branching(const LayerEvent& e) {
+    const size_t trianglesBefore = out_.triangles.size(), extraBefore = out_.extra.size();
     bool ok = false;
     if (o_.forceFallback) {
     } else if (e.lower.size() == 1 && e.upper.size() > 1) {
@@ -560,6 +588,12 @@ class SlabBuilder {
                   e.lower, false);
     }
     else ok = pairwiseParts(e);
+    if (ok && replacedByRing(e, trianglesBefore, extraBefore)) {
+      ++out_.stats.fallbacks;
+      out_.stats.notes.push_back("fallback (stepped ring, the division's bands crossed) at z " + std::to_string(lo_.z) + "-" +
+                                 std::to_string(hi_.z) + ": " + eventName(e.kind));
+      return;
+    }
     if (ok) return;
     const bool nested = !o_.forceFallback && (e.lower.size() == 1) != (e.upper.size() == 1) && steppedRing(e);
     const bool fell = nested || intermediateContour(e);
@@ -611,6 +645,7 @@ class SlabBuilder {
   std::set<int> born_, dead_;
   std::vector<std::pair<int, int>> pairs_;  // kept overlaps (lower, upper)
   std::unordered_map<uint32_t, Vec3> positions_;  // layer vertex id -> position, filled on demand
+  std::vector<size_t> partStarts_;  // the last division's first triangle of each part's band (and raised wall)
   SlabOutput out_;
 };
 

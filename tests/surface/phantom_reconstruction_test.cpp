@@ -103,6 +103,9 @@ TEST(PhantomReconstruction, MaxillaryTilted3MeetsAllGoals) { expectAllGoals(reco
 // pairs) and are now lowered until they clear it.
 TEST(PhantomReconstruction, MandibleTilted4MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 4)); }
 TEST(PhantomReconstruction, MandibleTilted6MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 6)); }
+// At ±3° a cusp's division found a chord, but the two parts' bands crossed (6 and 7 pairs):
+// a division whose bands cross is replaced by the stepped ring.
+TEST(PhantomReconstruction, MandibleTilted3MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 3)); }
 // At 512² the front strip of the tilted maxillary parts from the incisors along a 25 mm
 // gap: the strict chords of the growing regions spent the division's budget before the one
 // through the gap was weighed, and the merge was unresolved (1000+ pairs, 3 components,
