@@ -47,7 +47,24 @@ std::vector<BandTriangle> tileBand(const std::vector<Vec2>& p, const std::vector
   if (p == q || !bandFolds(p, q, adaptive)) return adaptive;  // a wall under a simple loop cannot fold
   const BandPath path = optimalPath(p, 0.0, q, 1.0, startsNear(p, q));
   std::vector<BandTriangle> optimal = bandTriangles(path, static_cast<int>(p.size()), static_cast<int>(q.size()));
-  const bool folds = bandFolds(p, q, optimal);
+  bool folds = bandFolds(p, q, optimal);
+  // The minimal-area band depends on where it starts: a few other starts on P (each with
+  // the window on Q around its nearest point) for the rare band that still folds; every
+  // start on Q (O(m·n²)) would cost a second on a base.
+  constexpr int kOtherStarts = 4;
+  const int m = static_cast<int>(p.size());
+  for (int k = 1; folds && k < kOtherStarts && m >= kOtherStarts; ++k) {
+    const int i0 = k * m / kOtherStarts;
+    std::vector<Vec2> rotated(p.begin() + i0, p.end());
+    rotated.insert(rotated.end(), p.begin(), p.begin() + i0);
+    BandPath other = optimalPath(rotated, 0.0, q, 1.0, startsNear(rotated, q));
+    other.startP = i0;
+    std::vector<BandTriangle> tiled = bandTriangles(other, m, static_cast<int>(q.size()));
+    if (!bandFolds(p, q, tiled)) {
+      optimal = std::move(tiled);
+      folds = false;
+    }
+  }
   if (fold) *fold = folds ? BandFold::Kept : BandFold::Retiled;
   return folds ? adaptive : optimal;
 }

@@ -106,6 +106,11 @@ TEST(PhantomReconstruction, MandibleTilted6MeetsAllGoals) { expectAllGoals(recon
 // At ±3° a cusp's division found a chord, but the two parts' bands crossed (6 and 7 pairs):
 // a division whose bands cross is replaced by the stepped ring.
 TEST(PhantomReconstruction, MandibleTilted3MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 3)); }
+// Maxillary at −8° (and −3°): one base band folded in both the adaptive and the windowed
+// minimal-area tiling (3 pairs each); a few other starts on P find one that does not fold.
+TEST(PhantomReconstruction, MaxillaryTiltedMinus8MeetsAllGoals) {
+  expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, -8));
+}
 // At 512² the front strip of the tilted maxillary parts from the incisors along a 25 mm
 // gap: the strict chords of the growing regions spent the division's budget before the one
 // through the gap was weighed, and the merge was unresolved (1000+ pairs, 3 components,
