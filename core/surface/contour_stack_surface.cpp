@@ -318,11 +318,13 @@ class SlabBuilder {
         else ruledBand(father, raised, father, fatherIds);
       }
     }
+    allPartsStep_ = true;
     for (size_t k = 0; k < children.size(); ++k) {
       partStarts_.push_back(out_.triangles.size());
       const Ring& part = (*rings)[k];
       const int child = children[k];
       const auto& cp = childPoints(k);
+      allPartsStep_ = allPartsStep_ && (stepsInto(part.points, cp) || stepsInto(cp, part.points));
       const auto& cid = childIds[static_cast<size_t>(child)];
       if (fatherBelow) band(part.points, part.ids, cp, cid, Step::OnBigLayer, ringZ);
       else band(cp, cid, part.points, part.ids, Step::OnBigLayer, ringZ);
@@ -465,10 +467,17 @@ class SlabBuilder {
           b.first.z <= box.second.z && box.first.z <= b.second.z)
         add(out_.triangles[t], 0);
     }
+    // Among themselves, the flat faces at one height (the parts' rings on the father's
+    // layer) are triangulations of disjoint parts: one group, kept out of the exact
+    // coplanar tests along every chord.
+    std::map<double, uint32_t> flatGroup;
     uint32_t group = 0;
     for (size_t t = starts[0]; t < out_.triangles.size(); ++t) {
       while (group < starts.size() && starts[group] <= t) ++group;
-      add(out_.triangles[t], group);
+      const Triangle& tri = out_.triangles[t];
+      const double z = position(tri[0]).z;
+      const bool flat = !withEarlier && position(tri[1]).z == z && position(tri[2]).z == z;
+      add(tri, flat ? flatGroup.try_emplace(z, static_cast<uint32_t>(starts.size() + 1 + flatGroup.size())).first->second : group);
     }
     return !findSelfIntersections(local, 1, &groups).pairs.empty();
   }
@@ -505,20 +514,30 @@ class SlabBuilder {
   // vertical walls under the father and the children and a flat ring between them, where
   // the volume puts the face (else at mid-height). It cannot cross itself, whatever the
   // shapes. Children and father without holes only.
+  bool ringApplies(const LayerEvent& e) const {
+    const bool fatherBelow = e.lower.size() == 1;
+    const Layer& fl = fatherBelow ? lo_ : hi_;
+    const Layer& cl = fatherBelow ? hi_ : lo_;
+    const int f = fatherBelow ? e.lower[0] : e.upper[0];
+    const auto& father = fl.contours[static_cast<size_t>(f)];
+    if (father.hole || !contour::childrenOf(fl, f).empty()) return false;
+    for (const int c : fatherBelow ? e.upper : e.lower) {
+      const auto& child = cl.contours[static_cast<size_t>(c)];
+      if (child.hole || !contour::childrenOf(cl, c).empty() || !strictlyInside(child.points, father.points)) return false;
+    }
+    return true;
+  }
+
   bool steppedRing(const LayerEvent& e) {
+    if (!ringApplies(e)) return false;
     const bool fatherBelow = e.lower.size() == 1;
     const Layer& fl = fatherBelow ? lo_ : hi_;
     const Layer& cl = fatherBelow ? hi_ : lo_;
     const int f = fatherBelow ? e.lower[0] : e.upper[0];
     const std::vector<int>& children = fatherBelow ? e.upper : e.lower;
     const auto& father = fl.contours[static_cast<size_t>(f)];
-    if (father.hole || !contour::childrenOf(fl, f).empty()) return false;
     contour::Region ring{&father.points};
-    for (const int c : children) {
-      const auto& child = cl.contours[static_cast<size_t>(c)];
-      if (child.hole || !contour::childrenOf(cl, c).empty() || !strictlyInside(child.points, father.points)) return false;
-      ring.push_back(&child.points);
-    }
+    for (const int c : children) ring.push_back(&cl.contours[static_cast<size_t>(c)].points);
     const int direction = fatherBelow ? 1 : -1;
     const double h = offsetOf(ring, fl.z, direction);
     const double z = h > 0 && h < std::abs(hi_.z - lo_.z) ? fl.z + direction * h : 0.5 * (lo_.z + hi_.z);
@@ -562,7 +581,9 @@ class SlabBuilder {
   // a child on the wrong side, a cusp bulging past it): the stepped ring replaces them where
   // it applies, else they are kept.
   bool replacedByRing(const LayerEvent& e, size_t from, size_t extraFrom) {
-    if (o_.forceFallback || (e.lower.size() == 1) == (e.upper.size() == 1) || partStarts_.empty() || !meets(partStarts_, false))
+    // Parts that all step onto their children are walls in disjoint parts: they cannot cross.
+    if (o_.forceFallback || (e.lower.size() == 1) == (e.upper.size() == 1) || partStarts_.empty() || allPartsStep_ ||
+        !ringApplies(e) || !meets(partStarts_, false))
       return false;
     const std::vector<Triangle> triangles(out_.triangles.begin() + static_cast<std::ptrdiff_t>(from), out_.triangles.end());
     const std::vector<Vec3> extra(out_.extra.begin() + static_cast<std::ptrdiff_t>(extraFrom), out_.extra.end());
@@ -646,6 +667,7 @@ class SlabBuilder {
   std::vector<std::pair<int, int>> pairs_;  // kept overlaps (lower, upper)
   std::unordered_map<uint32_t, Vec3> positions_;  // layer vertex id -> position, filled on demand
   std::vector<size_t> partStarts_;  // the last division's first triangle of each part's band (and raised wall)
+  bool allPartsStep_ = false;       // ... and whether every part stepped onto its child
   SlabOutput out_;
 };
 
