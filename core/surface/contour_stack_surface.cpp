@@ -14,6 +14,7 @@
 #include "core/contour/polygon_overlap.h"
 #include "core/error/error.h"
 #include "core/mesh/self_intersections.h"
+#include "core/mesh/triangle_intersection.h"
 #include "core/surface/band_tiling.h"
 #include "core/surface/capping.h"
 #include "core/surface/complex_division.h"
@@ -149,10 +150,12 @@ class SlabBuilder {
   // bigZ: the height of the big loop's ring for OnBigLayer when it was raised off its layer.
   void band(const std::vector<Vec2>& p, const IdLoop& pid, const std::vector<Vec2>& q, const IdLoop& qid,
             Step mode = Step::MidHeight, std::optional<double> bigZ = std::nullopt) {
+    stepped_ = true;
     if (mode != Step::None) {
       if (stepsInto(p, q)) return step(p, pid, q, qid, true, mode == Step::MidHeight, bigZ);
       if (stepsInto(q, p)) return step(q, qid, p, pid, false, mode == Step::MidHeight, bigZ);
     }
+    stepped_ = false;
     ruledBand(p, pid, q, qid);
   }
 
@@ -203,6 +206,7 @@ class SlabBuilder {
     } catch (const Error&) {
       out_.triangles.resize(trianglesBefore);
       out_.extra.resize(extraBefore);
+      stepped_ = false;
       if (bigBelow) ruledBand(big, bigIds, small, smallIds);
       else ruledBand(small, smallIds, big, bigIds);
       return;
@@ -227,6 +231,7 @@ class SlabBuilder {
     } catch (const Error&) {
       out_.triangles.resize(trianglesBefore);
       out_.extra.resize(extraBefore);
+      stepped_ = false;
       if (bigBelow) ruledBand(big, bigIds, small, smallIds);
       else ruledBand(small, smallIds, big, bigIds);
       return;
@@ -324,10 +329,10 @@ class SlabBuilder {
       const Ring& part = (*rings)[k];
       const int child = children[k];
       const auto& cp = childPoints(k);
-      allPartsStep_ = allPartsStep_ && (stepsInto(part.points, cp) || stepsInto(cp, part.points));
       const auto& cid = childIds[static_cast<size_t>(child)];
       if (fatherBelow) band(part.points, part.ids, cp, cid, Step::OnBigLayer, ringZ);
       else band(cp, cid, part.points, part.ids, Step::OnBigLayer, ringZ);
+      allPartsStep_ = allPartsStep_ && stepped_;
     }
     return true;
   }
@@ -428,8 +433,8 @@ class SlabBuilder {
   }
 
   // The slab's triangles in groups starting at `starts` (the last one runs to the end) meet
-  // one another across groups, or withEarlier, one before starts[0]: other than along
-  // shared edges and corners (self_intersections.h).
+  // one another across groups (other than along shared edges and corners,
+  // self_intersections.h), or withEarlier, one before starts[0] that shares no vertex.
   bool meets(const std::vector<size_t>& starts, bool withEarlier) {
     using Box = std::pair<Vec3, Vec3>;
     auto boxOf = [&](const Triangle& t) {
@@ -447,7 +452,29 @@ class SlabBuilder {
       box.first = {std::min(box.first.x, b.first.x), std::min(box.first.y, b.first.y), std::min(box.first.z, b.first.z)};
       box.second = {std::max(box.second.x, b.second.x), std::max(box.second.y, b.second.y), std::max(box.second.z, b.second.z)};
     }
-    // Only the earlier triangles near the new ones, in a local mesh; group 0 for them.
+    auto apart = [](const Box& a, const Box& b) {
+      return a.first.x > b.second.x || b.first.x > a.second.x || a.first.y > b.second.y || b.first.y > a.second.y ||
+             a.first.z > b.second.z || b.first.z > a.second.z;
+    };
+    if (withEarlier) {
+      // A lifted cap and its walls against the few earlier faces near them, pair by pair
+      // (they share no vertex): cheaper than a local mesh for every cap.
+      std::vector<Box> added;
+      for (size_t t = starts[0]; t < out_.triangles.size(); ++t) added.push_back(boxOf(out_.triangles[t]));
+      for (size_t t = 0; t < starts[0]; ++t) {
+        const Triangle& o = out_.triangles[t];
+        const Box ob = boxOf(o);
+        if (apart(ob, box)) continue;
+        for (size_t k = 0; k < added.size(); ++k) {
+          const Triangle& n = out_.triangles[starts[0] + k];
+          if (apart(ob, added[k]) || std::find_first_of(o.begin(), o.end(), n.begin(), n.end()) != o.end()) continue;
+          if (trianglesIntersect(position(o[0]), position(o[1]), position(o[2]), position(n[0]), position(n[1]), position(n[2])))
+            return true;
+        }
+      }
+      return false;
+    }
+    // Among themselves: a local mesh, one group per part.
     Mesh local;
     std::vector<uint32_t> groups;
     std::unordered_map<uint32_t, uint32_t> index;
@@ -461,12 +488,6 @@ class SlabBuilder {
       local.triangles.push_back(l);
       groups.push_back(group);
     };
-    for (size_t t = 0; withEarlier && t < starts[0]; ++t) {
-      const Box b = boxOf(out_.triangles[t]);
-      if (b.first.x <= box.second.x && box.first.x <= b.second.x && b.first.y <= box.second.y && box.first.y <= b.second.y &&
-          b.first.z <= box.second.z && box.first.z <= b.second.z)
-        add(out_.triangles[t], 0);
-    }
     // Among themselves, the flat faces at one height (the parts' rings on the father's
     // layer) are triangulations of disjoint parts: one group, kept out of the exact
     // coplanar tests along every chord.
@@ -476,7 +497,7 @@ class SlabBuilder {
       while (group < starts.size() && starts[group] <= t) ++group;
       const Triangle& tri = out_.triangles[t];
       const double z = position(tri[0]).z;
-      const bool flat = !withEarlier && position(tri[1]).z == z && position(tri[2]).z == z;
+      const bool flat = position(tri[1]).z == z && position(tri[2]).z == z;
       add(tri, flat ? flatGroup.try_emplace(z, static_cast<uint32_t>(starts.size() + 1 + flatGroup.size())).first->second : group);
     }
     return !findSelfIntersections(local, 1, &groups).pairs.empty();
@@ -668,6 +689,7 @@ class SlabBuilder {
   std::unordered_map<uint32_t, Vec3> positions_;  // layer vertex id -> position, filled on demand
   std::vector<size_t> partStarts_;  // the last division's first triangle of each part's band (and raised wall)
   bool allPartsStep_ = false;       // ... and whether every part stepped onto its child
+  bool stepped_ = false;            // the last band() was a step (wall and ring), not a ruled band
   SlabOutput out_;
 };
 

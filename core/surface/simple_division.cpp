@@ -97,7 +97,9 @@ std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::v
     if (auto cut = tryChords(chordsWithin(poly, inRoi), budget)) return cut;
     if (!budget || !budget->exhausted(strayWidth)) weighed = radius;
   }
-  if (!throughGap || !CutBudget::strictPass(strayWidth)) return std::nullopt;
+  // Once, in the sliver pass (it takes the clean chords too): each chord through the gap
+  // costs O(n) tests, and on a long father thousands pass through it without separating.
+  if (!throughGap || !CutBudget::strictPass(strayWidth) || strayWidth <= 0) return std::nullopt;
   // The chords through the gap get a budget of their own: a long father spends the shared
   // one on the growing regions (a 512² arch's front strip under a tilted face).
   CutBudget through{o.strictCutTries, 0};

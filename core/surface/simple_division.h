@@ -31,9 +31,9 @@ std::optional<Division> simpleDivision(const std::vector<Vec2>& father, const st
 // The search of simpleDivision on a piece of a father with several children: the region
 // of interest between children `a` and `b` (indices into regions), and the shortest chord
 // in it that leaves at least one of the piece's `children` on each side and no more than
-// chord length × strayWidth of any child on the wrong side. throughGap: the strict passes
-// then also weigh the chords of the whole piece that run through the first region (a long
-// chord along a straight gap between the children), O(n²) distance tests.
+// chord length × strayWidth of any child on the wrong side. throughGap: the sliver pass
+// (0 < strayWidth < ∞) then also weighs the chords of the whole piece that run through the
+// first region (a long chord along a straight gap between the children), O(n²) distance tests.
 std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::vector<Vec2>& points,
                                                   const std::vector<const std::vector<Vec2>*>& obstacles, int a, int b,
                                                   const std::vector<int>& children, const std::vector<contour::Region>& regions,
