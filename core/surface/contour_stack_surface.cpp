@@ -58,6 +58,7 @@ std::string StackSurfaceStats::summary() const {
 namespace {
 
 constexpr uint32_t kExtra = 0x80000000u;  // slab-local new vertex (chord, fallback contour)
+constexpr double kMinLift = 1.0 / 8;      // of the slab, for a top cap without a face offset
 using IdLoop = std::vector<uint32_t>;
 
 struct SlabOutput {
@@ -386,7 +387,10 @@ class SlabBuilder {
     contour::Region region;
     for (const int m : members) region.push_back(&layer.contours[static_cast<size_t>(m)].points);
     const size_t extraBefore = out_.extra.size(), trianglesBefore = out_.triangles.size();
-    const double h = lift * offsetOf(region, layer.z, top ? 1 : -1);
+    // Without a face offset a top cap inside the stack is still lifted a little: a loop that
+    // lives in one layer only (a pit under a tilted face) may have its bottom cap on the layer.
+    const double offset = offsetOf(region, layer.z, top ? 1 : -1);
+    const double h = lift * (offset > 0 || !top ? offset : kMinLift * (hi_.z - lo_.z));
     std::vector<IdLoop> lifted;
     for (const int m : members)
       lifted.push_back(h > 0 ? copyAt(layer.contours[static_cast<size_t>(m)].points, layer.z + (top ? h : -h))

@@ -21,12 +21,13 @@ struct Scored {
   double voxel = 0;
 };
 
-Scored reconstructPhantom(phantom::Jaw jaw, double tiltX, int size = 256) {
+Scored reconstructPhantom(phantom::Jaw jaw, double tiltX, int size = 256, uint64_t seed = 1) {
   testing::TempDir dir("divitor-phantom-recon");
   phantom::PhantomRequest request;
   request.exam.jaw = jaw;
   request.exam.tiltX = tiltX;
   request.exam.size = size;
+  request.exam.seed = seed;
   request.out = dir.path();
   const phantom::PhantomReport written = phantom::writePhantom(request);
   const auto series = dicom::assembleSeries(dicom::collectFiles({written.seriesFolders.at(0)}));
@@ -103,6 +104,11 @@ TEST(PhantomReconstruction, MaxillaryTilted3MeetsAllGoals) { expectAllGoals(reco
 // pairs) and are now lowered until they clear it.
 TEST(PhantomReconstruction, MandibleTilted4MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 4)); }
 TEST(PhantomReconstruction, MandibleTilted6MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 6)); }
+// Seed 2 at 6°: a one-slice pit with no face offset on either side had both caps on its
+// layer (43 non-manifold edges, 44 pairs); a top cap without a face offset is lifted a little.
+TEST(PhantomReconstruction, MandibleTilted6Seed2MeetsAllGoals) {
+  expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 6, 256, 2));
+}
 // At ±3° a cusp's division found a chord, but the two parts' bands crossed (6 and 7 pairs):
 // a division whose bands cross is replaced by the stepped ring.
 TEST(PhantomReconstruction, MandibleTilted3MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 3)); }
