@@ -7,12 +7,15 @@
 #include <optional>
 #include <set>
 #include <thread>
+#include <unordered_map>
 
 #include "core/contour/adaptive_resampling.h"
 #include "core/contour/marching_squares.h"
 #include "core/contour/medial_axis.h"
 #include "core/contour/polygon_overlap.h"
 #include "core/error/error.h"
+#include "core/mesh/self_intersections.h"
+#include "core/mesh/triangle_intersection.h"
 #include "core/surface/band_tiling.h"
 #include "core/surface/capping.h"
 #include "core/surface/complex_division.h"
@@ -59,6 +62,7 @@ namespace {
 
 constexpr uint32_t kExtra = 0x80000000u;  // slab-local new vertex (chord, fallback contour)
 constexpr double kFanSine = 0.02;   // least sine between a dome fan's edge and its spoke
+constexpr double kMinLift = 1.0 / 8;      // of the slab, for a top cap without a face offset
 using IdLoop = std::vector<uint32_t>;
 
 struct SlabOutput {
@@ -130,7 +134,11 @@ class SlabBuilder {
     for (const auto& e : events)
       if (e.kind == EventKind::Birth) born_.insert(e.upper[0]);
       else if (e.kind == EventKind::Death) dead_.insert(e.lower[0]);
-    for (const auto& e : events) handle(e);
+    // Caps last: a cap lifted off its layer is checked against the slab's bands (cap()).
+    for (const auto& e : events)
+      if (e.kind != EventKind::Birth && e.kind != EventKind::Death) handle(e);
+    for (const auto& e : events)
+      if (e.kind == EventKind::Birth || e.kind == EventKind::Death) handle(e);
     return std::move(out_);
   }
 
@@ -147,10 +155,12 @@ class SlabBuilder {
   // bigZ: the height of the big loop's ring for OnBigLayer when it was raised off its layer.
   void band(const std::vector<Vec2>& p, const IdLoop& pid, const std::vector<Vec2>& q, const IdLoop& qid,
             Step mode = Step::MidHeight, std::optional<double> bigZ = std::nullopt) {
+    stepped_ = true;
     if (mode != Step::None) {
       if (stepsInto(p, q)) return step(p, pid, q, qid, true, mode == Step::MidHeight, bigZ);
       if (stepsInto(q, p)) return step(q, qid, p, pid, false, mode == Step::MidHeight, bigZ);
     }
+    stepped_ = false;
     ruledBand(p, pid, q, qid);
   }
 
@@ -202,6 +212,7 @@ class SlabBuilder {
     } catch (const Error&) {
       out_.triangles.resize(trianglesBefore);
       out_.extra.resize(extraBefore);
+      stepped_ = false;
       if (bigBelow) ruledBand(big, bigIds, small, smallIds);
       else ruledBand(small, smallIds, big, bigIds);
       return;
@@ -226,6 +237,7 @@ class SlabBuilder {
     } catch (const Error&) {
       out_.triangles.resize(trianglesBefore);
       out_.extra.resize(extraBefore);
+      stepped_ = false;
       if (bigBelow) ruledBand(big, bigIds, small, smallIds);
       else ruledBand(small, smallIds, big, bigIds);
       return;
@@ -292,6 +304,7 @@ class SlabBuilder {
               const std::vector<const std::vector<Vec2>*>& obstacles, const Layer& childLayer,
               const std::vector<IdLoop>& childIds, const std::vector<int>& children, bool fatherBelow) {
     const size_t extraBefore = out_.extra.size();
+    partStarts_.clear();
     auto rings = divideInto(father, fatherIds, fatherZ, obstacles, childLayer, children);
     if (!rings) return false;
     auto childPoints = [&](size_t k) -> const std::vector<Vec2>& {
@@ -311,17 +324,21 @@ class SlabBuilder {
         const IdLoop raised = copyAt(father, *ringZ);
         rings = divideInto(father, raised, *ringZ, obstacles, childLayer, children);
         if (!rings) return false;
+        partStarts_.push_back(out_.triangles.size());
         if (fatherBelow) ruledBand(father, fatherIds, father, raised);
         else ruledBand(father, raised, father, fatherIds);
       }
     }
+    allPartsStep_ = true;
     for (size_t k = 0; k < children.size(); ++k) {
+      partStarts_.push_back(out_.triangles.size());
       const Ring& part = (*rings)[k];
       const int child = children[k];
       const auto& cp = childPoints(k);
       const auto& cid = childIds[static_cast<size_t>(child)];
       if (fatherBelow) band(part.points, part.ids, cp, cid, Step::OnBigLayer, ringZ);
       else band(cp, cid, part.points, part.ids, Step::OnBigLayer, ringZ);
+      allPartsStep_ = allPartsStep_ && stepped_;
     }
     return true;
   }
@@ -367,17 +384,27 @@ class SlabBuilder {
 
   // A cap closes material below it (top) or above it; with a face estimator it is
   // lifted off the layer to where the material really ends, joined by a vertical wall,
-  // or, over a dome, rises to its summit (domeCap).
-  void cap(const Layer& layer, const std::vector<IdLoop>& ids, int index, bool top, bool withHoles) {
+  // or, over a dome, rises to its summit (domeCap). lift: the fraction of the face offset
+  // the cap is lifted by.
+  void cap(const Layer& layer, const std::vector<IdLoop>& ids, int index, bool top, bool withHoles, double lift = 1.0) {
     std::vector<int> members{index};
     if (withHoles)
       for (const int c : contour::childrenOf(layer, index)) members.push_back(c);
     contour::Region region;
     for (const int m : members) region.push_back(&layer.contours[static_cast<size_t>(m)].points);
-    const size_t extraBefore = out_.extra.size();
+    const size_t extraBefore = out_.extra.size(), trianglesBefore = out_.triangles.size();
     const FaceEstimate face = faceOf(region, layer.z, top ? 1 : -1);
-    if (members.size() == 1 && domeCap(*region[0], ids[static_cast<size_t>(index)], layer.z, top, face)) return;
-    const double h = face.offset;
+    if (lift == 1.0 && members.size() == 1 && domeCap(*region[0], ids[static_cast<size_t>(index)], layer.z, top, face)) {
+      if (!meets({trianglesBefore}, true)) return;
+      // A band leans over the summit fan: undo it, the flat cap is lowered as far as needed.
+      out_.triangles.resize(trianglesBefore);
+      out_.extra.resize(extraBefore);
+      --out_.stats.domeCaps;
+    }
+    // Without a face offset a top cap inside the stack is still lifted a little: a loop that
+    // lives in one layer only (a pit under a tilted face) may have its bottom cap on the layer.
+    const double offset = face.offset;
+    const double h = lift * (offset > 0 || !top ? offset : kMinLift * (hi_.z - lo_.z));
     std::vector<IdLoop> lifted;
     for (const int m : members)
       lifted.push_back(h > 0 ? copyAt(layer.contours[static_cast<size_t>(m)].points, layer.z + (top ? h : -h))
@@ -392,14 +419,18 @@ class SlabBuilder {
       ++out_.stats.capFailures;
       return;
     }
-    if (h > 0)
+    if (h > 0) {
       for (size_t k = 0; k < members.size(); ++k) wall(*region[k], ids[static_cast<size_t>(members[k])], lifted[k], top);
-  }
-
-  // The vertical wall from a loop on its layer to its copy lifted off it.
-  void wall(const std::vector<Vec2>& pts, const IdLoop& own, const IdLoop& lifted, bool top) {
-    if (top) ruledBand(pts, own, pts, lifted);
-    else ruledBand(pts, lifted, pts, own);
+      // A band of the slab may lean over the lifted cap (a pit in the base closing under a
+      // tilted face while the outer contour moves across it): the face is lowered towards
+      // the layer until it clears the band, but not onto it (where the other slab's cap of
+      // a one-slice pit would lie too).
+      if (lift > 1.0 / 16 && meets({trianglesBefore}, true)) {
+        out_.triangles.resize(trianglesBefore);
+        out_.extra.resize(extraBefore);
+        cap(layer, ids, index, top, withHoles, lift / 2);
+      }
+    }
   }
 
   // A cusp's tip ends in a point between the layers, which a flat cap at the mean height
@@ -436,6 +467,89 @@ class SlabBuilder {
     return true;
   }
 
+  Vec3 position(uint32_t id) {
+    if (id & kExtra) return out_.extra[id & ~kExtra];
+    if (positions_.empty())
+      for (const auto& side : {std::pair{&lo_, &loIds_}, std::pair{&hi_, &hiIds_}})
+        for (size_t c = 0; c < side.second->size(); ++c)
+          for (size_t k = 0; k < (*side.second)[c].size(); ++k) {
+            const Vec2 p = side.first->contours[c].points[k];
+            positions_[(*side.second)[c][k]] = {p.x, p.y, side.first->z};
+          }
+    return positions_.at(id);
+  }
+
+  // The slab's triangles in groups starting at `starts` (the last one runs to the end) meet
+  // one another across groups (other than along shared edges and corners,
+  // self_intersections.h), or withEarlier, one before starts[0] that shares no vertex.
+  bool meets(const std::vector<size_t>& starts, bool withEarlier) {
+    using Box = std::pair<Vec3, Vec3>;
+    auto boxOf = [&](const Triangle& t) {
+      Box b{position(t[0]), position(t[0])};
+      for (const uint32_t v : t) {
+        const Vec3 p = position(v);
+        b.first = {std::min(b.first.x, p.x), std::min(b.first.y, p.y), std::min(b.first.z, p.z)};
+        b.second = {std::max(b.second.x, p.x), std::max(b.second.y, p.y), std::max(b.second.z, p.z)};
+      }
+      return b;
+    };
+    Box box{{1e300, 1e300, 1e300}, {-1e300, -1e300, -1e300}};
+    for (size_t t = starts[0]; t < out_.triangles.size(); ++t) {
+      const Box b = boxOf(out_.triangles[t]);
+      box.first = {std::min(box.first.x, b.first.x), std::min(box.first.y, b.first.y), std::min(box.first.z, b.first.z)};
+      box.second = {std::max(box.second.x, b.second.x), std::max(box.second.y, b.second.y), std::max(box.second.z, b.second.z)};
+    }
+    auto apart = [](const Box& a, const Box& b) {
+      return a.first.x > b.second.x || b.first.x > a.second.x || a.first.y > b.second.y || b.first.y > a.second.y ||
+             a.first.z > b.second.z || b.first.z > a.second.z;
+    };
+    if (withEarlier) {
+      // A lifted cap and its walls against the few earlier faces near them, pair by pair
+      // (they share no vertex): cheaper than a local mesh for every cap.
+      std::vector<Box> added;
+      for (size_t t = starts[0]; t < out_.triangles.size(); ++t) added.push_back(boxOf(out_.triangles[t]));
+      for (size_t t = 0; t < starts[0]; ++t) {
+        const Triangle& o = out_.triangles[t];
+        const Box ob = boxOf(o);
+        if (apart(ob, box)) continue;
+        for (size_t k = 0; k < added.size(); ++k) {
+          const Triangle& n = out_.triangles[starts[0] + k];
+          if (apart(ob, added[k]) || std::find_first_of(o.begin(), o.end(), n.begin(), n.end()) != o.end()) continue;
+          if (trianglesIntersect(position(o[0]), position(o[1]), position(o[2]), position(n[0]), position(n[1]), position(n[2])))
+            return true;
+        }
+      }
+      return false;
+    }
+    // Among themselves: a local mesh, one group per part.
+    Mesh local;
+    std::vector<uint32_t> groups;
+    std::unordered_map<uint32_t, uint32_t> index;
+    auto add = [&](const Triangle& t, uint32_t group) {
+      Triangle l;
+      for (size_t k = 0; k < 3; ++k) {
+        const auto [it, fresh] = index.try_emplace(t[k], static_cast<uint32_t>(local.vertices.size()));
+        if (fresh) local.vertices.push_back(position(t[k]));
+        l[k] = it->second;
+      }
+      local.triangles.push_back(l);
+      groups.push_back(group);
+    };
+    // Among themselves, the flat faces at one height (the parts' rings on the father's
+    // layer) are triangulations of disjoint parts: one group, kept out of the exact
+    // coplanar tests along every chord.
+    std::map<double, uint32_t> flatGroup;
+    uint32_t group = 0;
+    for (size_t t = starts[0]; t < out_.triangles.size(); ++t) {
+      while (group < starts.size() && starts[group] <= t) ++group;
+      const Triangle& tri = out_.triangles[t];
+      const double z = position(tri[0]).z;
+      const bool flat = position(tri[1]).z == z && position(tri[2]).z == z;
+      add(tri, flat ? flatGroup.try_emplace(z, static_cast<uint32_t>(starts.size() + 1 + flatGroup.size())).first->second : group);
+    }
+    return !findSelfIntersections(local, 1, &groups).pairs.empty();
+  }
+
   // The fallback: the union of the event's regions as an intermediate contour at mid-height.
   bool intermediateContour(const LayerEvent& e) {
     std::vector<const std::vector<Vec2>*> loops;
@@ -463,6 +577,67 @@ class SlabBuilder {
     return ok;
   }
 
+  // A fallback for a division or merge whose children lie strictly inside the father (the
+  // cusps of one crown parting within a slice, one bulging past every straight chord):
+  // vertical walls under the father and the children and a flat ring between them, where
+  // the volume puts the face (else at mid-height). It cannot cross itself, whatever the
+  // shapes. Children and father without holes only.
+  bool ringApplies(const LayerEvent& e) const {
+    const bool fatherBelow = e.lower.size() == 1;
+    const Layer& fl = fatherBelow ? lo_ : hi_;
+    const Layer& cl = fatherBelow ? hi_ : lo_;
+    const int f = fatherBelow ? e.lower[0] : e.upper[0];
+    const auto& father = fl.contours[static_cast<size_t>(f)];
+    if (father.hole || !contour::childrenOf(fl, f).empty()) return false;
+    for (const int c : fatherBelow ? e.upper : e.lower) {
+      const auto& child = cl.contours[static_cast<size_t>(c)];
+      if (child.hole || !contour::childrenOf(cl, c).empty() || !strictlyInside(child.points, father.points)) return false;
+    }
+    return true;
+  }
+
+  bool steppedRing(const LayerEvent& e) {
+    if (!ringApplies(e)) return false;
+    const bool fatherBelow = e.lower.size() == 1;
+    const Layer& fl = fatherBelow ? lo_ : hi_;
+    const Layer& cl = fatherBelow ? hi_ : lo_;
+    const int f = fatherBelow ? e.lower[0] : e.upper[0];
+    const std::vector<int>& children = fatherBelow ? e.upper : e.lower;
+    const auto& father = fl.contours[static_cast<size_t>(f)];
+    contour::Region ring{&father.points};
+    for (const int c : children) ring.push_back(&cl.contours[static_cast<size_t>(c)].points);
+    const int direction = fatherBelow ? 1 : -1;
+    const double h = offsetOf(ring, fl.z, direction);
+    const double z = h > 0 && h < std::abs(hi_.z - lo_.z) ? fl.z + direction * h : 0.5 * (lo_.z + hi_.z);
+    const size_t trianglesBefore = out_.triangles.size(), extraBefore = out_.extra.size();
+    const IdLoop rim = copyAt(father.points, z);
+    std::vector<IdLoop> feet;
+    for (const int c : children) feet.push_back(copyAt(cl.contours[static_cast<size_t>(c)].points, z));
+    std::vector<CapLoop> loops{{&father.points, &rim}};
+    for (size_t k = 0; k < children.size(); ++k) loops.push_back({ring[k + 1], &feet[k]});
+    try {
+      const auto tris = capTriangles(loops, fatherBelow);
+      out_.triangles.insert(out_.triangles.end(), tris.begin(), tris.end());
+    } catch (const Error&) {
+      out_.triangles.resize(trianglesBefore);
+      out_.extra.resize(extraBefore);
+      return false;
+    }
+    const std::vector<IdLoop>& fIds = fatherBelow ? loIds_ : hiIds_;
+    const std::vector<IdLoop>& cIds = fatherBelow ? hiIds_ : loIds_;
+    wall(father.points, fIds[static_cast<size_t>(f)], rim, fatherBelow);
+    for (size_t k = 0; k < children.size(); ++k)
+      wall(*ring[k + 1], cIds[static_cast<size_t>(children[k])], feet[k], !fatherBelow);
+    return true;
+  }
+
+  // A vertical wall between a loop on its layer and its copy in the slab; onLower: the
+  // layer is the slab's lower one.
+  void wall(const std::vector<Vec2>& loop, const IdLoop& onLayer, const IdLoop& copy, bool onLower) {
+    if (onLower) ruledBand(loop, onLayer, loop, copy);
+    else ruledBand(loop, copy, loop, onLayer);
+  }
+
   void unresolvable(const LayerEvent& e) {
     // Last resort: close both sides flat; the surface stays closed, the slab is lost there.
     ++out_.stats.unresolved;
@@ -470,7 +645,26 @@ class SlabBuilder {
     for (const int b : e.upper) cap(hi_, hiIds_, b, false, false);
   }
 
+  // The division's bands (from `from` on) cross one another (a chord that leaves part of
+  // a child on the wrong side, a cusp bulging past it): the stepped ring replaces them where
+  // it applies, else they are kept.
+  bool replacedByRing(const LayerEvent& e, size_t from, size_t extraFrom) {
+    // Parts that all step onto their children are walls in disjoint parts: they cannot cross.
+    if (o_.forceFallback || (e.lower.size() == 1) == (e.upper.size() == 1) || partStarts_.empty() || allPartsStep_ ||
+        !ringApplies(e) || !meets(partStarts_, false))
+      return false;
+    const std::vector<Triangle> triangles(out_.triangles.begin() + static_cast<std::ptrdiff_t>(from), out_.triangles.end());
+    const std::vector<Vec3> extra(out_.extra.begin() + static_cast<std::ptrdiff_t>(extraFrom), out_.extra.end());
+    out_.triangles.resize(from);
+    out_.extra.resize(extraFrom);
+    if (steppedRing(e)) return true;
+    out_.triangles.insert(out_.triangles.end(), triangles.begin(), triangles.end());
+    out_.extra.insert(out_.extra.end(), extra.begin(), extra.end());
+    return false;
+  }
+
   void branching(const LayerEvent& e) {
+    const size_t trianglesBefore = out_.triangles.size(), extraBefore = out_.extra.size();
     bool ok = false;
     if (o_.forceFallback) {
     } else if (e.lower.size() == 1 && e.upper.size() > 1) {
@@ -483,9 +677,16 @@ class SlabBuilder {
                   e.lower, false);
     }
     else ok = pairwiseParts(e);
+    if (ok && replacedByRing(e, trianglesBefore, extraBefore)) {
+      ++out_.stats.fallbacks;
+      out_.stats.notes.push_back("fallback (stepped ring, the division's bands crossed) at z " + std::to_string(lo_.z) + "-" +
+                                 std::to_string(hi_.z) + ": " + eventName(e.kind));
+      return;
+    }
     if (ok) return;
-    const bool fell = intermediateContour(e);
-    out_.stats.notes.push_back(std::string(fell ? "fallback" : "unresolved") + " at z " + std::to_string(lo_.z) + "-" +
+    const bool nested = !o_.forceFallback && (e.lower.size() == 1) != (e.upper.size() == 1) && steppedRing(e);
+    const bool fell = nested || intermediateContour(e);
+    out_.stats.notes.push_back(std::string(nested ? "fallback (stepped ring)" : fell ? "fallback" : "unresolved") + " at z " + std::to_string(lo_.z) + "-" +
                                std::to_string(hi_.z) + ": " + eventName(e.kind) + " " + std::to_string(e.lower.size()) +
                                " -> " + std::to_string(e.upper.size()) + (lo_.contours[static_cast<size_t>(e.lower[0])].hole ? " (holes)" : ""));
     if (fell) ++out_.stats.fallbacks;
@@ -532,6 +733,10 @@ class SlabBuilder {
   const StackSurfaceOptions& o_;
   std::set<int> born_, dead_;
   std::vector<std::pair<int, int>> pairs_;  // kept overlaps (lower, upper)
+  std::unordered_map<uint32_t, Vec3> positions_;  // layer vertex id -> position, filled on demand
+  std::vector<size_t> partStarts_;  // the last division's first triangle of each part's band (and raised wall)
+  bool allPartsStep_ = false;       // ... and whether every part stepped onto its child
+  bool stepped_ = false;            // the last band() was a step (wall and ring), not a ruled band
   SlabOutput out_;
 };
 

@@ -21,11 +21,13 @@ struct Scored {
   double voxel = 0;
 };
 
-Scored reconstructPhantom(phantom::Jaw jaw, double tiltX) {
+Scored reconstructPhantom(phantom::Jaw jaw, double tiltX, int size = 256, uint64_t seed = 1) {
   testing::TempDir dir("divitor-phantom-recon");
   phantom::PhantomRequest request;
   request.exam.jaw = jaw;
   request.exam.tiltX = tiltX;
+  request.exam.size = size;
+  request.exam.seed = seed;
   request.out = dir.path();
   const phantom::PhantomReport written = phantom::writePhantom(request);
   const auto series = dicom::assembleSeries(dicom::collectFiles({written.seriesFolders.at(0)}));
@@ -81,6 +83,46 @@ TEST(PhantomReconstruction, TiltedBoxMeetsTheDistanceGoal) { expectAccuracyGoal(
 TEST(PhantomReconstruction, MandibleHasNoSelfIntersection) { expectNoSelfIntersection(reconstructPhantom(phantom::Jaw::Mandible, 0)); }
 TEST(PhantomReconstruction, TiltedBoxHasNoSelfIntersection) {
   expectNoSelfIntersection(reconstructPhantom(phantom::Jaw::Maxillary, 6));
+}
+
+// At a few tilts one slice ends a base face across a long straight gap between two
+// children (mandible −8°: the base's front under the incisors; maxillary 3°: a merge), and
+// the only clean division chord ends far outside the region around their closest points:
+// the search there took a short chord through both children (242 and 73 pairs, mean 0.20
+// and 0.31 voxel) until the strict passes also weighed the chords through that region.
+void expectAllGoals(const Scored& s) {
+  expectClosedAndClose(s);
+  expectAccuracyGoal(s);
+  expectNoSelfIntersection(s);
+}
+TEST(PhantomReconstruction, MandibleTiltedMinus8MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, -8)); }
+TEST(PhantomReconstruction, MaxillaryTilted3MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, 3)); }
+// Mandible at 4°: a molar's cusp parts from the crown bulging past every straight chord
+// (the division was unresolved, both sides capped: 352 pairs, not closed); its children lie
+// inside the father, so a stepped ring resolves it. At 4° and 6° a pit of the base lives in
+// one slice and the outer band leans over it: its lifted caps crossed the band (121 and 83
+// pairs) and are now lowered until they clear it.
+TEST(PhantomReconstruction, MandibleTilted4MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 4)); }
+TEST(PhantomReconstruction, MandibleTilted6MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 6)); }
+// Seed 2 at 6°: a one-slice pit with no face offset on either side had both caps on its
+// layer (43 non-manifold edges, 44 pairs); a top cap without a face offset is lifted a little.
+TEST(PhantomReconstruction, MandibleTilted6Seed2MeetsAllGoals) {
+  expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 6, 256, 2));
+}
+// At ±3° a cusp's division found a chord, but the two parts' bands crossed (6 and 7 pairs):
+// a division whose bands cross is replaced by the stepped ring.
+TEST(PhantomReconstruction, MandibleTilted3MeetsAllGoals) { expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 3)); }
+// Maxillary at −8° (and −3°): one base band folded in both the adaptive and the windowed
+// minimal-area tiling (3 pairs each); a few other starts on P find one that does not fold.
+TEST(PhantomReconstruction, MaxillaryTiltedMinus8MeetsAllGoals) {
+  expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, -8));
+}
+// At 512² the front strip of the tilted maxillary parts from the incisors along a 25 mm
+// gap: the strict chords of the growing regions spent the division's budget before the one
+// through the gap was weighed, and the merge was unresolved (1000+ pairs, 3 components,
+// 2-3 s); the chords through the gap now have a budget of their own (about 8 s here).
+TEST(PhantomReconstruction, MaxillaryTilted6At512MeetsAllGoals) {
+  expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, 6, 512));
 }
 
 }  // namespace
