@@ -35,16 +35,9 @@ std::vector<int> startsNear(const std::vector<Vec2>& p, const std::vector<Vec2>&
   return out;
 }
 
-}  // namespace
-
-bool bandFolds(const std::vector<Vec2>& p, const std::vector<Vec2>& q, const std::vector<BandTriangle>& triangles) {
-  return foldingPairs(p, q, triangles, 1) > 0;
-}
-
-std::vector<BandTriangle> tileBand(const std::vector<Vec2>& p, const std::vector<Vec2>& q, BandFold* fold) {
-  if (fold) *fold = BandFold::None;
-  std::vector<BandTriangle> adaptive = tileAdaptive(p, q);
-  if (p == q || !bandFolds(p, q, adaptive)) return adaptive;  // a wall under a simple loop cannot fold
+// The minimal-area band from the nearest start, else from a few other starts on P where it
+// folds; folds (optional) receives whether the band returned folds.
+std::vector<BandTriangle> minimalArea(const std::vector<Vec2>& p, const std::vector<Vec2>& q, bool* foldsOut) {
   const BandPath path = optimalPath(p, 0.0, q, 1.0, startsNear(p, q));
   std::vector<BandTriangle> optimal = bandTriangles(path, static_cast<int>(p.size()), static_cast<int>(q.size()));
   bool folds = bandFolds(p, q, optimal);
@@ -65,8 +58,26 @@ std::vector<BandTriangle> tileBand(const std::vector<Vec2>& p, const std::vector
       folds = false;
     }
   }
+  if (foldsOut) *foldsOut = folds;
+  return optimal;
+}
+
+}  // namespace
+
+bool bandFolds(const std::vector<Vec2>& p, const std::vector<Vec2>& q, const std::vector<BandTriangle>& triangles) {
+  return foldingPairs(p, q, triangles, 1) > 0;
+}
+
+std::vector<BandTriangle> tileBand(const std::vector<Vec2>& p, const std::vector<Vec2>& q, BandFold* fold) {
+  if (fold) *fold = BandFold::None;
+  std::vector<BandTriangle> adaptive = tileAdaptive(p, q);
+  if (p == q || !bandFolds(p, q, adaptive)) return adaptive;  // a wall under a simple loop cannot fold
+  bool folds = true;
+  std::vector<BandTriangle> optimal = minimalArea(p, q, &folds);
   if (fold) *fold = folds ? BandFold::Kept : BandFold::Retiled;
   return folds ? adaptive : optimal;
 }
+
+std::vector<BandTriangle> tileMinimalArea(const std::vector<Vec2>& p, const std::vector<Vec2>& q) { return minimalArea(p, q, nullptr); }
 
 }  // namespace divitor::surface

@@ -21,4 +21,9 @@ enum class BandFold { None, Retiled, Kept };  // Kept: the minimal-area band fol
 //      minimal-area band does not. fold (optional) receives which happened.
 std::vector<BandTriangle> tileBand(const std::vector<Vec2>& p, const std::vector<Vec2>& q, BandFold* fold = nullptr);
 
+// The minimal-area band (from the first start on P whose band does not fold, else the
+// first): for an adaptive band that does not fold on itself but lags across another
+// loop's band of the slab. @pre as tileAdaptive.
+std::vector<BandTriangle> tileMinimalArea(const std::vector<Vec2>& p, const std::vector<Vec2>& q);
+
 }  // namespace divitor::surface

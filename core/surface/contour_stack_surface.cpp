@@ -137,6 +137,7 @@ class SlabBuilder {
     // Caps last: a cap lifted off its layer is checked against the slab's bands (cap()).
     for (const auto& e : events)
       if (e.kind != EventKind::Birth && e.kind != EventKind::Death) handle(e);
+    relieveLeaningBands();
     for (const auto& e : events)
       if (e.kind == EventKind::Birth || e.kind == EventKind::Death) handle(e);
     return std::move(out_);
@@ -700,7 +701,9 @@ class SlabBuilder {
         ++s.oneToOne;
         const size_t a = static_cast<size_t>(e.lower[0]), b = static_cast<size_t>(e.upper[0]);
         const bool holes = !contour::childrenOf(lo_, e.lower[0]).empty() || !contour::childrenOf(hi_, e.upper[0]).empty();
+        const size_t from = out_.triangles.size();
         band(lo_.contours[a].points, loIds_[a], hi_.contours[b].points, hiIds_[b], holes ? Step::None : Step::MidHeight);
+        if (!stepped_) plainBands_.push_back({from, out_.triangles.size(), a, b});
         return;
       }
       case EventKind::Birth: {
@@ -726,6 +729,102 @@ class SlabBuilder {
     branching(e);
   }
 
+  // Triangles [from, to) of out_.triangles that meet a triangle outside that range sharing
+  // no vertex with it; leaningOnly: only the range's triangles with an edge between the
+  // layers longer than kLeanRatio slabs are tested.
+  bool rangeMeetsOthers(size_t from, size_t to, bool leaningOnly) {
+    constexpr double kLeanRatio = 4;
+    const double lean2 = std::pow(kLeanRatio * (hi_.z - lo_.z), 2);
+    using Box = std::pair<Vec3, Vec3>;
+    auto boxOf = [&](const Triangle& t) {
+      Box b{position(t[0]), position(t[0])};
+      for (const uint32_t v : t) {
+        const Vec3 p = position(v);
+        b.first = {std::min(b.first.x, p.x), std::min(b.first.y, p.y), std::min(b.first.z, p.z)};
+        b.second = {std::max(b.second.x, p.x), std::max(b.second.y, p.y), std::max(b.second.z, p.z)};
+      }
+      return b;
+    };
+    auto apart = [](const Box& a, const Box& b) {
+      return a.second.x < b.first.x || b.second.x < a.first.x || a.second.y < b.first.y || b.second.y < a.first.y ||
+             a.second.z < b.first.z || b.second.z < a.first.z;
+    };
+    std::vector<size_t> tested;
+    for (size_t t = from; t < to; ++t) {
+      if (leaningOnly) {
+        bool leans = false;
+        for (size_t k = 0; k < 3 && !leans; ++k) {
+          const Vec3 p = position(out_.triangles[t][k]), q = position(out_.triangles[t][(k + 1) % 3]);
+          leans = p.z != q.z && (p.x - q.x) * (p.x - q.x) + (p.y - q.y) * (p.y - q.y) > lean2;
+        }
+        if (!leans) continue;
+      }
+      tested.push_back(t);
+    }
+    if (tested.empty()) return false;
+    std::vector<Box> boxes;
+    Box all = boxOf(out_.triangles[tested[0]]);
+    for (const size_t t : tested) {
+      boxes.push_back(boxOf(out_.triangles[t]));
+      all.first = {std::min(all.first.x, boxes.back().first.x), std::min(all.first.y, boxes.back().first.y), all.first.z};
+      all.second = {std::max(all.second.x, boxes.back().second.x), std::max(all.second.y, boxes.back().second.y), all.second.z};
+    }
+    all.first.z = lo_.z;
+    all.second.z = hi_.z;
+    for (size_t o = 0; o < out_.triangles.size(); ++o) {
+      if (o >= from && o < to) continue;
+      const Triangle& ot = out_.triangles[o];
+      const Box ob = boxOf(ot);
+      if (apart(ob, all)) continue;
+      for (size_t k = 0; k < tested.size(); ++k) {
+        const Triangle& n = out_.triangles[tested[k]];
+        if (apart(ob, boxes[k]) || std::find_first_of(ot.begin(), ot.end(), n.begin(), n.end()) != ot.end()) continue;
+        if (trianglesIntersect(position(ot[0]), position(ot[1]), position(ot[2]), position(n[0]), position(n[1]), position(n[2])))
+          return true;
+      }
+    }
+    return false;
+  }
+
+  // An adaptive band that does not fold on itself may still lag across a pocket of its
+  // upper loop and lean over another loop's band (a knob beside a strip of base that grows
+  // under a tilted face): where a leaning triangle of a one-to-one band meets another
+  // triangle of the slab, the band is tiled again by minimal area, kept if none of its
+  // triangles meets one.
+  void relieveLeaningBands() {
+    for (auto it = plainBands_.rbegin(); it != plainBands_.rend(); ++it) {
+      const PlainBand& pb = *it;
+      if (pb.to == pb.from || !rangeMeetsOthers(pb.from, pb.to, true)) continue;
+      const auto& p = lo_.contours[pb.lower].points;
+      const auto& q = hi_.contours[pb.upper].points;
+      const std::vector<BandTriangle> tiled = tileMinimalArea(p, q);
+      const std::vector<Triangle> old(out_.triangles.begin() + static_cast<std::ptrdiff_t>(pb.from),
+                                      out_.triangles.begin() + static_cast<std::ptrdiff_t>(pb.to));
+      const std::vector<Triangle> after(out_.triangles.begin() + static_cast<std::ptrdiff_t>(pb.to), out_.triangles.end());
+      out_.triangles.resize(pb.from);
+      const int m = static_cast<int>(p.size());
+      for (const auto& t : tiled) {
+        Triangle tri;
+        for (size_t k = 0; k < 3; ++k)
+          tri[k] = t[k] < m ? loIds_[pb.lower][static_cast<size_t>(t[k])] : hiIds_[pb.upper][static_cast<size_t>(t[k] - m)];
+        out_.triangles.push_back(tri);
+      }
+      const size_t to = out_.triangles.size();
+      out_.triangles.insert(out_.triangles.end(), after.begin(), after.end());
+      if (!rangeMeetsOthers(pb.from, to, false)) {
+        ++out_.stats.retiledBands;
+        continue;
+      }
+      out_.triangles.resize(pb.from);  // no better: the adaptive band back
+      out_.triangles.insert(out_.triangles.end(), old.begin(), old.end());
+      out_.triangles.insert(out_.triangles.end(), after.begin(), after.end());
+    }
+  }
+
+  struct PlainBand {
+    size_t from, to, lower, upper;  // triangles [from, to), the loops' indices
+  };
+
   const Layer& lo_;
   const Layer& hi_;
   const std::vector<IdLoop>& loIds_;
@@ -736,6 +835,7 @@ class SlabBuilder {
   std::unordered_map<uint32_t, Vec3> positions_;  // layer vertex id -> position, filled on demand
   std::vector<size_t> partStarts_;  // the last division's first triangle of each part's band (and raised wall)
   bool allPartsStep_ = false;       // ... and whether every part stepped onto its child
+  std::vector<PlainBand> plainBands_;  // one-to-one ruled bands, in order
   bool stepped_ = false;            // the last band() was a step (wall and ring), not a ruled band
   SlabOutput out_;
 };

@@ -97,6 +97,85 @@ std::pair<IndexLoop, IndexLoop> cutLoop(const IndexLoop& loop, int a, int b, std
   return {first, second};
 }
 
+std::pair<IndexLoop, IndexLoop> cutLoopVia(const IndexLoop& loop, int a, int b, Vec2 bend, std::vector<Vec2>& points,
+                                           double spacing) {
+  const int n = static_cast<int>(loop.size());
+  const Vec2 pa = points[static_cast<size_t>(loop[static_cast<size_t>(a)])];
+  const Vec2 pb = points[static_cast<size_t>(loop[static_cast<size_t>(b)])];
+  std::vector<int> chord;  // interior cut points from a to b, the bend among them
+  const int s1 = std::max(1, static_cast<int>(std::lround(norm(bend - pa) / spacing)));
+  for (int s = 1; s <= s1; ++s) {
+    chord.push_back(static_cast<int>(points.size()));
+    points.push_back(pa + (bend - pa) * (static_cast<double>(s) / s1));
+  }
+  const int s2 = std::max(1, static_cast<int>(std::lround(norm(pb - bend) / spacing)));
+  for (int s = 1; s < s2; ++s) {
+    chord.push_back(static_cast<int>(points.size()));
+    points.push_back(bend + (pb - bend) * (static_cast<double>(s) / s2));
+  }
+  IndexLoop first, second;
+  for (int k = a;; k = (k + 1) % n) {
+    first.push_back(loop[static_cast<size_t>(k)]);
+    if (k == b) break;
+  }
+  first.insert(first.end(), chord.rbegin(), chord.rend());
+  for (int k = b;; k = (k + 1) % n) {
+    second.push_back(loop[static_cast<size_t>(k)]);
+    if (k == a) break;
+  }
+  second.insert(second.end(), chord.begin(), chord.end());
+  return {first, second};
+}
+
+bool legClear(const std::vector<Vec2>& poly, int i, Vec2 bend, const std::vector<const std::vector<Vec2>*>& obstacles,
+              const std::vector<int>& children, const ChildRegions& regions, double margin) {
+  const Vec2 a = poly[static_cast<size_t>(i)];
+  const double len = norm(bend - a);
+  if (len <= 4 * margin || grazesAt(poly, i, bend)) return false;
+  if (crossesLoop(poly, a, bend, i, -1)) return false;
+  for (const auto* o : obstacles)
+    if (crossesLoop(*o, a, bend, -1, -1)) return false;
+  const Vec2 a2 = a + (bend - a) * (2 * margin / len);
+  for (const int c : children)
+    for (const auto* loop : regions[static_cast<size_t>(c)])
+      if (crossesLoop(*loop, a2, bend, -1, -1)) return false;
+  return true;
+}
+
+std::optional<SeparatingCut> trySeparatingBentCut(const IndexLoop& piece, int a, int b, Vec2 bend, std::vector<Vec2>& points,
+                                                  const std::vector<int>& children, const ChildRegions& regions,
+                                                  double chordSpacing, double lineSpacing, double strayWidth,
+                                                  CutBudget* budget, const std::vector<double>* whole) {
+  const int n = static_cast<int>(piece.size());
+  const int gap = std::abs(a - b);
+  if (a == b || std::min(gap, n - gap) < 2) return std::nullopt;
+  const std::vector<Vec2> poly = pointsOf(piece, points);
+  const Vec2 pa = poly[static_cast<size_t>(a)], pb = poly[static_cast<size_t>(b)];
+  // The legs must not cross each other's side: a turn of at least the needle angle at the bend.
+  if (std::abs(cross(pa - bend, pb - bend)) < 0.09 * norm(pa - bend) * norm(pb - bend) && dot(pa - bend, pb - bend) > 0)
+    return std::nullopt;
+  if (budget && !budget->take(strayWidth)) return std::nullopt;
+  const size_t before = points.size();
+  auto [first, second] = cutLoopVia(piece, a, b, bend, points, chordSpacing);
+  const std::vector<std::vector<Vec2>> parts{pointsOf(first, points), pointsOf(second, points)};
+  std::vector<const contour::ScanLines*> childScans;
+  for (const int c : children) childScans.push_back(&regions.scans[static_cast<size_t>(c)]);
+  std::vector<double> stray;
+  const std::vector<int> side = partOfChildren(parts, childScans, lineSpacing, &stray, whole);
+  const double allowed = (norm(pa - bend) + norm(pb - bend)) * std::max(strayWidth, 1e-6 * lineSpacing);
+  SeparatingCut cut{std::move(first), std::move(second), {}, {}};
+  for (size_t c = 0; c < children.size(); ++c) {
+    if (side[c] == 0) cut.firstChildren.push_back(children[c]);
+    else if (side[c] == 1) cut.secondChildren.push_back(children[c]);
+  }
+  if (std::any_of(stray.begin(), stray.end(), [&](double s) { return s > allowed; }) || cut.firstChildren.empty() ||
+      cut.secondChildren.empty() || cut.firstChildren.size() + cut.secondChildren.size() != children.size()) {
+    points.resize(before);
+    return std::nullopt;
+  }
+  return cut;
+}
+
 std::vector<Vec2> pointsOf(const IndexLoop& loop, const std::vector<Vec2>& points) {
   std::vector<Vec2> out;
   out.reserve(loop.size());

@@ -26,6 +26,10 @@ std::pair<IndexLoop, IndexLoop> cutLoop(const IndexLoop& loop, int a, int b, std
 
 std::vector<Vec2> pointsOf(const IndexLoop& loop, const std::vector<Vec2>& points);
 
+// As cutLoop, the cut running from a through the interior point `bend` to b (a bent cut).
+std::pair<IndexLoop, IndexLoop> cutLoopVia(const IndexLoop& loop, int a, int b, Vec2 bend, std::vector<Vec2>& points,
+                                           double spacing);
+
 // A division's children: regions (an outer loop with its holes, even-odd) and their scan
 // lines, computed once for the thousands of cuts one division weighs against them.
 struct ChildRegions {
@@ -90,6 +94,22 @@ std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int
 // The stray widths tried in turn: a chord clear of every child, one that cuts at most a
 // scanline-wide sliver off a child, any separating chord.
 std::vector<double> strayWidths(double lineSpacing);
+
+// A bent cut a → bend → b of `piece` (bend strictly inside it): where the gap between two
+// children bends, no straight chord separates them without cutting a child. The two legs
+// (checked by legClear) must stay inside the piece, cross no obstacle and no child's
+// boundary (but near their ends on the piece); the cut must leave no more than the cut's length × strayWidth of a child on
+// the wrong side; otherwise as trySeparatingCut.
+std::optional<SeparatingCut> trySeparatingBentCut(const IndexLoop& piece, int a, int b, Vec2 bend, std::vector<Vec2>& points,
+                                                  const std::vector<int>& children, const ChildRegions& regions,
+                                                  double chordSpacing, double lineSpacing, double strayWidth,
+                                                  CutBudget* budget, const std::vector<double>* whole);
+
+// Whether the leg from piece point i to the interior point `bend` may be part of a bent
+// cut: inside the piece and off its edges at i, across no obstacle nor child boundary
+// (but within 2·margin of the piece).
+bool legClear(const std::vector<Vec2>& poly, int i, Vec2 bend, const std::vector<const std::vector<Vec2>*>& obstacles,
+              const std::vector<int>& children, const ChildRegions& regions, double margin);
 
 // The result of a division: the father split into one part per child.
 struct Division {

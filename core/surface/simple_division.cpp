@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "core/contour/medial_axis.h"
+
 namespace divitor::surface {
 
 namespace {
@@ -54,6 +56,76 @@ Chords chordsThrough(const std::vector<Vec2>& poly, Vec2 mid, double gap, double
   return chords;
 }
 
+// Where the gap between children a and b bends (a strip of base beside the arch whose
+// gap to it turns along the arch), a cut bent once inside the gap: bends at the middles
+// of the narrowest places of the gap, legs to the piece points nearest each bend that see
+// it without crossing a child, the pair that puts the two sides of the gap in different
+// parts (a point-in-polygon test before the overlap areas), shortest first.
+std::optional<SeparatingCut> bentCut(const IndexLoop& piece, std::vector<Vec2>& points,
+                                     const std::vector<const std::vector<Vec2>*>& obstacles, int ca, int cb,
+                                     const std::vector<int>& children, const ChildRegions& regions, const DivisionOptions& o,
+                                     double strayWidth, CutBudget* budget) {
+  constexpr size_t kBends = 32, kLegs = 16;
+  const std::vector<Vec2> poly = pointsOf(piece, points);
+  const double width = 2 * o.chordSpacing;  // widest gap whose middle is a bend
+  struct Bend {
+    double width;
+    Vec2 at, sideA, sideB;  // the middle, and a point just inside each child
+  };
+  std::vector<Bend> bends;
+  for (const auto& [from, to] : {std::pair{ca, cb}, std::pair{cb, ca}}) {
+    const auto& near = *regions[static_cast<size_t>(from)][0];
+    const std::vector<std::vector<Vec2>> far{*regions[static_cast<size_t>(to)][0]};
+    for (const Vec2 v : near) {
+      Vec2 w;
+      const double d = contour::distanceToLoops(far, v, &w);
+      if (d > width || d < 1e-6) continue;
+      const Vec2 m = (v + w) * 0.5;
+      if (!contour::insideLoop(poly, m) || contour::distanceToLoops({poly}, m) < o.chordSpacing / 2) continue;
+      const Vec2 inV = v + (v - m) * 0.5, inW = w + (w - m) * 0.5;
+      bends.push_back({d, m, from == ca ? inV : inW, from == ca ? inW : inV});
+    }
+  }
+  std::sort(bends.begin(), bends.end(), [](const Bend& x, const Bend& y) { return x.width < y.width; });
+  if (bends.size() > kBends) {  // every stride-th by width, the narrowest first
+    std::vector<Bend> kept;
+    const double stride = static_cast<double>(bends.size()) / kBends;
+    for (size_t k = 0; k < kBends; ++k) kept.push_back(bends[static_cast<size_t>(static_cast<double>(k) * stride)]);
+    bends = std::move(kept);
+  }
+  std::vector<double> whole;
+  for (const Bend& bend : bends) {
+    std::vector<std::pair<double, int>> legs;
+    for (size_t i = 0; i < poly.size(); ++i) legs.push_back({norm(poly[i] - bend.at), static_cast<int>(i)});
+    std::sort(legs.begin(), legs.end());
+    std::vector<std::pair<double, int>> clear;
+    for (const auto& [d, i] : legs) {
+      if (clear.size() >= kLegs) break;
+      if (legClear(poly, i, bend.at, obstacles, children, regions, o.lineSpacing)) clear.push_back({d, i});
+    }
+    std::vector<std::pair<double, std::pair<int, int>>> pairs;
+    for (size_t x = 0; x < clear.size(); ++x)
+      for (size_t y = x + 1; y < clear.size(); ++y) {
+        int a = clear[x].second, b = clear[y].second;
+        if (a > b) std::swap(a, b);
+        // [a..b] closed by the bend: one side of the gap in it, the other not.
+        std::vector<Vec2> part(poly.begin() + a, poly.begin() + b + 1);
+        part.push_back(bend.at);
+        if (contour::insideLoop(part, bend.sideA) == contour::insideLoop(part, bend.sideB)) continue;
+        pairs.push_back({clear[x].first + clear[y].first, {a, b}});
+      }
+    std::sort(pairs.begin(), pairs.end());
+    for (const auto& [len, ab] : pairs) {
+      if (budget && budget->exhausted(strayWidth)) return std::nullopt;
+      if (whole.empty()) whole = pieceOverlaps(piece, points, children, regions, o.lineSpacing);
+      if (auto cut = trySeparatingBentCut(piece, ab.first, ab.second, bend.at, points, children, regions,
+                                          o.chordSpacing, o.lineSpacing, strayWidth, budget, &whole))
+        return cut;
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::vector<Vec2>& points,
@@ -99,6 +171,8 @@ std::optional<SeparatingCut> cutNearClosestPoints(const IndexLoop& piece, std::v
     if (auto cut = tryChords(chordsWithin(poly, inRoi), budget)) return cut;
     if (!budget || !budget->exhausted(strayWidth)) weighed = radius;
   }
+  if (CutBudget::strictPass(strayWidth) && (!budget || !budget->exhausted(strayWidth)))
+    if (auto cut = bentCut(piece, points, obstacles, ca, cb, children, regions, o, strayWidth, budget)) return cut;
   // Once, in the sliver pass (it takes the clean chords too): each chord through the gap
   // costs O(n) tests, and on a long father thousands pass through it without separating.
   if (!throughGap || !CutBudget::strictPass(strayWidth) || strayWidth <= 0) return std::nullopt;

@@ -21,11 +21,12 @@ struct Scored {
   double voxel = 0;
 };
 
-Scored reconstructPhantom(phantom::Jaw jaw, double tiltX, int size = 256, uint64_t seed = 1) {
+Scored reconstructPhantom(phantom::Jaw jaw, double tiltX, int size = 256, uint64_t seed = 1, double tiltY = 0) {
   testing::TempDir dir("divitor-phantom-recon");
   phantom::PhantomRequest request;
   request.exam.jaw = jaw;
   request.exam.tiltX = tiltX;
+  request.exam.tiltY = tiltY;
   request.exam.size = size;
   request.exam.seed = seed;
   request.out = dir.path();
@@ -116,6 +117,18 @@ TEST(PhantomReconstruction, MandibleTilted3MeetsAllGoals) { expectAllGoals(recon
 // minimal-area tiling (3 pairs each); a few other starts on P find one that does not fold.
 TEST(PhantomReconstruction, MaxillaryTiltedMinus8MeetsAllGoals) {
   expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, -8));
+}
+// Maxillary tilted ±6° about y: beside the arch a strip of base parts from it along a gap
+// that runs up the strip and turns along the arch, and merges back within one slice; no
+// straight chord separates them, the last pass cut the strip across (48 pairs at −6°). A
+// cut bent once in the gap separates them. At +6° also the outer band, growing the strip
+// by a long pocket, lagged across a knob's band beside it without folding on itself (36
+// pairs); it is tiled again by minimal area.
+TEST(PhantomReconstruction, MaxillaryTiltedYMinus6MeetsAllGoals) {
+  expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, 0, 256, 1, -6));
+}
+TEST(PhantomReconstruction, MaxillaryTiltedY6MeetsAllGoals) {
+  expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, 0, 256, 1, 6));
 }
 // At 512² the front strip of the tilted maxillary parts from the incisors along a 25 mm
 // gap: the strict chords of the growing regions spent the division's budget before the one
