@@ -480,30 +480,32 @@ class SlabBuilder {
     return positions_.at(id);
   }
 
+  // A triangle's bounding box (slab positions); two boxes that cannot touch.
+  using Box = std::pair<Vec3, Vec3>;
+  Box boxOf(const Triangle& t) {
+    Box b{position(t[0]), position(t[0])};
+    for (const uint32_t v : t) {
+      const Vec3 p = position(v);
+      b.first = {std::min(b.first.x, p.x), std::min(b.first.y, p.y), std::min(b.first.z, p.z)};
+      b.second = {std::max(b.second.x, p.x), std::max(b.second.y, p.y), std::max(b.second.z, p.z)};
+    }
+    return b;
+  }
+  static bool apart(const Box& a, const Box& b) {
+    return a.second.x < b.first.x || b.second.x < a.first.x || a.second.y < b.first.y || b.second.y < a.first.y ||
+           a.second.z < b.first.z || b.second.z < a.first.z;
+  }
+
   // The slab's triangles in groups starting at `starts` (the last one runs to the end) meet
   // one another across groups (other than along shared edges and corners,
   // self_intersections.h), or withEarlier, one before starts[0] that shares no vertex.
   bool meets(const std::vector<size_t>& starts, bool withEarlier) {
-    using Box = std::pair<Vec3, Vec3>;
-    auto boxOf = [&](const Triangle& t) {
-      Box b{position(t[0]), position(t[0])};
-      for (const uint32_t v : t) {
-        const Vec3 p = position(v);
-        b.first = {std::min(b.first.x, p.x), std::min(b.first.y, p.y), std::min(b.first.z, p.z)};
-        b.second = {std::max(b.second.x, p.x), std::max(b.second.y, p.y), std::max(b.second.z, p.z)};
-      }
-      return b;
-    };
     Box box{{1e300, 1e300, 1e300}, {-1e300, -1e300, -1e300}};
     for (size_t t = starts[0]; t < out_.triangles.size(); ++t) {
       const Box b = boxOf(out_.triangles[t]);
       box.first = {std::min(box.first.x, b.first.x), std::min(box.first.y, b.first.y), std::min(box.first.z, b.first.z)};
       box.second = {std::max(box.second.x, b.second.x), std::max(box.second.y, b.second.y), std::max(box.second.z, b.second.z)};
     }
-    auto apart = [](const Box& a, const Box& b) {
-      return a.first.x > b.second.x || b.first.x > a.second.x || a.first.y > b.second.y || b.first.y > a.second.y ||
-             a.first.z > b.second.z || b.first.z > a.second.z;
-    };
     if (withEarlier) {
       // A lifted cap and its walls against the few earlier faces near them, pair by pair
       // (they share no vertex): cheaper than a local mesh for every cap.
@@ -735,20 +737,6 @@ class SlabBuilder {
   bool rangeMeetsOthers(size_t from, size_t to, bool leaningOnly) {
     constexpr double kLeanRatio = 4;
     const double lean2 = std::pow(kLeanRatio * (hi_.z - lo_.z), 2);
-    using Box = std::pair<Vec3, Vec3>;
-    auto boxOf = [&](const Triangle& t) {
-      Box b{position(t[0]), position(t[0])};
-      for (const uint32_t v : t) {
-        const Vec3 p = position(v);
-        b.first = {std::min(b.first.x, p.x), std::min(b.first.y, p.y), std::min(b.first.z, p.z)};
-        b.second = {std::max(b.second.x, p.x), std::max(b.second.y, p.y), std::max(b.second.z, p.z)};
-      }
-      return b;
-    };
-    auto apart = [](const Box& a, const Box& b) {
-      return a.second.x < b.first.x || b.second.x < a.first.x || a.second.y < b.first.y || b.second.y < a.first.y ||
-             a.second.z < b.first.z || b.second.z < a.first.z;
-    };
     std::vector<size_t> tested;
     for (size_t t = from; t < to; ++t) {
       if (leaningOnly) {

@@ -73,15 +73,25 @@ bool chordInside(const std::vector<Vec2>& loop, int i, int j, const std::vector<
   return true;
 }
 
-std::pair<IndexLoop, IndexLoop> cutLoop(const IndexLoop& loop, int a, int b, std::vector<Vec2>& points, double spacing) {
+namespace {
+
+// Splits `loop` at positions a and b along the polyline a → corners → b, subdivided at about
+// `spacing`; the new points are appended to `points` (the corners among them).
+std::pair<IndexLoop, IndexLoop> cutAlong(const IndexLoop& loop, int a, int b, const std::vector<Vec2>& corners,
+                                         std::vector<Vec2>& points, double spacing) {
   const int n = static_cast<int>(loop.size());
-  const Vec2 pa = points[static_cast<size_t>(loop[static_cast<size_t>(a)])];
-  const Vec2 pb = points[static_cast<size_t>(loop[static_cast<size_t>(b)])];
-  const int steps = std::max(1, static_cast<int>(std::lround(norm(pb - pa) / spacing)));
-  std::vector<int> chord;  // interior chord points from a to b
-  for (int s = 1; s < steps; ++s) {
-    chord.push_back(static_cast<int>(points.size()));
-    points.push_back(pa + (pb - pa) * (static_cast<double>(s) / steps));
+  std::vector<Vec2> path{points[static_cast<size_t>(loop[static_cast<size_t>(a)])]};
+  path.insert(path.end(), corners.begin(), corners.end());
+  path.push_back(points[static_cast<size_t>(loop[static_cast<size_t>(b)])]);
+  std::vector<int> chord;  // interior cut points from a to b
+  for (size_t leg = 0; leg + 1 < path.size(); ++leg) {
+    const Vec2 p = path[leg], q = path[leg + 1];
+    const int steps = std::max(1, static_cast<int>(std::lround(norm(q - p) / spacing)));
+    const int last = leg + 2 < path.size() ? steps : steps - 1;  // a corner is a cut point, b is not
+    for (int s = 1; s <= last; ++s) {
+      chord.push_back(static_cast<int>(points.size()));
+      points.push_back(p + (q - p) * (static_cast<double>(s) / steps));
+    }
   }
   IndexLoop first, second;
   for (int k = a;; k = (k + 1) % n) {
@@ -97,34 +107,48 @@ std::pair<IndexLoop, IndexLoop> cutLoop(const IndexLoop& loop, int a, int b, std
   return {first, second};
 }
 
+// Positions a and b of the piece leave at least one point between them on either side.
+bool splittable(const IndexLoop& piece, int a, int b) {
+  const int n = static_cast<int>(piece.size()), gap = std::abs(a - b);
+  return a != b && std::min(gap, n - gap) >= 2;
+}
+
+// The cut into `parts` separates the children: each lies in one part but for at most
+// cutLength × strayWidth of its area, and both parts hold some; else nullopt, with the
+// cut's new points (from `before` on) taken back off `points`.
+std::optional<SeparatingCut> separatingOrNone(std::pair<IndexLoop, IndexLoop> parts, std::vector<Vec2>& points, size_t before,
+                                              const std::vector<int>& children, const ChildRegions& regions,
+                                              double lineSpacing, double strayWidth, double cutLength,
+                                              const std::vector<double>* whole) {
+  auto& [first, second] = parts;
+  const std::vector<std::vector<Vec2>> loops{pointsOf(first, points), pointsOf(second, points)};
+  std::vector<const contour::ScanLines*> childScans;
+  for (const int c : children) childScans.push_back(&regions.scans[static_cast<size_t>(c)]);
+  std::vector<double> stray;
+  const std::vector<int> side = partOfChildren(loops, childScans, lineSpacing, &stray, whole);
+  const double allowed = cutLength * std::max(strayWidth, 1e-6 * lineSpacing);
+  SeparatingCut cut{std::move(first), std::move(second), {}, {}};
+  for (size_t c = 0; c < children.size(); ++c) {
+    if (side[c] == 0) cut.firstChildren.push_back(children[c]);
+    else if (side[c] == 1) cut.secondChildren.push_back(children[c]);
+  }
+  if (std::any_of(stray.begin(), stray.end(), [&](double s) { return s > allowed; }) || cut.firstChildren.empty() ||
+      cut.secondChildren.empty() || cut.firstChildren.size() + cut.secondChildren.size() != children.size()) {
+    points.resize(before);
+    return std::nullopt;
+  }
+  return cut;
+}
+
+}  // namespace
+
+std::pair<IndexLoop, IndexLoop> cutLoop(const IndexLoop& loop, int a, int b, std::vector<Vec2>& points, double spacing) {
+  return cutAlong(loop, a, b, {}, points, spacing);
+}
+
 std::pair<IndexLoop, IndexLoop> cutLoopVia(const IndexLoop& loop, int a, int b, Vec2 bend, std::vector<Vec2>& points,
                                            double spacing) {
-  const int n = static_cast<int>(loop.size());
-  const Vec2 pa = points[static_cast<size_t>(loop[static_cast<size_t>(a)])];
-  const Vec2 pb = points[static_cast<size_t>(loop[static_cast<size_t>(b)])];
-  std::vector<int> chord;  // interior cut points from a to b, the bend among them
-  const int s1 = std::max(1, static_cast<int>(std::lround(norm(bend - pa) / spacing)));
-  for (int s = 1; s <= s1; ++s) {
-    chord.push_back(static_cast<int>(points.size()));
-    points.push_back(pa + (bend - pa) * (static_cast<double>(s) / s1));
-  }
-  const int s2 = std::max(1, static_cast<int>(std::lround(norm(pb - bend) / spacing)));
-  for (int s = 1; s < s2; ++s) {
-    chord.push_back(static_cast<int>(points.size()));
-    points.push_back(bend + (pb - bend) * (static_cast<double>(s) / s2));
-  }
-  IndexLoop first, second;
-  for (int k = a;; k = (k + 1) % n) {
-    first.push_back(loop[static_cast<size_t>(k)]);
-    if (k == b) break;
-  }
-  first.insert(first.end(), chord.rbegin(), chord.rend());
-  for (int k = b;; k = (k + 1) % n) {
-    second.push_back(loop[static_cast<size_t>(k)]);
-    if (k == a) break;
-  }
-  second.insert(second.end(), chord.begin(), chord.end());
-  return {first, second};
+  return cutAlong(loop, a, b, {bend}, points, spacing);
 }
 
 bool legClear(const std::vector<Vec2>& poly, int i, Vec2 bend, const std::vector<const std::vector<Vec2>*>& obstacles,
@@ -146,9 +170,7 @@ std::optional<SeparatingCut> trySeparatingBentCut(const IndexLoop& piece, int a,
                                                   const std::vector<int>& children, const ChildRegions& regions,
                                                   double chordSpacing, double lineSpacing, double strayWidth,
                                                   CutBudget* budget, const std::vector<double>* whole) {
-  const int n = static_cast<int>(piece.size());
-  const int gap = std::abs(a - b);
-  if (a == b || std::min(gap, n - gap) < 2) return std::nullopt;
+  if (!splittable(piece, a, b)) return std::nullopt;
   const std::vector<Vec2> poly = pointsOf(piece, points);
   const Vec2 pa = poly[static_cast<size_t>(a)], pb = poly[static_cast<size_t>(b)];
   // The legs must not cross each other's side: a turn of at least the needle angle at the bend.
@@ -156,24 +178,8 @@ std::optional<SeparatingCut> trySeparatingBentCut(const IndexLoop& piece, int a,
     return std::nullopt;
   if (budget && !budget->take(strayWidth)) return std::nullopt;
   const size_t before = points.size();
-  auto [first, second] = cutLoopVia(piece, a, b, bend, points, chordSpacing);
-  const std::vector<std::vector<Vec2>> parts{pointsOf(first, points), pointsOf(second, points)};
-  std::vector<const contour::ScanLines*> childScans;
-  for (const int c : children) childScans.push_back(&regions.scans[static_cast<size_t>(c)]);
-  std::vector<double> stray;
-  const std::vector<int> side = partOfChildren(parts, childScans, lineSpacing, &stray, whole);
-  const double allowed = (norm(pa - bend) + norm(pb - bend)) * std::max(strayWidth, 1e-6 * lineSpacing);
-  SeparatingCut cut{std::move(first), std::move(second), {}, {}};
-  for (size_t c = 0; c < children.size(); ++c) {
-    if (side[c] == 0) cut.firstChildren.push_back(children[c]);
-    else if (side[c] == 1) cut.secondChildren.push_back(children[c]);
-  }
-  if (std::any_of(stray.begin(), stray.end(), [&](double s) { return s > allowed; }) || cut.firstChildren.empty() ||
-      cut.secondChildren.empty() || cut.firstChildren.size() + cut.secondChildren.size() != children.size()) {
-    points.resize(before);
-    return std::nullopt;
-  }
-  return cut;
+  return separatingOrNone(cutLoopVia(piece, a, b, bend, points, chordSpacing), points, before, children, regions,
+                          lineSpacing, strayWidth, norm(pa - bend) + norm(pb - bend), whole);
 }
 
 std::vector<Vec2> pointsOf(const IndexLoop& loop, const std::vector<Vec2>& points) {
@@ -235,37 +241,16 @@ std::optional<SeparatingCut> trySeparatingCut(const IndexLoop& piece, int a, int
                                               const std::vector<int>& children, const ChildRegions& regions,
                                               double chordSpacing, double lineSpacing, double strayWidth,
                                               CutBudget* budget, const std::vector<double>* whole) {
-  const int n = static_cast<int>(piece.size());
-  const int gap = std::abs(a - b);
-  if (a == b || std::min(gap, n - gap) < 2) return std::nullopt;
+  if (!splittable(piece, a, b)) return std::nullopt;
   const std::vector<Vec2> poly = pointsOf(piece, points);
   if (!chordInside(poly, a, b, obstacles)) return std::nullopt;
   if (strayWidth < 1e299 && crossesChildren(poly[static_cast<size_t>(a)], poly[static_cast<size_t>(b)], children, regions, lineSpacing))
     return std::nullopt;
   if (budget && !budget->take(strayWidth)) return std::nullopt;
   const size_t before = points.size();
-  auto [first, second] = cutLoop(piece, a, b, points, chordSpacing);
-  const std::vector<std::vector<Vec2>> parts{pointsOf(first, points), pointsOf(second, points)};
-  std::vector<const contour::ScanLines*> childScans;
-  for (const int c : children) childScans.push_back(&regions.scans[static_cast<size_t>(c)]);
-  std::vector<double> stray;
-  const std::vector<int> side = partOfChildren(parts, childScans, lineSpacing, &stray, whole);
-  const double allowed = norm(poly[static_cast<size_t>(a)] - poly[static_cast<size_t>(b)]) * std::max(strayWidth, 1e-6 * lineSpacing);
-  if (std::any_of(stray.begin(), stray.end(), [&](double s) { return s > allowed; })) {
-    points.resize(before);
-    return std::nullopt;
-  }
-  SeparatingCut cut{std::move(first), std::move(second), {}, {}};
-  for (size_t c = 0; c < children.size(); ++c) {
-    if (side[c] == 0) cut.firstChildren.push_back(children[c]);
-    else if (side[c] == 1) cut.secondChildren.push_back(children[c]);
-  }
-  if (cut.firstChildren.empty() || cut.secondChildren.empty() ||
-      cut.firstChildren.size() + cut.secondChildren.size() != children.size()) {
-    points.resize(before);
-    return std::nullopt;
-  }
-  return cut;
+  const Vec2 pa = poly[static_cast<size_t>(a)], pb = poly[static_cast<size_t>(b)];
+  return separatingOrNone(cutLoop(piece, a, b, points, chordSpacing), points, before, children, regions, lineSpacing,
+                          strayWidth, norm(pb - pa), whole);
 }
 
 }  // namespace divitor::surface
