@@ -66,7 +66,7 @@ CrownGrey crownGrey(const Volume& volume, double iso) {
 // surface core's face offsets place the gingival cut where the base's face is, not on a
 // slice or half a slice into the base.
 Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth, int crownStep, int plasterHu,
-                   const std::vector<ToothSeparation>& cuts) {
+                   const std::vector<ToothSeparation>& cuts, const CervicalFace& cut) {
   const ToothRegion& r = labels.teeth[tooth];
   const uint8_t l = static_cast<uint8_t>(tooth + 1);
   const int below = crownStep > 0 ? 2 : 1, above = crownStep > 0 ? 1 : 2;
@@ -101,7 +101,6 @@ Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth
   const int lastCrown = crownStep > 0 ? r.firstSlice : r.lastSlice, face = lastCrown - crownStep;
   const int cervicalSlices = static_cast<int>(std::ceil(kCervicalBand / volume.spacing.z));
   const int tip = crownStep > 0 ? r.lastSlice : r.firstSlice, beyondTip = tip + crownStep;
-  const CervicalFace cut = cervicalFace(volume, labels, r, crownStep, iso);
   const int16_t lastLevel = clampedHu(cut.crownLevel(lastCrown));
   const int16_t faceLevel = face >= 0 && face < volume.size[2] ? clampedHu(cut.crownLevel(face)) : kAirHu;
   // The ring of the box stays air, so that every contour closes inside it.
@@ -136,12 +135,12 @@ Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth
 // through the gum line beside every tooth, so that on a cast tilted on the scanner's table
 // the teeth's contact planes tilt with it; with fewer than three teeth spanning a plane,
 // or an implausible one, the slice axis.
-Vec3 crownAxis(const Volume& volume, const ToothLabels& labels, int crownStep, double iso) {
+Vec3 crownAxis(const Volume& volume, const ToothLabels& labels, const std::vector<CervicalFace>& faces, int crownStep) {
   std::vector<Vec3> gum;
-  for (const ToothRegion& r : labels.teeth) {
+  for (size_t t = 0; t < labels.teeth.size(); ++t) {
+    const ToothRegion& r = labels.teeth[t];
     if (r.voxels == 0) continue;
-    const CervicalFace face = cervicalFace(volume, labels, r, crownStep, iso);
-    gum.push_back(gridMm(volume, (r.i0 + r.i1 - 1) / 2.0, (r.j0 + r.j1 - 1) / 2.0, face.gumSlice));
+    gum.push_back(gridMm(volume, (r.i0 + r.i1 - 1) / 2.0, (r.j0 + r.j1 - 1) / 2.0, faces[t].gumSlice));
   }
   const Vec3 slices{0, 0, static_cast<double>(crownStep)};
   const auto plane = fitPlane(gum, kGumPlaneExtent);
@@ -161,7 +160,10 @@ void meshTeeth(const Volume& volume, const ToothLabels& labels, int plasterHu, i
   result.teeth.resize(found.size());
   result.summary.resize(found.size());
   const double iso = plasterHu - 0.5;
-  const auto cuts = toothSeparations(labels, volume, crownGrey(volume, iso), crownAxis(volume, labels, crownStep, iso));
+  // Each tooth's gum line, once: the crown axis and the tooth's own cut both read it.
+  std::vector<CervicalFace> faces(labels.teeth.size());
+  for (const size_t t : found) faces[t] = cervicalFace(volume, labels, labels.teeth[t], crownStep, iso);
+  const auto cuts = toothSeparations(labels, volume, crownGrey(volume, iso), crownAxis(volume, labels, faces, crownStep));
   std::atomic<size_t> next{0};
   auto work = [&] {
     for (size_t n = next++; n < found.size(); n = next++) {
@@ -172,7 +174,7 @@ void meshTeeth(const Volume& volume, const ToothLabels& labels, int plasterHu, i
       const ToothRegion& r = labels.teeth[t];
       ToothMesh& tooth = result.teeth[n];
       tooth.fdi = r.fdi;
-      const Volume box = toothVolume(volume, labels, t, crownStep, plasterHu, cuts[t]);
+      const Volume box = toothVolume(volume, labels, t, crownStep, plasterHu, cuts[t], faces[t]);
       ValidationOptions check;
       check.checkSelfIntersections = false;
       // A branching the stack surface leaves open is tried again without the stepped
