@@ -50,5 +50,20 @@ TEST(LoopIndex, FarPointsAndATinyLoop) {
   }
 }
 
+// Degenerate input the medial axis can hand over: no loop at all (a father whose loops were
+// all dropped) and a loop flattened to a line (a zero-area bounding box).
+TEST(LoopIndex, NoLoopsAndAFlatLoop) {
+  const LoopIndex none(std::vector<std::vector<Vec2>>{});
+  EXPECT_TRUE(std::isinf(none.distance({1, 2})));
+  EXPECT_FALSE(none.inside({1, 2}));
+
+  const std::vector<std::vector<Vec2>> flat{{{0, 3}, {2, 3}, {5, 3}}};
+  const LoopIndex index(flat);
+  for (const Vec2 p : {Vec2{1, 3}, Vec2{1, 4}, Vec2{-2, 3}, Vec2{6, 2.5}, Vec2{2.5, 3}}) {
+    EXPECT_EQ(index.distance(p), distanceToLoops(flat, p)) << p.x << ", " << p.y;
+    EXPECT_EQ(index.inside(p), insideLoop(flat[0], p)) << p.x << ", " << p.y;
+  }
+}
+
 }  // namespace
 }  // namespace divitor::contour

@@ -17,7 +17,8 @@ struct ColumnOnBase {
   ToothRegion tooth;
   static constexpr double kAir = -1000, kPlaster = 1400, kIso = 200;
 
-  explicit ColumnOnBase(double faceSlice = 2.1, double slope = 0) {
+  // i0: the column's first pixel along i (0: at the image border).
+  explicit ColumnOnBase(double faceSlice = 2.1, double slope = 0, int i0 = 8) {
     volume.size = {20, 20, 10};
     volume.spacing = {0.4, 0.4, 0.4};
     volume.hu.assign(volume.voxelCount(), 0);
@@ -26,13 +27,13 @@ struct ColumnOnBase {
     labels.columns = 20;
     labels.rows = 20;
     labels.labels.assign(volume.voxelCount(), 0);
-    tooth = {21, 3, 9, -1, 8, 12, 8, 12, 0, false};
+    tooth = {21, 3, 9, -1, i0, i0 + 4, 8, 12, 0, false};
     for (int k = 0; k < 10; ++k)
       for (int j = 0; j < 20; ++j)
         for (int i = 0; i < 20; ++i) {
           const double face = faceSlice + slope * (i - 9.5);
           const double baseShare = std::clamp(face - (k - 0.5), 0.0, 1.0);
-          const bool inColumn = i >= 8 && i < 12 && j >= 8 && j < 12;
+          const bool inColumn = i >= i0 && i < i0 + 4 && j >= 8 && j < 12;
           const double share = inColumn ? 1.0 : baseShare;
           volume.hu[volume.index(i, j, k)] = static_cast<int16_t>(std::lround(kAir + share * (kPlaster - kAir)));
           if (inColumn && k >= 3) {
@@ -85,6 +86,25 @@ TEST(CervicalFace, CrownsPointingDownCountFromTheOtherSide) {
   const CervicalFace face = cervicalFace(c.volume, c.labels, c.tooth, -1, ColumnOnBase::kIso);
   EXPECT_NEAR(face.gumSlice, 9 - 2.1, 0.01);
   EXPECT_NEAR(face.crownLevel(7), ColumnOnBase::kAir + 0.4 * 2400, 5);
+}
+
+// A tooth at the image border has its ring on three sides only: the plane still fits.
+TEST(CervicalFace, AToothAtTheImageBorderIsReadFromTheRingItHas) {
+  const ColumnOnBase c(2.1, 0, 0);
+  const CervicalFace face = cervicalFace(c.volume, c.labels, c.tooth, +1, ColumnOnBase::kIso);
+  EXPECT_NEAR(face.gumSlice, 2.1, 0.01);
+}
+
+// Neighbours' labels all round leave no base column beside the tooth: the cut falls back to
+// the boundary of the last crown slice instead of reading an empty ring.
+TEST(CervicalFace, NoBaseBesideTheToothFallsBackToItsLastCrownSlice) {
+  ColumnOnBase c;
+  for (size_t v = 0; v < c.labels.labels.size(); ++v)
+    if (c.labels.labels[v] == 0) c.labels.labels[v] = 2;
+  const CervicalFace face = cervicalFace(c.volume, c.labels, c.tooth, +1, ColumnOnBase::kIso);
+  EXPECT_DOUBLE_EQ(face.gumSlice, 2.5);
+  EXPECT_LT(face.air, ColumnOnBase::kIso);
+  EXPECT_GT(face.plaster, ColumnOnBase::kIso);
 }
 
 }  // namespace
