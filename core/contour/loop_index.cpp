@@ -9,12 +9,7 @@ namespace divitor::contour {
 namespace {
 
 // As distanceToLoops computes it, so that both give the same bits.
-double segmentDistance(Vec2 p, Vec2 a, Vec2 b) {
-  const Vec2 ab = b - a;
-  const double len2 = dot(ab, ab);
-  const double t = len2 > 0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
-  return norm(p - (a + ab * t));
-}
+double segmentDistance(Vec2 p, Vec2 a, Vec2 b) { return norm(p - closestOnSegment(p, a, b)); }
 
 }  // namespace
 

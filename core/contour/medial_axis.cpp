@@ -16,10 +16,7 @@ double distanceToLoops(const std::vector<std::vector<Vec2>>& loops, Vec2 p, Vec2
     const size_t n = loop.size();
     for (size_t i = 0; i < n; ++i) {
       const Vec2 a = loop[i], b = loop[(i + 1) % n];
-      const Vec2 ab = b - a;
-      const double len2 = dot(ab, ab);
-      const double t = len2 > 0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
-      const Vec2 q = a + ab * t;
+      const Vec2 q = closestOnSegment(p, a, b);
       const double d = norm(p - q);
       if (d < best) {
         best = d;

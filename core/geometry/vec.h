@@ -1,5 +1,6 @@
 #pragma once
 // Small fixed-size vectors for patient-space geometry (millimetres, DICOM LPS axes).
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -39,6 +40,15 @@ inline double norm(Vec3 a) { return std::sqrt(dot(a, a)); }
 inline Vec3 normalized(Vec3 a) {
   const double n = norm(a);
   return n > 0 ? a / n : a;
+}
+
+// The point of segment ab nearest p (a when the segment is a point); Vec2 or Vec3.
+template <typename V>
+V closestOnSegment(V p, V a, V b) {
+  const V ab = b - a;
+  const double len2 = dot(ab, ab);
+  const double t = len2 > 0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+  return a + ab * t;
 }
 
 // Row-major 3x3 matrix.

@@ -4,15 +4,6 @@
 
 namespace divitor {
 
-namespace {
-Vec3 closestOnSegment(Vec3 p, Vec3 a, Vec3 b) {
-  const Vec3 ab = b - a;
-  const double len2 = dot(ab, ab);
-  if (len2 <= 0) return a;
-  return a + ab * std::clamp(dot(p - a, ab) / len2, 0.0, 1.0);
-}
-}  // namespace
-
 Vec3 closestPointOnTriangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
   const Vec3 ab = b - a, ac = c - a, ap = p - a;
   const double d1 = dot(ab, ap), d2 = dot(ac, ap);

@@ -12,13 +12,6 @@ struct Nearest {
   Vec3 point{};
 };
 
-Vec3 closestOnSegment(Vec3 p, Vec3 a, Vec3 b) {
-  const Vec3 ab = b - a;
-  const double len2 = dot(ab, ab);
-  const double t = len2 > 0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
-  return a + ab * t;
-}
-
 // Nearest point of every segment of the loops (closing segment of closed loops included).
 Nearest nearestOn(const std::vector<SectionLoop>& loops, Vec3 p) {
   Nearest best;

@@ -34,12 +34,7 @@ Chords chordsWithin(const std::vector<Vec2>& poly, const std::vector<int>& inRoi
   return chords;
 }
 
-double distanceToSegment(Vec2 p, Vec2 a, Vec2 b) {
-  const Vec2 ab = b - a;
-  const double len2 = dot(ab, ab);
-  const double t = len2 > 0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
-  return norm(p - (a + ab * t));
-}
+double distanceToSegment(Vec2 p, Vec2 a, Vec2 b) { return norm(p - closestOnSegment(p, a, b)); }
 
 // Chords with an end beyond `weighed` (the largest region already searched) that pass
 // within `gap` of the children's closest points: where the children nearly touch along
