@@ -1,7 +1,9 @@
 #include "core/surface/band_tiling.h"
 
 #include <algorithm>
+#include <cmath>
 
+#include "core/contour/contour.h"
 #include "core/mesh/self_intersections.h"
 #include "core/surface/adaptive_triangulation.h"
 #include "core/surface/optimal_tiling.h"
@@ -9,6 +11,10 @@
 namespace divitor::surface {
 
 namespace {
+
+// A lagging walk's fans across a swept face make its band 4 to 13 times the minimal area
+// in the tilted sweeps; the other bands there stay under about 2.3.
+constexpr double kLagRatio = 3;
 
 size_t foldingPairs(const std::vector<Vec2>& p, const std::vector<Vec2>& q, const std::vector<BandTriangle>& triangles,
                     size_t maxPairs) {
@@ -62,20 +68,42 @@ std::vector<BandTriangle> minimalArea(const std::vector<Vec2>& p, const std::vec
   return optimal;
 }
 
+// A lower bound of any band's area, cheap enough to skip the minimal-area tiling for
+// nearly every band: each triangle is at least its projection on the layers (which sum to
+// the difference of the loops' areas) and at least half its edge on a loop times height.
+double bandAreaBound(const std::vector<Vec2>& p, const std::vector<Vec2>& q, double height) {
+  auto perimeter = [](const std::vector<Vec2>& loop) {
+    double length = 0;
+    for (size_t i = 0; i < loop.size(); ++i) length += norm(loop[(i + 1) % loop.size()] - loop[i]);
+    return length;
+  };
+  const double across = contour::orientedArea(q) - contour::orientedArea(p);
+  const double up = 0.5 * height * (perimeter(p) + perimeter(q));
+  return std::sqrt(across * across + up * up);
+}
+
 }  // namespace
 
 bool bandFolds(const std::vector<Vec2>& p, const std::vector<Vec2>& q, const std::vector<BandTriangle>& triangles) {
   return foldingPairs(p, q, triangles, 1) > 0;
 }
 
-std::vector<BandTriangle> tileBand(const std::vector<Vec2>& p, const std::vector<Vec2>& q, BandFold* fold) {
+std::vector<BandTriangle> tileBand(const std::vector<Vec2>& p, const std::vector<Vec2>& q, double height, BandFold* fold) {
   if (fold) *fold = BandFold::None;
   std::vector<BandTriangle> adaptive = tileAdaptive(p, q);
-  if (p == q || !bandFolds(p, q, adaptive)) return adaptive;  // a wall under a simple loop cannot fold
+  if (p == q) return adaptive;  // a wall under a simple loop cannot fold
   bool folds = true;
+  if (bandFolds(p, q, adaptive)) {
+    std::vector<BandTriangle> optimal = minimalArea(p, q, &folds);
+    if (fold) *fold = folds ? BandFold::Kept : BandFold::Retiled;
+    return folds ? adaptive : optimal;
+  }
+  const double area = bandArea(p, 0, q, height, adaptive);
+  if (area <= kLagRatio * bandAreaBound(p, q, height)) return adaptive;
   std::vector<BandTriangle> optimal = minimalArea(p, q, &folds);
-  if (fold) *fold = folds ? BandFold::Kept : BandFold::Retiled;
-  return folds ? adaptive : optimal;
+  if (folds || area <= kLagRatio * bandArea(p, 0, q, height, optimal)) return adaptive;
+  if (fold) *fold = BandFold::Retiled;
+  return optimal;
 }
 
 std::vector<BandTriangle> tileMinimalArea(const std::vector<Vec2>& p, const std::vector<Vec2>& q) { return minimalArea(p, q, nullptr); }

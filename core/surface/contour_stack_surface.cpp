@@ -250,7 +250,7 @@ class SlabBuilder {
   void ruledBand(const std::vector<Vec2>& p, const IdLoop& pid, const std::vector<Vec2>& q, const IdLoop& qid) {
     const int m = static_cast<int>(p.size());
     BandFold fold = BandFold::None;
-    const std::vector<BandTriangle> band = tileBand(p, q, &fold);
+    const std::vector<BandTriangle> band = tileBand(p, q, hi_.z - lo_.z, &fold);
     if (fold == BandFold::Retiled) ++out_.stats.retiledBands;
     if (fold == BandFold::Kept) ++out_.stats.foldedBands;
     for (const auto& t : band) {

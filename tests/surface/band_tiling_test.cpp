@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "core/surface/adaptive_triangulation.h"
+#include "core/surface/optimal_tiling.h"
 
 namespace divitor::surface {
 namespace {
@@ -35,6 +36,23 @@ std::vector<Vec2> discWithSlitAndCavity() {
   return out;
 }
 
+// A closed polygon through `corners`, a point about every `step` along each side.
+std::vector<Vec2> polygon(const std::vector<Vec2>& corners, double step) {
+  std::vector<Vec2> out;
+  for (size_t c = 0; c < corners.size(); ++c) {
+    const Vec2 a = corners[c], b = corners[(c + 1) % corners.size()];
+    const int k = std::max(1, static_cast<int>(std::lround(norm(b - a) / step)));
+    for (int i = 0; i < k; ++i) out.push_back(a + (b - a) * (static_cast<double>(i) / k));
+  }
+  return out;
+}
+
+// A U 20 mm wide with arms 4 mm wide, the left one 10 mm tall and the right one 8 mm,
+// counter-clockwise; the right arm reaches `longer` further up and `wider` further out.
+std::vector<Vec2> uShape(double longer, double wider) {
+  return polygon({{0, 0}, {20 + wider, 0}, {20 + wider, 8 + longer}, {16, 8 + longer}, {16, 4}, {4, 4}, {4, 10}, {0, 10}}, 0.8);
+}
+
 void expectBandInvariants(const std::vector<BandTriangle>& tris, int m, int n) {
   ASSERT_EQ(tris.size(), static_cast<size_t>(m + n));
   std::map<std::pair<int, int>, int> uses;
@@ -50,17 +68,40 @@ TEST(BandTiling, APocketLongerThanTheLookAheadIsTiledWithoutAFold) {
   // The premise: the walk lags at the slit's mouth and the adaptive band folds.
   EXPECT_TRUE(bandFolds(p, q, tileAdaptive(p, q)));
   BandFold fold = BandFold::None;
-  const auto tris = tileBand(p, q, &fold);
+  const auto tris = tileBand(p, q, 1.0, &fold);
   EXPECT_EQ(fold, BandFold::Retiled);
   expectBandInvariants(tris, static_cast<int>(p.size()), static_cast<int>(q.size()));
   EXPECT_FALSE(bandFolds(p, q, tris));
+}
+
+// A tilted base: the slice sweeps across a face nearly parallel to it, and within one
+// slab (0.4 mm) an arm of the upper contour reaches 6 mm further up and 3 mm further out.
+// The walk waits at the foot of that extra wall while the lower contour runs round its
+// arm's end, along the gap and up the other arm, and catches up only when the lower
+// contour rises past it again: two long fans across the gap, no fold, more than three
+// times the minimal area (the mandible at tilt-y -6°: 6 times, in a base band).
+TEST(BandTiling, ABandLaggingRoundALongerArmIsTiledByMinimalArea) {
+  const double height = 0.4;
+  const std::vector<Vec2> p = uShape(0, 0), q = uShape(6, 3);
+  const int m = static_cast<int>(p.size()), n = static_cast<int>(q.size());
+  const auto adaptive = tileAdaptive(p, q);
+  const double least = bandArea(p, 0, q, height, bandTriangles(optimalPath(p, 0, q, height), m, n));
+  // The premise: the adaptive band does not fold but is several times the minimal area.
+  EXPECT_FALSE(bandFolds(p, q, adaptive));
+  EXPECT_GT(bandArea(p, 0, q, height, adaptive), 3.5 * least);
+  BandFold fold = BandFold::None;
+  const auto tris = tileBand(p, q, height, &fold);
+  EXPECT_EQ(fold, BandFold::Retiled);
+  expectBandInvariants(tris, m, n);
+  EXPECT_FALSE(bandFolds(p, q, tris));
+  EXPECT_LT(bandArea(p, 0, q, height, tris), 1.1 * least);
 }
 
 TEST(BandTiling, ABandThatDoesNotFoldStaysAdaptive) {
   const std::vector<Vec2> p = circle(5.0, 40, 0, 2 * std::numbers::pi);
   const std::vector<Vec2> q = circle(4.0, 31, 0.1, 2 * std::numbers::pi + 0.1, {0.3, -0.2});
   BandFold fold = BandFold::Kept;
-  EXPECT_EQ(tileBand(p, q, &fold), tileAdaptive(p, q));
+  EXPECT_EQ(tileBand(p, q, 1.0, &fold), tileAdaptive(p, q));
   EXPECT_EQ(fold, BandFold::None);
   EXPECT_FALSE(bandFolds(p, q, tileAdaptive(p, q)));
 }

@@ -130,6 +130,18 @@ TEST(PhantomReconstruction, MaxillaryTiltedYMinus6MeetsAllGoals) {
 TEST(PhantomReconstruction, MaxillaryTiltedY6MeetsAllGoals) {
   expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, 0, 256, 1, 6));
 }
+// Mandible tilted −6° about y: where the slices sweep across the base's flat end, a base
+// contour's wall moves out 3.8 mm in one slab and its arm reaches 10 mm further; the walk
+// waited at the foot of the new wall while the lower contour ran round its arm and back,
+// then caught up in two fans across the gap (6 times the minimal area, no fold: mean 0.61,
+// p95 1.31 voxel; at −3° several such bands, up to 13 times: mean 2.5, p95 19 voxel). A band
+// many times the minimal-area band is tiled again by minimal area.
+TEST(PhantomReconstruction, MandibleTiltedYMinus6MeetsAllGoals) {
+  expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 0, 256, 1, -6));
+}
+TEST(PhantomReconstruction, MandibleTiltedYMinus3MeetsAllGoals) {
+  expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 0, 256, 1, -3));
+}
 // At 512² the front strip of the tilted maxillary parts from the incisors along a 25 mm
 // gap: the strict chords of the growing regions spent the division's budget before the one
 // through the gap was weighed, and the merge was unresolved (1000+ pairs, 3 components,
