@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <deque>
 #include <map>
 #include <optional>
 #include <set>
@@ -337,9 +338,15 @@ class SlabBuilder {
       const int child = children[k];
       const auto& cp = childPoints(k);
       const auto& cid = childIds[static_cast<size_t>(child)];
+      const size_t from = out_.triangles.size();
       if (fatherBelow) band(part.points, part.ids, cp, cid, Step::OnBigLayer, ringZ);
       else band(cp, cid, part.points, part.ids, Step::OnBigLayer, ringZ);
       allPartsStep_ = allPartsStep_ && stepped_;
+      if (!stepped_) {
+        const Ring& kept = partRings_.emplace_back(part);
+        if (fatherBelow) plainBands_.push_back({from, out_.triangles.size(), &kept.points, &kept.ids, &cp, &cid});
+        else plainBands_.push_back({from, out_.triangles.size(), &cp, &cid, &kept.points, &kept.ids});
+      }
     }
     return true;
   }
@@ -562,7 +569,7 @@ class SlabBuilder {
     std::optional<std::vector<Vec2>> u = unionContour(loops, o_.division.chordSpacing / 2);
     if (!u) return false;
     if ((contour::orientedArea(*u) > 0) == hole) std::reverse(u->begin(), u->end());
-    const size_t extraBefore = out_.extra.size(), trianglesBefore = out_.triangles.size();
+    const size_t extraBefore = out_.extra.size(), trianglesBefore = out_.triangles.size(), bandsBefore = plainBands_.size();
     const double zm = 0.5 * (lo_.z + hi_.z);
     IdLoop uid;
     for (const Vec2 p : *u) uid.push_back(addExtra(p, zm));
@@ -576,6 +583,7 @@ class SlabBuilder {
     if (!ok) {
       out_.extra.resize(extraBefore);
       out_.triangles.resize(trianglesBefore);
+      plainBands_.resize(bandsBefore);
     }
     return ok;
   }
@@ -667,7 +675,7 @@ class SlabBuilder {
   }
 
   void branching(const LayerEvent& e) {
-    const size_t trianglesBefore = out_.triangles.size(), extraBefore = out_.extra.size();
+    const size_t trianglesBefore = out_.triangles.size(), extraBefore = out_.extra.size(), bandsBefore = plainBands_.size();
     bool ok = false;
     if (o_.forceFallback) {
     } else if (e.lower.size() == 1 && e.upper.size() > 1) {
@@ -680,7 +688,9 @@ class SlabBuilder {
                   e.lower, false);
     }
     else ok = pairwiseParts(e);
-    if (ok && replacedByRing(e, trianglesBefore, extraBefore)) {
+    const bool ringed = ok && replacedByRing(e, trianglesBefore, extraBefore);
+    if (!ok || ringed) plainBands_.resize(bandsBefore);
+    if (ringed) {
       ++out_.stats.fallbacks;
       out_.stats.notes.push_back("fallback (stepped ring, the division's bands crossed) at z " + std::to_string(lo_.z) + "-" +
                                  std::to_string(hi_.z) + ": " + eventName(e.kind));
@@ -705,7 +715,8 @@ class SlabBuilder {
         const bool holes = !contour::childrenOf(lo_, e.lower[0]).empty() || !contour::childrenOf(hi_, e.upper[0]).empty();
         const size_t from = out_.triangles.size();
         band(lo_.contours[a].points, loIds_[a], hi_.contours[b].points, hiIds_[b], holes ? Step::None : Step::MidHeight);
-        if (!stepped_) plainBands_.push_back({from, out_.triangles.size(), a, b});
+        if (!stepped_)
+          plainBands_.push_back({from, out_.triangles.size(), &lo_.contours[a].points, &loIds_[a], &hi_.contours[b].points, &hiIds_[b]});
         return;
       }
       case EventKind::Birth: {
@@ -778,13 +789,15 @@ class SlabBuilder {
   // upper loop and lean over another loop's band (a knob beside a strip of base that grows
   // under a tilted face): where a leaning triangle of a one-to-one band meets another
   // triangle of the slab, the band is tiled again by minimal area, kept if none of its
-  // triangles meets one.
+  // triangles meets one. So is a division part's band: a strip of base merging with the
+  // arch along a bent cut whose legs hug a bulge of the arch's contour lagged across the
+  // strip and over the arch's band.
   void relieveLeaningBands() {
     for (auto it = plainBands_.rbegin(); it != plainBands_.rend(); ++it) {
       const PlainBand& pb = *it;
       if (pb.to == pb.from || !rangeMeetsOthers(pb.from, pb.to, true)) continue;
-      const auto& p = lo_.contours[pb.lower].points;
-      const auto& q = hi_.contours[pb.upper].points;
+      const auto& p = *pb.p;
+      const auto& q = *pb.q;
       const std::vector<BandTriangle> tiled = tileMinimalArea(p, q);
       const std::vector<Triangle> old(out_.triangles.begin() + static_cast<std::ptrdiff_t>(pb.from),
                                       out_.triangles.begin() + static_cast<std::ptrdiff_t>(pb.to));
@@ -794,7 +807,7 @@ class SlabBuilder {
       for (const auto& t : tiled) {
         Triangle tri;
         for (size_t k = 0; k < 3; ++k)
-          tri[k] = t[k] < m ? loIds_[pb.lower][static_cast<size_t>(t[k])] : hiIds_[pb.upper][static_cast<size_t>(t[k] - m)];
+          tri[k] = t[k] < m ? (*pb.pid)[static_cast<size_t>(t[k])] : (*pb.qid)[static_cast<size_t>(t[k] - m)];
         out_.triangles.push_back(tri);
       }
       const size_t to = out_.triangles.size();
@@ -810,7 +823,11 @@ class SlabBuilder {
   }
 
   struct PlainBand {
-    size_t from, to, lower, upper;  // triangles [from, to), the loops' indices
+    size_t from, to;  // triangles [from, to)
+    const std::vector<Vec2>* p;  // the lower loop (a contour or a division part) and its ids
+    const IdLoop* pid;
+    const std::vector<Vec2>* q;  // the upper loop
+    const IdLoop* qid;
   };
 
   const Layer& lo_;
@@ -823,7 +840,8 @@ class SlabBuilder {
   std::unordered_map<uint32_t, Vec3> positions_;  // layer vertex id -> position, filled on demand
   std::vector<size_t> partStarts_;  // the last division's first triangle of each part's band (and raised wall)
   bool allPartsStep_ = false;       // ... and whether every part stepped onto its child
-  std::vector<PlainBand> plainBands_;  // one-to-one ruled bands, in order
+  std::vector<PlainBand> plainBands_;  // ruled bands of one-to-one pairs and division parts, in order
+  std::deque<Ring> partRings_;         // the division parts plainBands_ points to
   bool stepped_ = false;            // the last band() was a step (wall and ring), not a ruled band
   SlabOutput out_;
 };

@@ -130,6 +130,12 @@ TEST(PhantomReconstruction, MaxillaryTiltedYMinus6MeetsAllGoals) {
 TEST(PhantomReconstruction, MaxillaryTiltedY6MeetsAllGoals) {
   expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, 0, 256, 1, 6));
 }
+// At −8° the strip merges along a bent cut whose legs hug a bulge of the arch's contour;
+// the strip's band lagged across the strip into a fan over the arch's band (51 pairs, no
+// fold). A division part's band is relieved like a one-to-one band: tiled by minimal area.
+TEST(PhantomReconstruction, MaxillaryTiltedYMinus8MeetsAllGoals) {
+  expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, 0, 256, 1, -8));
+}
 // Mandible tilted −6° about y: where the slices sweep across the base's flat end, a base
 // contour's wall moves out 3.8 mm in one slab and its arm reaches 10 mm further; the walk
 // waited at the foot of the new wall while the lower contour ran round its arm and back,
