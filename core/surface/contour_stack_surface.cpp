@@ -344,8 +344,8 @@ class SlabBuilder {
       allPartsStep_ = allPartsStep_ && stepped_;
       if (!stepped_) {
         const Ring& kept = partRings_.emplace_back(part);
-        if (fatherBelow) plainBands_.push_back({from, out_.triangles.size(), &kept.points, &kept.ids, &cp, &cid});
-        else plainBands_.push_back({from, out_.triangles.size(), &cp, &cid, &kept.points, &kept.ids});
+        if (fatherBelow) plainBands_.push_back({from, out_.triangles.size(), &kept.points, &kept.ids, &cp, &cid, false});
+        else plainBands_.push_back({from, out_.triangles.size(), &cp, &cid, &kept.points, &kept.ids, false});
       }
     }
     return true;
@@ -716,7 +716,7 @@ class SlabBuilder {
         const size_t from = out_.triangles.size();
         band(lo_.contours[a].points, loIds_[a], hi_.contours[b].points, hiIds_[b], holes ? Step::None : Step::MidHeight);
         if (!stepped_)
-          plainBands_.push_back({from, out_.triangles.size(), &lo_.contours[a].points, &loIds_[a], &hi_.contours[b].points, &hiIds_[b]});
+          plainBands_.push_back({from, out_.triangles.size(), &lo_.contours[a].points, &loIds_[a], &hi_.contours[b].points, &hiIds_[b], true});
         return;
       }
       case EventKind::Birth: {
@@ -789,13 +789,15 @@ class SlabBuilder {
   // upper loop and lean over another loop's band (a knob beside a strip of base that grows
   // under a tilted face): where a leaning triangle of a one-to-one band meets another
   // triangle of the slab, the band is tiled again by minimal area, kept if none of its
-  // triangles meets one. So is a division part's band: a strip of base merging with the
+  // triangles meets one. So is a division part's band (a strip of base merging with the
   // arch along a bent cut whose legs hug a bulge of the arch's contour lagged across the
-  // strip and over the arch's band.
+  // strip and over the arch's band), and there, the parts being few, where any of its
+  // triangles meets one: the arch's band beside a crumb of base that parts from it across
+  // a 0.1 mm gap rose across the crumb's wall by a few hundredths of a mm.
   void relieveLeaningBands() {
     for (auto it = plainBands_.rbegin(); it != plainBands_.rend(); ++it) {
       const PlainBand& pb = *it;
-      if (pb.to == pb.from || !rangeMeetsOthers(pb.from, pb.to, true)) continue;
+      if (pb.to == pb.from || !rangeMeetsOthers(pb.from, pb.to, pb.leaningOnly)) continue;
       const auto& p = *pb.p;
       const auto& q = *pb.q;
       const std::vector<BandTriangle> tiled = tileMinimalArea(p, q);
@@ -828,6 +830,7 @@ class SlabBuilder {
     const IdLoop* pid;
     const std::vector<Vec2>* q;  // the upper loop
     const IdLoop* qid;
+    bool leaningOnly;  // only its leaning triangles are tested (the many one-to-one bands)
   };
 
   const Layer& lo_;

@@ -148,6 +148,13 @@ TEST(PhantomReconstruction, MandibleTiltedYMinus6MeetsAllGoals) {
 TEST(PhantomReconstruction, MandibleTiltedYMinus3MeetsAllGoals) {
   expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 0, 256, 1, -3));
 }
+// At −8° a 1.6 mm crumb of base parts from an arm's end across a 0.14 mm gap; the bent cut
+// runs through the gap, and the arm's band, rising from it within 0.01 mm of the crumb's
+// wall, crossed that wall (4 pairs) with no leaning triangle. A division part's band is
+// tested whole and tiled again by minimal area where it meets another band.
+TEST(PhantomReconstruction, MandibleTiltedYMinus8MeetsAllGoals) {
+  expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 0, 256, 1, -8));
+}
 // At 512² the front strip of the tilted maxillary parts from the incisors along a 25 mm
 // gap: the strict chords of the growing regions spent the division's budget before the one
 // through the gap was weighed, and the merge was unresolved (1000+ pairs, 3 components,
