@@ -576,10 +576,15 @@ class SlabBuilder {
     const auto& a0 = lo_.contours[static_cast<size_t>(e.lower[0])];
     const auto& b0 = hi_.contours[static_cast<size_t>(e.upper[0])];
     bool ok = true;
+    std::vector<size_t> starts{trianglesBefore};  // the lower side's band or parts, then the upper's
     if (e.lower.size() == 1) band(a0.points, loIds_[static_cast<size_t>(e.lower[0])], *u, uid);
     else ok = divide(*u, uid, zm, {}, lo_, loIds_, e.lower, false);
+    if (e.lower.size() > 1) starts.insert(starts.end(), partStarts_.begin(), partStarts_.end());
+    starts.push_back(out_.triangles.size());
     if (ok && e.upper.size() == 1) band(*u, uid, b0.points, hiIds_[static_cast<size_t>(e.upper[0])]);
     else if (ok) ok = divide(*u, uid, zm, {}, hi_, hiIds_, e.upper, true);
+    if (ok && e.upper.size() > 1) starts.insert(starts.end(), partStarts_.begin(), partStarts_.end());
+    fallbackStarts_ = std::move(starts);
     if (!ok) {
       out_.extra.resize(extraBefore);
       out_.triangles.resize(trianglesBefore);
@@ -674,6 +679,30 @@ class SlabBuilder {
     return false;
   }
 
+  // Where no stepped ring applies, a division whose bands cross (a crumb of base merging
+  // with an arm's end across a 0.07 mm gap: the only cut ran through both and gave the
+  // crumb the arm's end) is replaced by the intermediate contour if its bands do not cross.
+  bool replacedByIntermediate(const LayerEvent& e, size_t from, size_t extraFrom, size_t bandsFrom) {
+    if ((e.lower.size() == 1) == (e.upper.size() == 1) || partStarts_.empty() || allPartsStep_ || !meets(partStarts_, false))
+      return false;
+    const std::vector<Triangle> triangles(out_.triangles.begin() + static_cast<std::ptrdiff_t>(from), out_.triangles.end());
+    const std::vector<Vec3> extra(out_.extra.begin() + static_cast<std::ptrdiff_t>(extraFrom), out_.extra.end());
+    const std::vector<PlainBand> bands(plainBands_.begin() + static_cast<std::ptrdiff_t>(bandsFrom), plainBands_.end());
+    out_.triangles.resize(from);
+    out_.extra.resize(extraFrom);
+    plainBands_.resize(bandsFrom);
+    if (intermediateContour(e)) {
+      if (!meets(fallbackStarts_, false)) return true;
+      out_.triangles.resize(from);
+      out_.extra.resize(extraFrom);
+      plainBands_.resize(bandsFrom);
+    }
+    out_.triangles.insert(out_.triangles.end(), triangles.begin(), triangles.end());
+    out_.extra.insert(out_.extra.end(), extra.begin(), extra.end());
+    plainBands_.insert(plainBands_.end(), bands.begin(), bands.end());
+    return false;
+  }
+
   void branching(const LayerEvent& e) {
     const size_t trianglesBefore = out_.triangles.size(), extraBefore = out_.extra.size(), bandsBefore = plainBands_.size();
     bool ok = false;
@@ -693,6 +722,12 @@ class SlabBuilder {
     if (ringed) {
       ++out_.stats.fallbacks;
       out_.stats.notes.push_back("fallback (stepped ring, the division's bands crossed) at z " + std::to_string(lo_.z) + "-" +
+                                 std::to_string(hi_.z) + ": " + eventName(e.kind));
+      return;
+    }
+    if (ok && replacedByIntermediate(e, trianglesBefore, extraBefore, bandsBefore)) {
+      ++out_.stats.fallbacks;
+      out_.stats.notes.push_back("fallback (the division's bands crossed) at z " + std::to_string(lo_.z) + "-" +
                                  std::to_string(hi_.z) + ": " + eventName(e.kind));
       return;
     }
@@ -845,6 +880,7 @@ class SlabBuilder {
   bool allPartsStep_ = false;       // ... and whether every part stepped onto its child
   std::vector<PlainBand> plainBands_;  // ruled bands of one-to-one pairs and division parts, in order
   std::deque<Ring> partRings_;         // the division parts plainBands_ points to
+  std::vector<size_t> fallbackStarts_;  // the last intermediate contour's bands and parts
   bool stepped_ = false;            // the last band() was a step (wall and ring), not a ruled band
   SlabOutput out_;
 };

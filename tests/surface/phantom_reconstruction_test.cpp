@@ -136,6 +136,13 @@ TEST(PhantomReconstruction, MaxillaryTiltedY6MeetsAllGoals) {
 TEST(PhantomReconstruction, MaxillaryTiltedYMinus8MeetsAllGoals) {
   expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, 0, 256, 1, -8));
 }
+// At +8° a 1.6 mm crumb of base merges with an arm's end across a 0.07 mm gap, in the
+// strip the face grows beside the arm; no cut with one bend goes round the crumb, and the
+// last pass cut through both, giving the crumb the arm's end: the two bands crossed (81
+// pairs). A division whose bands cross takes the intermediate contour where its bands do not.
+TEST(PhantomReconstruction, MaxillaryTiltedY8MeetsAllGoals) {
+  expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, 0, 256, 1, 8));
+}
 // Mandible tilted −6° about y: where the slices sweep across the base's flat end, a base
 // contour's wall moves out 3.8 mm in one slab and its arm reaches 10 mm further; the walk
 // waited at the foot of the new wall while the lower contour ran round its arm and back,
