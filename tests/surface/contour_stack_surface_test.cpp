@@ -191,9 +191,8 @@ std::vector<Vec2> polygon(const std::vector<Vec2>& corners, double step) {
 // A crumb beside an arm merges with it within one slab across a 0.05 mm gap, in a strip
 // the grown contour adds beside the arm (a tilted face): the top of the gap is closed off
 // for a cut bent there, and the cut found runs straight across the grown contour, through
-// the arm. The parts' bands crossed (52 pairs) until a division part's band that meets
-// another band of its slab was tiled again by minimal area.
-TEST(ContourStackSurface, ACrumbMergingAcrossAThinGapGetsBandsThatDoNotCross) {
+// the arm, so the parts' bands cross.
+contour::Container crumbBesideArm() {
   const std::vector<Vec2> arm = polygon({{0.3, 0}, {10, 0}, {10, 16}, {2.85, 16}, {2.85, 4}, {0.3, 4}}, 0.4);
   const std::vector<Vec2> crumb = polygon({{2.0, 8.6}, {2.8, 8.6}, {2.8, 9.4}, {2.0, 9.4}}, 0.4);
   // No point of the grown contour's top edge between x 2.55 and 3.1: a leg from there down
@@ -202,11 +201,29 @@ TEST(ContourStackSurface, ACrumbMergingAcrossAThinGapGetsBandsThatDoNotCross) {
   contour::Container c;
   for (const double z : {0.0, 0.4}) c.layers.push_back(contour::layerFromLoops({arm, crumb}, z));
   for (const double z : {0.8, 1.2}) c.layers.push_back(contour::layerFromLoops({grown}, z));
-  const StackSurface s = surfaceFromContours(c);
+  return c;
+}
+
+// 52 pairs until a division part's band that meets another band of its slab was tiled
+// again by minimal area.
+TEST(ContourStackSurface, ACrumbMergingAcrossAThinGapGetsBandsThatDoNotCross) {
+  const StackSurface s = surfaceFromContours(crumbBesideArm());
   const MeshReport r = checkClosed(s, 1);
   EXPECT_EQ(r.selfIntersectingPairs.value_or(1), 0u) << r.describe();
   EXPECT_EQ(s.stats.simpleMerges, 1u) << s.stats.summary();
   EXPECT_GE(s.stats.retiledBands, 1u) << s.stats.summary();
+}
+
+// With chord points and scan lines every 0.2 mm the parts' bands cross where no retiling
+// helps (180 pairs): a division whose bands cross takes the intermediate contour.
+TEST(ContourStackSurface, ACrumbWhoseDivisionBandsCrossTakesTheIntermediateContour) {
+  StackSurfaceOptions o;
+  o.division.chordSpacing = 0.2;
+  o.division.lineSpacing = 0.2;
+  const StackSurface s = surfaceFromContours(crumbBesideArm(), o);
+  const MeshReport r = checkClosed(s, 1);
+  EXPECT_EQ(r.selfIntersectingPairs.value_or(1), 0u) << r.describe();
+  EXPECT_EQ(s.stats.fallbacks, 1u) << s.stats.summary();
 }
 
 TEST(ContourStackSurface, CapsAndStepRingsGoWhereTheFaceEstimateSaysAndStayClosed) {
