@@ -130,6 +130,19 @@ TEST(PhantomReconstruction, MaxillaryTiltedYMinus6MeetsAllGoals) {
 TEST(PhantomReconstruction, MaxillaryTiltedY6MeetsAllGoals) {
   expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, 0, 256, 1, 6));
 }
+// At −8° the strip merges along a bent cut whose legs hug a bulge of the arch's contour;
+// the strip's band lagged across the strip into a fan over the arch's band (51 pairs, no
+// fold). A division part's band is relieved like a one-to-one band: tiled by minimal area.
+TEST(PhantomReconstruction, MaxillaryTiltedYMinus8MeetsAllGoals) {
+  expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, 0, 256, 1, -8));
+}
+// At +8° a 1.6 mm crumb of base merges with an arm's end across a 0.07 mm gap, in the
+// strip the face grows beside the arm; no cut with one bend goes round the crumb, and the
+// last pass cut through both, giving the crumb the arm's end: the two bands crossed (81
+// pairs). A division whose bands cross takes the intermediate contour where its bands do not.
+TEST(PhantomReconstruction, MaxillaryTiltedY8MeetsAllGoals) {
+  expectAllGoals(reconstructPhantom(phantom::Jaw::Maxillary, 0, 256, 1, 8));
+}
 // Mandible tilted −6° about y: where the slices sweep across the base's flat end, a base
 // contour's wall moves out 3.8 mm in one slab and its arm reaches 10 mm further; the walk
 // waited at the foot of the new wall while the lower contour ran round its arm and back,
@@ -141,6 +154,13 @@ TEST(PhantomReconstruction, MandibleTiltedYMinus6MeetsAllGoals) {
 }
 TEST(PhantomReconstruction, MandibleTiltedYMinus3MeetsAllGoals) {
   expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 0, 256, 1, -3));
+}
+// At −8° a 1.6 mm crumb of base parts from an arm's end across a 0.14 mm gap; the bent cut
+// runs through the gap, and the arm's band, rising from it within 0.01 mm of the crumb's
+// wall, crossed that wall (4 pairs) with no leaning triangle. A division part's band is
+// tested whole and tiled again by minimal area where it meets another band.
+TEST(PhantomReconstruction, MandibleTiltedYMinus8MeetsAllGoals) {
+  expectAllGoals(reconstructPhantom(phantom::Jaw::Mandible, 0, 256, 1, -8));
 }
 // At 512² the front strip of the tilted maxillary parts from the incisors along a 25 mm
 // gap: the strict chords of the growing regions spent the division's budget before the one
