@@ -10,6 +10,7 @@
 
 #include "core/surface/adaptive_triangulation.h"
 #include "core/surface/optimal_tiling.h"
+#include "tests/surface/shape_stacks.h"
 
 namespace divitor::surface {
 namespace {
@@ -36,21 +37,10 @@ std::vector<Vec2> discWithSlitAndCavity() {
   return out;
 }
 
-// A closed polygon through `corners`, a point about every `step` along each side.
-std::vector<Vec2> polygon(const std::vector<Vec2>& corners, double step) {
-  std::vector<Vec2> out;
-  for (size_t c = 0; c < corners.size(); ++c) {
-    const Vec2 a = corners[c], b = corners[(c + 1) % corners.size()];
-    const int k = std::max(1, static_cast<int>(std::lround(norm(b - a) / step)));
-    for (int i = 0; i < k; ++i) out.push_back(a + (b - a) * (static_cast<double>(i) / k));
-  }
-  return out;
-}
-
 // A U 20 mm wide with arms 4 mm wide, the left one 10 mm tall and the right one 8 mm,
 // counter-clockwise; the right arm reaches `longer` further up and `wider` further out.
 std::vector<Vec2> uShape(double longer, double wider) {
-  return polygon({{0, 0}, {20 + wider, 0}, {20 + wider, 8 + longer}, {16, 8 + longer}, {16, 4}, {4, 4}, {4, 10}, {0, 10}}, 0.8);
+  return testshapes::polygonThrough({{0, 0}, {20 + wider, 0}, {20 + wider, 8 + longer}, {16, 8 + longer}, {16, 4}, {4, 4}, {4, 10}, {0, 10}}, 0.8);
 }
 
 void expectBandInvariants(const std::vector<BandTriangle>& tris, int m, int n) {

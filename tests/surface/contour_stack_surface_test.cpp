@@ -177,27 +177,16 @@ TEST(ContourStackSurface, FallbackIntermediateContourKeepsTheSurfaceClosed) {
   }
 }
 
-// A closed polygon through `corners`, a point about every `step` along each side.
-std::vector<Vec2> polygon(const std::vector<Vec2>& corners, double step) {
-  std::vector<Vec2> out;
-  for (size_t c = 0; c < corners.size(); ++c) {
-    const Vec2 a = corners[c], b = corners[(c + 1) % corners.size()];
-    const int k = std::max(1, static_cast<int>(std::lround(norm(b - a) / step)));
-    for (int i = 0; i < k; ++i) out.push_back(a + (b - a) * (static_cast<double>(i) / k));
-  }
-  return out;
-}
-
 // A crumb beside an arm merges with it within one slab across a 0.05 mm gap, in a strip
 // the grown contour adds beside the arm (a tilted face): the top of the gap is closed off
 // for a cut bent there, and the cut found runs straight across the grown contour, through
 // the arm, so the parts' bands cross.
 contour::Container crumbBesideArm() {
-  const std::vector<Vec2> arm = polygon({{0.3, 0}, {10, 0}, {10, 16}, {2.85, 16}, {2.85, 4}, {0.3, 4}}, 0.4);
-  const std::vector<Vec2> crumb = polygon({{2.0, 8.6}, {2.8, 8.6}, {2.8, 9.4}, {2.0, 9.4}}, 0.4);
+  const std::vector<Vec2> arm = testshapes::polygonThrough({{0.3, 0}, {10, 0}, {10, 16}, {2.85, 16}, {2.85, 4}, {0.3, 4}}, 0.4);
+  const std::vector<Vec2> crumb = testshapes::polygonThrough({{2.0, 8.6}, {2.8, 8.6}, {2.8, 9.4}, {2.0, 9.4}}, 0.4);
   // No point of the grown contour's top edge between x 2.55 and 3.1: a leg from there down
   // the gap would clip the crumb or the arm's corner.
-  const std::vector<Vec2> grown = polygon({{0, 0.3}, {9.7, 0.3}, {9.7, 16.5}, {3.1, 16.5}, {2.55, 16.5}, {0, 16.5}}, 0.4);
+  const std::vector<Vec2> grown = testshapes::polygonThrough({{0, 0.3}, {9.7, 0.3}, {9.7, 16.5}, {3.1, 16.5}, {2.55, 16.5}, {0, 16.5}}, 0.4);
   contour::Container c;
   for (const double z : {0.0, 0.4}) c.layers.push_back(contour::layerFromLoops({arm, crumb}, z));
   for (const double z : {0.8, 1.2}) c.layers.push_back(contour::layerFromLoops({grown}, z));

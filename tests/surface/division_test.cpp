@@ -10,23 +10,13 @@
 #include "core/contour/polygon_overlap.h"
 #include "core/surface/complex_division.h"
 #include "core/surface/simple_division.h"
+#include "tests/surface/shape_stacks.h"
 
 namespace divitor::surface {
 namespace {
 
-// The polygon through `corners` with points about `step` apart on its edges.
-std::vector<Vec2> outline(const std::vector<Vec2>& corners, double step) {
-  std::vector<Vec2> out;
-  for (size_t i = 0; i < corners.size(); ++i) {
-    const Vec2 a = corners[i], b = corners[(i + 1) % corners.size()];
-    const int n = std::max(1, static_cast<int>(std::lround(norm(b - a) / step)));
-    for (int k = 0; k < n; ++k) out.push_back(a + (b - a) * (static_cast<double>(k) / n));
-  }
-  return out;
-}
-
 std::vector<Vec2> rectangle(double x0, double y0, double x1, double y1, double step) {
-  return outline({{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, step);
+  return testshapes::polygonThrough({{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, step);
 }
 
 std::vector<Vec2> circle(Vec2 c, double r, int n) {
@@ -53,7 +43,7 @@ TEST(Division, ChordPassesBetweenABigChildAndASmallOne) {
   // Base 40 mm long, 10 mm wide at the left widening to 12 at the right; a chain 2..30
   // and a needle at x 33.5: the shortest chords across the base within the region of
   // interest lie over the chain's end and cut it.
-  const auto father = outline({{0, 0}, {40, 0}, {40, 12}, {0, 10}}, 1.0);
+  const auto father = testshapes::polygonThrough({{0, 0}, {40, 0}, {40, 12}, {0, 10}}, 1.0);
   const std::vector<std::vector<Vec2>> children{rectangle(2, 2, 30, 8, 0.5), circle({33.5, 5}, 0.6, 12)};
   DivisionOptions o;
   o.chordSpacing = o.lineSpacing = 0.25;
@@ -131,7 +121,7 @@ TEST(Division, AChordGrazingTheBoundaryAtAnEndIsNotInside) {
 }
 
 TEST(Division, GivesUpWhenItsChordBudgetIsSpent) {
-  const auto father = outline({{0, 0}, {40, 0}, {40, 12}, {0, 10}}, 1.0);
+  const auto father = testshapes::polygonThrough({{0, 0}, {40, 0}, {40, 12}, {0, 10}}, 1.0);
   const std::vector<std::vector<Vec2>> children{rectangle(2, 2, 30, 8, 0.5), circle({33.5, 5}, 0.6, 12)};
   DivisionOptions o;
   o.chordSpacing = o.lineSpacing = 0.25;

@@ -17,6 +17,17 @@ using Field2 = std::function<double(Vec2)>;  // > 0 inside material
 
 inline double disc(Vec2 p, Vec2 c, double r) { return r - norm(p - c); }
 
+// A closed polygon through `corners`, a point about every `step` along each side.
+inline std::vector<Vec2> polygonThrough(const std::vector<Vec2>& corners, double step) {
+  std::vector<Vec2> out;
+  for (size_t c = 0; c < corners.size(); ++c) {
+    const Vec2 a = corners[c], b = corners[(c + 1) % corners.size()];
+    const int k = std::max(1, static_cast<int>(std::lround(norm(b - a) / step)));
+    for (int i = 0; i < k; ++i) out.push_back(a + (b - a) * (static_cast<double>(i) / k));
+  }
+  return out;
+}
+
 // Layer z of a field sampled every h mm over [lo, hi]².
 inline contour::Layer layerOf(const Field2& f, double z, double lo = -40, double hi = 40, double h = 0.25) {
   const int n = static_cast<int>(std::lround((hi - lo) / h)) + 1;
