@@ -289,7 +289,10 @@ TEST_F(QueryEndpoint, SlowClientIsCutOff) {
   const auto took = std::chrono::steady_clock::now() - start;
   EXPECT_TRUE(closed);
   EXPECT_GE(took, std::chrono::milliseconds(1500));
-  EXPECT_NE(readFile(live.log()).find("timed out"), std::string::npos) << readFile(live.log());
+  // The timer closes the socket before its handler logs why: the line may follow the close.
+  const auto logged = [&] { return readFile(live.log()).find("timed out") != std::string::npos; };
+  for (int i = 0; i < 50 && !logged(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_TRUE(logged()) << readFile(live.log());
   EXPECT_EQ(live.post(keyA, protocol::requestXml(protocol::QueryExamsRequest{})).status, 200);
 }
 
