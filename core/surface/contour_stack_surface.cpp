@@ -403,7 +403,7 @@ class SlabBuilder {
     const size_t extraBefore = out_.extra.size(), trianglesBefore = out_.triangles.size();
     const FaceEstimate face = faceOf(region, layer.z, top ? 1 : -1);
     if (lift == 1.0 && members.size() == 1 && domeCap(*region[0], ids[static_cast<size_t>(index)], layer.z, top, face)) {
-      if (!meets({trianglesBefore}, true)) return;
+      if (!meetsEarlier(trianglesBefore)) return;
       // A band leans over the summit fan: undo it, the flat cap is lowered as far as needed.
       out_.triangles.resize(trianglesBefore);
       out_.extra.resize(extraBefore);
@@ -433,7 +433,7 @@ class SlabBuilder {
       // tilted face while the outer contour moves across it): the face is lowered towards
       // the layer until it clears the band, but not onto it (where the other slab's cap of
       // a one-slice pit would lie too).
-      if (lift > 1.0 / 16 && meets({trianglesBefore}, true)) {
+      if (lift > 1.0 / 16 && meetsEarlier(trianglesBefore)) {
         out_.triangles.resize(trianglesBefore);
         out_.extra.resize(extraBefore);
         cap(layer, ids, index, top, withHoles, lift / 2);
@@ -503,35 +503,14 @@ class SlabBuilder {
            a.second.z < b.first.z || b.second.z < a.first.z;
   }
 
+  // The triangles added since `from` (a cap and its walls) meet an earlier one of the slab,
+  // pair by pair against the few near them: cheaper than a local mesh for every cap.
+  bool meetsEarlier(size_t from) { return rangeMeetsOthers(from, out_.triangles.size(), false); }
+
   // The slab's triangles in groups starting at `starts` (the last one runs to the end) meet
   // one another across groups (other than along shared edges and corners,
-  // self_intersections.h), or withEarlier, one before starts[0] that shares no vertex.
-  bool meets(const std::vector<size_t>& starts, bool withEarlier) {
-    Box box{{1e300, 1e300, 1e300}, {-1e300, -1e300, -1e300}};
-    for (size_t t = starts[0]; t < out_.triangles.size(); ++t) {
-      const Box b = boxOf(out_.triangles[t]);
-      box.first = {std::min(box.first.x, b.first.x), std::min(box.first.y, b.first.y), std::min(box.first.z, b.first.z)};
-      box.second = {std::max(box.second.x, b.second.x), std::max(box.second.y, b.second.y), std::max(box.second.z, b.second.z)};
-    }
-    if (withEarlier) {
-      // A lifted cap and its walls against the few earlier faces near them, pair by pair
-      // (they share no vertex): cheaper than a local mesh for every cap.
-      std::vector<Box> added;
-      for (size_t t = starts[0]; t < out_.triangles.size(); ++t) added.push_back(boxOf(out_.triangles[t]));
-      for (size_t t = 0; t < starts[0]; ++t) {
-        const Triangle& o = out_.triangles[t];
-        const Box ob = boxOf(o);
-        if (apart(ob, box)) continue;
-        for (size_t k = 0; k < added.size(); ++k) {
-          const Triangle& n = out_.triangles[starts[0] + k];
-          if (apart(ob, added[k]) || std::find_first_of(o.begin(), o.end(), n.begin(), n.end()) != o.end()) continue;
-          if (trianglesIntersect(position(o[0]), position(o[1]), position(o[2]), position(n[0]), position(n[1]), position(n[2])))
-            return true;
-        }
-      }
-      return false;
-    }
-    // Among themselves: a local mesh, one group per part.
+  // self_intersections.h): a local mesh, one group per part.
+  bool meets(const std::vector<size_t>& starts) {
     Mesh local;
     std::vector<uint32_t> groups;
     std::unordered_map<uint32_t, uint32_t> index;
@@ -661,42 +640,33 @@ class SlabBuilder {
     for (const int b : e.upper) cap(hi_, hiIds_, b, false, false);
   }
 
-  // The division's bands (from `from` on) cross one another (a chord that leaves part of
-  // a child on the wrong side, a cusp bulging past it): the stepped ring replaces them where
-  // it applies, else they are kept.
-  bool replacedByRing(const LayerEvent& e, size_t from, size_t extraFrom) {
-    // Parts that all step onto their children are walls in disjoint parts: they cannot cross.
-    if (o_.forceFallback || (e.lower.size() == 1) == (e.upper.size() == 1) || partStarts_.empty() || allPartsStep_ ||
-        !ringApplies(e) || !meets(partStarts_, false))
-      return false;
-    const std::vector<Triangle> triangles(out_.triangles.begin() + static_cast<std::ptrdiff_t>(from), out_.triangles.end());
-    const std::vector<Vec3> extra(out_.extra.begin() + static_cast<std::ptrdiff_t>(extraFrom), out_.extra.end());
-    out_.triangles.resize(from);
-    out_.extra.resize(extraFrom);
-    if (steppedRing(e)) return true;
-    out_.triangles.insert(out_.triangles.end(), triangles.begin(), triangles.end());
-    out_.extra.insert(out_.extra.end(), extra.begin(), extra.end());
-    return false;
+  // The last division's parts' bands (from partStarts_ on) cross one another: a chord that
+  // leaves part of a child on the wrong side, a cusp bulging past it. Parts that all step
+  // onto their children are walls in disjoint parts and cannot cross.
+  bool partsCross(const LayerEvent& e) {
+    return (e.lower.size() == 1) != (e.upper.size() == 1) && !partStarts_.empty() && !allPartsStep_ && meets(partStarts_);
   }
 
-  // Where no stepped ring applies, a division whose bands cross (a crumb of base merging
-  // with an arm's end across a 0.07 mm gap: the only cut ran through both and gave the
-  // crumb the arm's end) is replaced by the intermediate contour if its bands do not cross.
-  bool replacedByIntermediate(const LayerEvent& e, size_t from, size_t extraFrom, size_t bandsFrom) {
-    if ((e.lower.size() == 1) == (e.upper.size() == 1) || partStarts_.empty() || allPartsStep_ || !meets(partStarts_, false))
-      return false;
+  // Takes the slab's triangles, extra vertices, plain bands and band counts added since the
+  // marks off and tries `attempt` in their place; where it fails, whatever it added is
+  // dropped and what was taken is put back (so a discarded attempt's re-tiled bands do
+  // not count).
+  template <typename Attempt>
+  bool replaceTail(size_t from, size_t extraFrom, size_t bandsFrom, Attempt attempt) {
     const std::vector<Triangle> triangles(out_.triangles.begin() + static_cast<std::ptrdiff_t>(from), out_.triangles.end());
     const std::vector<Vec3> extra(out_.extra.begin() + static_cast<std::ptrdiff_t>(extraFrom), out_.extra.end());
     const std::vector<PlainBand> bands(plainBands_.begin() + static_cast<std::ptrdiff_t>(bandsFrom), plainBands_.end());
-    out_.triangles.resize(from);
-    out_.extra.resize(extraFrom);
-    plainBands_.resize(bandsFrom);
-    if (intermediateContour(e)) {
-      if (!meets(fallbackStarts_, false)) return true;
+    const size_t retiled = out_.stats.retiledBands, folded = out_.stats.foldedBands;
+    auto truncate = [&] {
       out_.triangles.resize(from);
       out_.extra.resize(extraFrom);
       plainBands_.resize(bandsFrom);
-    }
+    };
+    truncate();
+    if (attempt()) return true;
+    truncate();
+    out_.stats.retiledBands = retiled;
+    out_.stats.foldedBands = folded;
     out_.triangles.insert(out_.triangles.end(), triangles.begin(), triangles.end());
     out_.extra.insert(out_.extra.end(), extra.begin(), extra.end());
     plainBands_.insert(plainBands_.end(), bands.begin(), bands.end());
@@ -717,19 +687,24 @@ class SlabBuilder {
                   e.lower, false);
     }
     else ok = pairwiseParts(e);
-    const bool ringed = ok && replacedByRing(e, trianglesBefore, extraBefore);
-    if (!ok || ringed) plainBands_.resize(bandsBefore);
-    if (ringed) {
-      ++out_.stats.fallbacks;
-      out_.stats.notes.push_back("fallback (stepped ring, the division's bands crossed) at z " + std::to_string(lo_.z) + "-" +
-                                 std::to_string(hi_.z) + ": " + eventName(e.kind));
-      return;
-    }
-    if (ok && replacedByIntermediate(e, trianglesBefore, extraBefore, bandsBefore)) {
-      ++out_.stats.fallbacks;
-      out_.stats.notes.push_back("fallback (the division's bands crossed) at z " + std::to_string(lo_.z) + "-" +
-                                 std::to_string(hi_.z) + ": " + eventName(e.kind));
-      return;
+    if (!ok) plainBands_.resize(bandsBefore);
+    // Bands that cross: the stepped ring where the children lie inside the father, else the
+    // intermediate contour (a crumb of base merging with an arm's end across a 0.07 mm gap:
+    // the only cut ran through both and gave the crumb the arm's end) if its bands do not
+    // cross; otherwise the division is kept.
+    if (ok && !o_.forceFallback && partsCross(e)) {
+      const char* how = nullptr;
+      if (ringApplies(e) && replaceTail(trianglesBefore, extraBefore, bandsBefore, [&] { return steppedRing(e); }))
+        how = "stepped ring, ";
+      else if (replaceTail(trianglesBefore, extraBefore, bandsBefore,
+                           [&] { return intermediateContour(e) && !meets(fallbackStarts_); }))
+        how = "";
+      if (how) {
+        ++out_.stats.fallbacks;
+        out_.stats.notes.push_back(std::string("fallback (") + how + "the division's bands crossed) at z " +
+                                   std::to_string(lo_.z) + "-" + std::to_string(hi_.z) + ": " + eventName(e.kind));
+        return;
+      }
     }
     if (ok) return;
     const bool nested = !o_.forceFallback && (e.lower.size() == 1) != (e.upper.size() == 1) && steppedRing(e);

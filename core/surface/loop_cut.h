@@ -98,8 +98,8 @@ std::vector<double> strayWidths(double lineSpacing);
 // A bent cut a → bend → b of `piece` (bend strictly inside it): where the gap between two
 // children bends, no straight chord separates them without cutting a child. The two legs
 // (checked by legClear) must stay inside the piece, cross no obstacle and no child's
-// boundary (but near their ends on the piece); the cut must leave no more than the cut's length × strayWidth of a child on
-// the wrong side; otherwise as trySeparatingCut.
+// boundary (but near their ends on the piece); the cut must leave no more than the cut's
+// length × strayWidth of a child on the wrong side; otherwise as trySeparatingCut.
 std::optional<SeparatingCut> trySeparatingBentCut(const IndexLoop& piece, int a, int b, Vec2 bend, std::vector<Vec2>& points,
                                                   const std::vector<int>& children, const ChildRegions& regions,
                                                   double chordSpacing, double lineSpacing, double strayWidth,

@@ -68,6 +68,7 @@ std::optional<SeparatingCut> bentCut(const IndexLoop& piece, std::vector<Vec2>& 
     Vec2 at, sideA, sideB;  // the middle, and a point just inside each child
   };
   std::vector<Bend> bends;
+  const std::vector<std::vector<Vec2>> pieceLoop{poly};
   for (const auto& [from, to] : {std::pair{ca, cb}, std::pair{cb, ca}}) {
     const auto& near = *regions[static_cast<size_t>(from)][0];
     const std::vector<std::vector<Vec2>> far{*regions[static_cast<size_t>(to)][0]};
@@ -76,7 +77,7 @@ std::optional<SeparatingCut> bentCut(const IndexLoop& piece, std::vector<Vec2>& 
       const double d = contour::distanceToLoops(far, v, &w);
       if (d > width || d < 1e-6) continue;
       const Vec2 m = (v + w) * 0.5;
-      if (!contour::insideLoop(poly, m) || contour::distanceToLoops({poly}, m) < o.chordSpacing / 2) continue;
+      if (!contour::insideLoop(poly, m) || contour::distanceToLoops(pieceLoop, m) < o.chordSpacing / 2) continue;
       const Vec2 inV = v + (v - m) * 0.5, inW = w + (w - m) * 0.5;
       bends.push_back({d, m, from == ca ? inV : inW, from == ca ? inW : inV});
     }
