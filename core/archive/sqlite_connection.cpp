@@ -2,7 +2,10 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <chrono>
+#include <thread>
 
 #include "core/error/error.h"
 
@@ -65,7 +68,8 @@ std::optional<std::string> Statement::optionalText(int column) const {
   return text(column);
 }
 
-SqliteConnection::SqliteConnection(const std::filesystem::path& path, int busyTimeoutMs) : path_(path) {
+SqliteConnection::SqliteConnection(const std::filesystem::path& path, int busyTimeoutMs)
+    : path_(path), busyTimeoutMs_(busyTimeoutMs) {
   const int rc = sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
                                  nullptr);
   if (rc != SQLITE_OK) {
@@ -100,6 +104,25 @@ void SqliteConnection::execute(const char* sql) {
   // The message of a failure is the connection's, which fail() appends.
   if (sqlite3_exec(db_, sql, nullptr, nullptr, nullptr) != SQLITE_OK)
     fail(std::string("cannot execute ") + std::string(sql).substr(0, 40));
+}
+
+void SqliteConnection::switchToWal() {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(busyTimeoutMs_);
+  auto pause = std::chrono::milliseconds(1);
+  while (true) {
+    {
+      Statement wal = prepare("PRAGMA journal_mode = WAL");
+      const int rc = sqlite3_step(wal.stmt_);
+      if (rc == SQLITE_ROW) {
+        if (wal.text(0) != "wal") fail("cannot switch to WAL mode (journal mode stays " + wal.text(0) + ")");
+        return;
+      }
+      if ((rc & 0xff) != SQLITE_BUSY || std::chrono::steady_clock::now() >= deadline)
+        fail("statement failed: PRAGMA journal_mode = WAL");
+    }
+    std::this_thread::sleep_for(pause);
+    pause = std::min(pause * 2, std::chrono::milliseconds(50));
+  }
 }
 
 std::int64_t SqliteConnection::lastInsertRowId() const { return sqlite3_last_insert_rowid(db_); }

@@ -47,6 +47,7 @@ class Statement {
   std::optional<std::string> optionalText(int column) const;
 
  private:
+  friend class SqliteConnection;  // switchToWal() needs the raw step code
   SqliteConnection& db_;
   sqlite3_stmt* stmt_;
 };
@@ -62,6 +63,9 @@ class SqliteConnection {
   Statement prepare(const std::string& sql);
   // For fixed DDL and pragmas only (no values).
   void execute(const char* sql);
+  // PRAGMA journal_mode = WAL, retried while another connection holds the file: SQLite
+  // reports a busy journal-mode switch without calling the busy handler.
+  void switchToWal();
   std::int64_t lastInsertRowId() const;
   int changes() const;
   const std::filesystem::path& path() const { return path_; }
@@ -70,6 +74,7 @@ class SqliteConnection {
  private:
   std::filesystem::path path_;
   sqlite3* db_ = nullptr;
+  int busyTimeoutMs_ = 0;
   std::map<std::string, sqlite3_stmt*> cache_;
 };
 

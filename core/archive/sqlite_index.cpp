@@ -331,10 +331,7 @@ SqliteIndex::SqliteIndex(const std::filesystem::path& path, const SqliteOptions&
   static_assert(kSchemaVersion >= 1);
   SqliteConnection& db = impl_->db;
   // WAL lets readers run beside the one writer; foreign keys are per connection.
-  {
-    Statement wal = db.prepare("PRAGMA journal_mode = WAL");
-    if (!wal.step() || wal.text(0) != "wal") db.fail("cannot switch to WAL mode");
-  }
+  db.switchToWal();
   db.execute(options.fullSync ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL");
   db.execute("PRAGMA foreign_keys = ON");
   if (latestSchemaVersion() != kSchemaVersion) throwBadInput(path.string(), "schema steps and kSchemaVersion disagree");

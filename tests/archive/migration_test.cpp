@@ -2,8 +2,10 @@
 
 #include <sqlite3.h>
 
-#include <atomic>
+#include <mutex>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "core/error/error.h"
 #include "tests/archive/archive_fixture.h"
@@ -174,18 +176,23 @@ TEST(Migration, TwoProcessesOpeningAFreshIndexAtOnce) {
   testing::TempDir dir;
   const auto path = dir / "index.sqlite";
   std::vector<std::thread> threads;
-  std::atomic<int> errors{0};
+  std::mutex mutex;
+  std::vector<std::string> errors;
   for (int i = 0; i < 4; ++i)
     threads.emplace_back([&] {
+      std::string error;
       try {
         SqliteIndex index(path);
-        if (index.schemaVersion() != kSchemaVersion) ++errors;
-      } catch (const std::exception&) {
-        ++errors;
+        if (index.schemaVersion() != kSchemaVersion) error = "wrong schema version";
+      } catch (const std::exception& e) {
+        error = e.what();
       }
+      if (error.empty()) return;
+      std::lock_guard lock(mutex);
+      errors.push_back(error);
     });
   for (auto& t : threads) t.join();
-  EXPECT_EQ(errors, 0);
+  EXPECT_TRUE(errors.empty()) << errors.size() << " opener(s) failed, first: " << errors.front();
 }
 
 }  // namespace
