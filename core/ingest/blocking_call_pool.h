@@ -25,6 +25,7 @@ class PendingCall {
   ~PendingCall() { wait(); }
 
   void get();  // precondition: started and not yet taken
+  bool started() const { return done_.valid(); }  // a call that get() has not yet taken
   void wait() {
     if (done_.valid()) done_.wait();
   }

@@ -107,8 +107,11 @@ StoreResult DurableStore::store(const StoreRequest& request) {
 
 StoreResult DurableStore::commit(const StoreRequest& request) {
   const fs::path& file = request.receivedFile;
-  // The disk works on the file's bytes while this thread reads the header (page cache).
-  PendingCall fileSynced = pool_.run([file] { syncFile(file); });
+  // The disk works on the file's bytes while this thread reads the header (page cache). A
+  // resent instance (its SOP UID already indexed) is most often an identical duplicate, kept
+  // once and never synced: its file is synced only if it turns out to be kept.
+  const bool resent = index_.findInstance(request.sopInstanceUid).has_value();
+  PendingCall fileSynced = resent ? PendingCall() : pool_.run([file] { syncFile(file); });
   ReceivedInstance instance;
   try {
     instance = readReceivedInstance(file);
@@ -133,7 +136,11 @@ StoreResult DurableStore::commit(const StoreRequest& request) {
   std::lock_guard lock(lockFor(instance.sopInstanceUid));
   const std::optional<archive::InstanceRecord> existing = index_.findInstance(instance.sopInstanceUid);
   const auto awaitFileSync = [&] {
-    fileSynced.get();
+    if (fileSynced.started()) {
+      fileSynced.get();
+    } else {
+      syncFile(file);
+    }
     if (!injectedFailure) return;
     errno = ENOSPC;
     throwIo(file.string(), "injected write failure (DIVITOR_FAULT)");
