@@ -63,8 +63,9 @@ class SqliteConnection {
   Statement prepare(const std::string& sql);
   // For fixed DDL and pragmas only (no values).
   void execute(const char* sql);
-  // PRAGMA journal_mode = WAL, retried while another connection holds the file: SQLite
-  // reports a busy journal-mode switch without calling the busy handler.
+  // PRAGMA journal_mode = WAL, retried up to the busy timeout: while another connection
+  // holds the write lock, SQLite answers the switch BUSY without calling the busy handler
+  // (waiting on our shared lock would deadlock).
   void switchToWal();
   std::int64_t lastInsertRowId() const;
   int changes() const;

@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include <chrono>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -193,6 +194,59 @@ TEST(Migration, TwoProcessesOpeningAFreshIndexAtOnce) {
     });
   for (auto& t : threads) t.join();
   EXPECT_TRUE(errors.empty()) << errors.size() << " opener(s) failed, first: " << errors.front();
+}
+
+// Another opener of a fresh index file holds its write lock (as the first opener does while it
+// migrates) when we switch the file to WAL: SQLite answers that switch BUSY at once, without
+// the busy handler (it would deadlock on our shared lock), so the switch must be retried.
+class FreshFileWriter {
+ public:
+  explicit FreshFileWriter(const std::filesystem::path& path) {
+    sqlite3_open(path.c_str(), &db_);
+    sqlite3_exec(db_, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
+  }
+  ~FreshFileWriter() { release(); }
+  void release() {
+    if (!db_) return;
+    sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
+    sqlite3_close(db_);
+    db_ = nullptr;
+  }
+
+ private:
+  sqlite3* db_ = nullptr;
+};
+
+TEST(Migration, WalSwitchWaitsForAWriterOfAFreshFile) {
+  testing::TempDir dir;
+  const auto path = dir / "index.sqlite";
+  FreshFileWriter writer(path);
+  std::thread releaser([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    writer.release();
+  });
+  try {
+    SqliteIndex index(path, {.busyTimeout = std::chrono::seconds(20)});
+    EXPECT_EQ(index.schemaVersion(), kSchemaVersion);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << e.what();
+  }
+  releaser.join();
+  EXPECT_EQ(pragmaText(path, "PRAGMA journal_mode"), "wal");
+}
+
+TEST(Migration, WalSwitchGivesUpAfterTheBusyTimeoutNamingTheFile) {
+  testing::TempDir dir;
+  const auto path = dir / "index.sqlite";
+  FreshFileWriter writer(path);
+  try {
+    SqliteIndex index(path, {.busyTimeout = std::chrono::milliseconds(200)});
+    FAIL() << "opened while another connection holds the fresh file's write lock";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::Io) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("journal_mode"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
