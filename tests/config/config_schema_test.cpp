@@ -85,8 +85,8 @@ void collectAttributes(pugi::xml_node element, const std::string& path,
   }
 }
 
-// The README's configuration table names every key the schema (and so the loader, which the
-// tests above hold to the schema) accepts: a key added to one and not the other fails here.
+// The README's configuration table names every key the schema accepts (the schema the tests
+// above check the loader against): a key added to the schema and not the README fails here.
 TEST(ConfigSchema, ReadmeDocumentsEveryAttribute) {
   pugi::xml_document xsd;
   ASSERT_TRUE(xsd.load_file((testing::sourceDir() / "config" / "divitor.xsd").c_str()));
