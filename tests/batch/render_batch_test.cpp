@@ -7,6 +7,7 @@
 #include "core/batch/atomic_file.h"
 #include "core/batch/exam_code.h"
 #include "core/error/error.h"
+#include "tests/testing/schema_readme.h"
 #include "tests/testing/testing.h"
 
 namespace divitor::batch {
@@ -360,6 +361,13 @@ TEST(RenderBatchSchema, RefusesWhatTheReaderRefuses) {
     EXPECT_NE(xmllintSchema(path), 0) << bad[i];
     EXPECT_THROW(parseRenderBatch(bad[i], "x"), Error) << bad[i];
   }
+}
+
+// The README's render batch table names every attribute of config/render-batch.xsd.
+TEST(RenderBatchSchema, ReadmeDocumentsEveryAttribute) {
+  for (const std::string& missing :
+       testing::attributesMissingFromReadme("render-batch.xsd", "render-batch", "Render batch file"))
+    ADD_FAILURE() << "README.md, ## Render batch file: no row for " << missing;
 }
 
 }  // namespace

@@ -1,15 +1,11 @@
 // config/divitor.xsd and the loader agree on the shipped file and on bad ones.
 #include <gtest/gtest.h>
 
-#include <pugixml.hpp>
-
-#include <regex>
 #include <string>
-#include <utility>
-#include <vector>
 
 #include "core/config/config.h"
 #include "core/error/error.h"
+#include "tests/testing/schema_readme.h"
 #include "tests/testing/testing.h"
 
 namespace divitor::config {
@@ -74,38 +70,11 @@ TEST(ConfigSchema, RefusesWhatTheLoaderRefuses) {
   }
 }
 
-// (element path below <divitor>, attribute) for every attribute the schema declares.
-void collectAttributes(pugi::xml_node element, const std::string& path,
-                       std::vector<std::pair<std::string, std::string>>& out) {
-  for (const pugi::xpath_node& a : element.select_nodes("./xs:complexType/xs:attribute[@name]"))
-    out.emplace_back(path, a.node().attribute("name").value());
-  for (const pugi::xpath_node& child : element.select_nodes("./xs:complexType/*/xs:element[@name]")) {
-    const std::string name = child.node().attribute("name").value();
-    collectAttributes(child.node(), path.empty() ? name : path + "/" + name, out);
-  }
-}
-
 // The README's configuration table names every key the schema accepts (the schema the tests
 // above check the loader against): a key added to the schema and not the README fails here.
 TEST(ConfigSchema, ReadmeDocumentsEveryAttribute) {
-  pugi::xml_document xsd;
-  ASSERT_TRUE(xsd.load_file((testing::sourceDir() / "config" / "divitor.xsd").c_str()));
-  const pugi::xml_node root = xsd.select_node("/xs:schema/xs:element[@name='divitor']").node();
-  ASSERT_TRUE(root);
-  std::vector<std::pair<std::string, std::string>> attributes;
-  collectAttributes(root, "", attributes);
-  ASSERT_GT(attributes.size(), 30u);
-
-  const std::string readme = testing::readFile(testing::sourceDir() / "README.md");
-  const auto start = readme.find("\n## Configuration\n");
-  ASSERT_NE(start, std::string::npos);
-  const std::string section = readme.substr(start, readme.find("\n## ", start + 1) - start);
-  for (const auto& [element, attribute] : attributes) {
-    // A table row whose key cell starts with `element and names the attribute as a word.
-    const std::regex row("\\n\\| `" + element + " [^|]*\\b" + attribute + "\\b[^|]*\\|");
-    EXPECT_TRUE(std::regex_search(section, row)) << "README.md, ## Configuration: no row for <" << element << " "
-                                                 << attribute << "=...>";
-  }
+  for (const std::string& missing : testing::attributesMissingFromReadme("divitor.xsd", "divitor", "Configuration"))
+    ADD_FAILURE() << "README.md, ## Configuration: no row for " << missing;
 }
 
 }  // namespace
