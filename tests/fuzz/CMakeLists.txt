@@ -9,7 +9,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 # Coverage and sanitizer instrumentation in the code under test too, not only in the target.
-foreach(lib divitor_error divitor_dicom)
+foreach(lib divitor_error divitor_dicom divitor_batch divitor_config divitor_protocol)
   target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
 endforeach()
 
@@ -17,3 +17,11 @@ add_executable(dicom_reader_fuzz dicom_reader_fuzz.cpp)
 target_compile_options(dicom_reader_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_options(dicom_reader_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(dicom_reader_fuzz PRIVATE divitor_dicom)
+
+# The XML formats: config, render batch, protocol request / response, exam manifest.
+#   mkdir -p /tmp/xml-corpus && cp tests/fuzz/xml-corpus/* /tmp/xml-corpus/
+#   build/fuzz/tests/fuzz/xml_formats_fuzz -max_total_time=300 -max_len=16384 /tmp/xml-corpus
+add_executable(xml_formats_fuzz xml_formats_fuzz.cpp)
+target_compile_options(xml_formats_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(xml_formats_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(xml_formats_fuzz PRIVATE divitor_config divitor_batch divitor_protocol)
