@@ -18,10 +18,10 @@ target_compile_options(dicom_reader_fuzz PRIVATE -fsanitize=fuzzer,address,undef
 target_link_options(dicom_reader_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(dicom_reader_fuzz PRIVATE divitor_dicom)
 
-# The XML formats: config, render batch, protocol request / response, exam manifest.
+# The XML formats: config, render batch, protocol request / response, exam manifest, series.xml.
 #   mkdir -p /tmp/xml-corpus && cp tests/fuzz/xml-corpus/* /tmp/xml-corpus/
 #   build/fuzz/tests/fuzz/xml_formats_fuzz -max_total_time=300 -max_len=16384 /tmp/xml-corpus
 add_executable(xml_formats_fuzz xml_formats_fuzz.cpp)
 target_compile_options(xml_formats_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_options(xml_formats_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
-target_link_libraries(xml_formats_fuzz PRIVATE divitor_config divitor_batch divitor_protocol)
+target_link_libraries(xml_formats_fuzz PRIVATE divitor_config divitor_batch divitor_protocol divitor_dicom)

@@ -1,4 +1,4 @@
-B<?xml version="1.0"?>
+1<?xml version="1.0"?>
 <render-batch version="1">
   <exam code="A1234" clinic="North"/>                        <!-- code: [A-Za-z0-9._-], 1..64 -->
   <series role="maxillary" series-uid="1.2.826.0.1.1" study-uid="1.2.826.0.1"

@@ -1,4 +1,4 @@
-A<divitor>
+0<divitor>
   <archive root="archive" sync="full"/>
   <log level="debug" file="d.log"/>
   <renderd workers="3" threads-per-worker="1" window="22:00-06:00, 12:00-13:30" job-timeout="2h" retries="0" retry-backoff="30s" memory-limit="2GiB" lease="60s" poll="5s"/>

@@ -1,1 +1,1 @@
-C<divitor-request version="1"><set-fields exam="E2026-0042"><field name="colour" value="blue"/><field name="old" value=""/></set-fields></divitor-request>
+2<divitor-request version="1"><set-fields exam="E2026-0042"><field name="colour" value="blue"/><field name="old" value=""/></set-fields></divitor-request>

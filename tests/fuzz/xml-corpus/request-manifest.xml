@@ -1,1 +1,1 @@
-C<divitor-request version="1"><exam-manifest exam="E2026-0042"/></divitor-request>
+2<divitor-request version="1"><exam-manifest exam="E2026-0042"/></divitor-request>

@@ -1,1 +1,1 @@
-C<divitor-request version="1"><query-exams date-from="20261201" state="finished" limit="20"/></divitor-request>
+2<divitor-request version="1"><query-exams date-from="20261201" state="finished" limit="20"/></divitor-request>

@@ -1,1 +1,1 @@
-C<divitor-request version="1"><register-receipt exam="E2026-0042" clinic="clinic-a" patient-id="P-17" patient-name="Dupont^Anne" received-date="20261130" due-date="20261215" notes="cracked base"/></divitor-request>
+2<divitor-request version="1"><register-receipt exam="E2026-0042" clinic="clinic-a" patient-id="P-17" patient-name="Dupont^Anne" received-date="20261130" due-date="20261215" notes="cracked base"/></divitor-request>
