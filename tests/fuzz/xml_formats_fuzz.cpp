@@ -2,8 +2,9 @@
 // protocol requests (from clinics), protocol responses and exam manifests (read by the
 // `divitor query` / `pull` clients) and series.xml (read for exam manifests). The first byte
 // picks the reader (modulo 6: '0' config, '1' batch, '2' request, '3' response, '4' manifest,
-// '5' series.xml, as the seeds in xml-corpus/ start), the rest is the document. Anything but a divitor::Error (a crash, a sanitizer report, another exception
-// type, a hang) is a finding; a document that is read must survive writing and reading again.
+// '5' series.xml, as the seeds in xml-corpus/ start), the rest is the document. Anything
+// but a divitor::Error (a crash, a sanitizer report, another exception type, a hang) is a
+// finding; a document that is read must survive writing and reading again.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -20,8 +21,8 @@
 
 namespace {
 
-// A document that was read must be written and read back to the same value: a failure there
-// is a finding too, not a refusal.
+// A document that was read must be written and read back (render batches: to the same
+// value); a failure there is a finding too, not a refusal.
 template <typename Write, typename Read>
 void roundTrip(const Write& write, const Read& read) {
   try {
