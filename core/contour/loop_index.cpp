@@ -6,13 +6,8 @@
 
 namespace divitor::contour {
 
-namespace {
-
-// As distanceToLoops computes it, so that both give the same bits.
-double segmentDistance(Vec2 p, Vec2 a, Vec2 b) { return norm(p - closestOnSegment(p, a, b)); }
-
-}  // namespace
-
+// Distances are segmentDistance's, as distanceToLoops computes them, so that both give the
+// same bits.
 LoopIndex::LoopIndex(const std::vector<std::vector<Vec2>>& loops) {
   for (const auto& loop : loops)
     for (size_t i = 0; i < loop.size(); ++i) {

@@ -17,7 +17,7 @@ double distanceToLoops(const std::vector<std::vector<Vec2>>& loops, Vec2 p, Vec2
     for (size_t i = 0; i < n; ++i) {
       const Vec2 a = loop[i], b = loop[(i + 1) % n];
       const Vec2 q = closestOnSegment(p, a, b);
-      const double d = norm(p - q);
+      const double d = norm(p - q);  // as segmentDistance (LoopIndex must match it bit for bit)
       if (d < best) {
         best = d;
         if (nearest) *nearest = q;

@@ -51,6 +51,11 @@ V closestOnSegment(V p, V a, V b) {
   return a + ab * t;
 }
 
+template <typename V>
+double segmentDistance(V p, V a, V b) {
+  return norm(p - closestOnSegment(p, a, b));
+}
+
 // Row-major 3x3 matrix.
 struct Mat3 {
   std::array<double, 9> m{1, 0, 0, 0, 1, 0, 0, 0, 1};

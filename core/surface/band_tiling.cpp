@@ -72,13 +72,8 @@ std::vector<BandTriangle> minimalArea(const std::vector<Vec2>& p, const std::vec
 // nearly every band: each triangle is at least its projection on the layers (which sum to
 // the difference of the loops' areas) and at least half its edge on a loop times height.
 double bandAreaBound(const std::vector<Vec2>& p, const std::vector<Vec2>& q, double height) {
-  auto perimeter = [](const std::vector<Vec2>& loop) {
-    double length = 0;
-    for (size_t i = 0; i < loop.size(); ++i) length += norm(loop[(i + 1) % loop.size()] - loop[i]);
-    return length;
-  };
   const double across = contour::orientedArea(q) - contour::orientedArea(p);
-  const double up = 0.5 * height * (perimeter(p) + perimeter(q));
+  const double up = 0.5 * height * (contour::perimeter(p) + contour::perimeter(q));
   return std::sqrt(across * across + up * up);
 }
 

@@ -34,8 +34,6 @@ Chords chordsWithin(const std::vector<Vec2>& poly, const std::vector<int>& inRoi
   return chords;
 }
 
-double distanceToSegment(Vec2 p, Vec2 a, Vec2 b) { return norm(p - closestOnSegment(p, a, b)); }
-
 // Chords with an end beyond `weighed` (the largest region already searched) that pass
 // within `gap` of the children's closest points: where the children nearly touch along
 // a long straight gap (a tilted base's top face ending within a slice), the only chord
@@ -45,7 +43,7 @@ Chords chordsThrough(const std::vector<Vec2>& poly, Vec2 mid, double gap, double
   for (size_t a = 0; a < poly.size(); ++a)
     for (size_t b = a + 1; b < poly.size(); ++b) {
       if (norm(poly[a] - mid) <= weighed && norm(poly[b] - mid) <= weighed) continue;
-      if (distanceToSegment(mid, poly[a], poly[b]) <= gap)
+      if (segmentDistance(mid, poly[a], poly[b]) <= gap)
         chords.push_back({norm(poly[a] - poly[b]), {static_cast<int>(a), static_cast<int>(b)}});
     }
   return chords;

@@ -261,6 +261,27 @@ TEST_F(DurableStoreTest, InjectedWriteFailureIsOutOfResourcesAndLeavesNothing) {
   EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
 }
 
+// A resent UID is not synced early; a replacement that is kept after all is synced before
+// its rename, and a failing sync there keeps the stored instance as it was.
+TEST_F(DurableStoreTest, AReplacementWhoseSyncFailsKeepsTheStoredInstance) {
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::KeepNewer, FaultPlan::parse("write-fail-after:1,write-fail-count:2"));
+  store.recover();
+  ASSERT_EQ(store.store(request(received(store, 1, 1000), 1)).outcome, StoreOutcome::Stored);
+  const std::string firstBytes = divitor::testing::readFile(archived(1));
+  const archive::InstanceRecord firstRow = *index.findInstance(series.sopUid(1));
+  const StoreResult failed = store.store(request(received(store, 1, 1500), 1));
+  EXPECT_EQ(failed.outcome, StoreOutcome::OutOfResources) << failed.message;
+  EXPECT_NE(failed.message.find("injected"), std::string::npos) << failed.message;
+  EXPECT_EQ(divitor::testing::readFile(archived(1)), firstBytes);
+  EXPECT_EQ(index.findInstance(series.sopUid(1))->fingerprint, firstRow.fingerprint);
+  EXPECT_EQ(filesUnder(archive.dicomDir()), 1u);
+  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+  // An identical resend needs no sync at all: acknowledged even while the disk fails.
+  const StoreResult again = store.store(request(received(store, 1, 1000), 1));
+  EXPECT_EQ(again.outcome, StoreOutcome::DuplicateIdentical) << again.message;
+}
+
 TEST_F(DurableStoreTest, RecoveryRemovesLeftoversAndReconcilesIndexAndFiles) {
   {
     archive::SqliteIndex index(archive.indexPath());
