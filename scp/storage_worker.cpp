@@ -61,15 +61,23 @@ OFCondition StorageWorker::processAssociationRQ() {
   return DcmThreadSCP::processAssociationRQ();
 }
 
-void StorageWorker::notifyReleaseRequest() { spdlog::debug("{}: release requested", tag()); }
+void StorageWorker::notifyReleaseRequest() {
+  dropPreparedFile();
+  spdlog::debug("{}: release requested", tag());
+}
 
-void StorageWorker::notifyAbortRequest() { spdlog::warn("{}: aborted by the peer", tag()); }
+void StorageWorker::notifyAbortRequest() {
+  dropPreparedFile();
+  spdlog::warn("{}: aborted by the peer", tag());
+}
 
 void StorageWorker::notifyDIMSEError(const OFCondition& cond) {
+  dropPreparedFile();
   spdlog::warn("{}: association ended on an error: {}", tag(), cond.text());
 }
 
 void StorageWorker::notifyAssociationTermination() {
+  dropPreparedFile();
   if (!admitted_) return;
   admitted_ = false;
   StorageService::current().release();
@@ -88,7 +96,8 @@ OFCondition StorageWorker::handleIncomingCommand(T_DIMSE_Message* message, const
 
 OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId) {
   ingest::DurableStore& store = StorageService::current().store();
-  const std::filesystem::path incoming = store.newIncomingPath();
+  std::filesystem::path incoming = nextIncoming_.take();
+  if (incoming.empty()) incoming = store.newIncomingPath();
   std::string fingerprint;
   const OFCondition received = receiveIntoFile(request, presId, incoming.string(), fingerprint);
   if (received.bad()) {
@@ -131,7 +140,15 @@ OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_Present
                    ingest::storeOutcomeName(result.outcome), result.message, status);
       break;
   }
-  return sendSTOREResponse(presId, request, status);
+  const OFCondition sent = sendSTOREResponse(presId, request, status);
+  if (sent.good()) {
+    try {
+      nextIncoming_ = store.prepareIncoming();  // while the sender reads its next file
+    } catch (const std::exception& e) {
+      spdlog::debug("{}: cannot prepare the next incoming file: {}", tag(), e.what());  // the next store reports it
+    }
+  }
+  return sent;
 }
 
 OFCondition StorageWorker::receiveIntoFile(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId,

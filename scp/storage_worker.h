@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <string>
 
+#include "core/ingest/prepared_incoming.h"
+
 namespace divitor::scp {
 
 class StorageWorker : public DcmThreadSCP {
@@ -31,6 +33,9 @@ class StorageWorker : public DcmThreadSCP {
   // as they are written; the same conditions (DIMSEC_OUTOFRESOURCES once the rest was drained).
   OFCondition receiveIntoFile(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId,
                               const std::string& file, std::string& fingerprint);
+  // Drops an unused prepared file; called before a release is acknowledged, so that the
+  // sender never sees incoming/ holding anything once its association is over.
+  void dropPreparedFile() { nextIncoming_ = {}; }
   std::string tag() const;  // "assoc 12 CT01@127.0.0.1" for every log line
 
   T_ASC_Association* assoc_ = nullptr;  // DcmSCP's own is private
@@ -39,6 +44,7 @@ class StorageWorker : public DcmThreadSCP {
   bool admitted_ = false;
   std::uint64_t stored_ = 0, duplicates_ = 0, failed_ = 0;
   std::string lastSeries_;
+  ingest::PreparedIncoming nextIncoming_;  // for the next C-STORE, made after each response
 };
 
 }  // namespace divitor::scp

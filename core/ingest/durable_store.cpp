@@ -1,5 +1,6 @@
 #include "core/ingest/durable_store.h"
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -79,6 +80,15 @@ DurableStore::DurableStore(const config::ArchiveConfig& archive, archive::Archiv
 fs::path DurableStore::newIncomingPath() {
   const std::uint64_t n = incomingCounter_.fetch_add(1);
   return archive_.incomingDir() / (std::to_string(::getpid()) + "-" + std::to_string(n) + ".part");
+}
+
+PreparedIncoming DurableStore::prepareIncoming() {
+  fs::path file = newIncomingPath();
+  const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);  // mode as DCMTK creates
+  if (fd < 0) throwIo(file.string(), "cannot create");
+  ::close(fd);
+  PendingCall synced = pool_.run([file] { syncFile(file); });
+  return PreparedIncoming(std::move(file), std::move(synced));
 }
 
 void DurableStore::warn(const std::string& line) const {

@@ -20,6 +20,7 @@
 #include "core/ingest/blocking_call_pool.h"
 #include "core/ingest/directory_group_sync.h"
 #include "core/ingest/fault_injection.h"
+#include "core/ingest/prepared_incoming.h"
 #include "core/ingest/received_instance.h"
 #include "core/ingest/store_outcome.h"
 
@@ -54,6 +55,11 @@ class DurableStore {
 
   // A fresh, unique file name in incoming/ for the network layer to receive into.
   std::filesystem::path newIncomingPath();
+
+  // The next C-STORE's incoming file, created now (empty) and its creation synced on the
+  // pool while the caller waits for that C-STORE (PreparedIncoming). Throws Io when the
+  // file cannot be created.
+  PreparedIncoming prepareIncoming();
 
   // Never throws: every failure is an outcome with a message.
   StoreResult store(const StoreRequest& request);

@@ -1,0 +1,106 @@
+#include "core/ingest/prepared_incoming.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <thread>
+
+#include "core/archive/sqlite_index.h"
+#include "core/error/error.h"
+#include "core/ingest/durable_store.h"
+#include "tests/ingest/synthetic_series.h"
+#include "tests/testing/testing.h"
+
+namespace divitor::ingest {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+namespace {
+
+size_t filesIn(const fs::path& dir) {
+  size_t n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) n += e.is_regular_file() ? 1 : 0;
+  return n;
+}
+
+fs::path touch(const fs::path& file) {
+  std::ofstream(file).put('\0');
+  return file;
+}
+
+}  // namespace
+
+TEST(PreparedIncoming, IsAnEmptyFileInIncomingThatAStoreConsumes) {
+  divitor::testing::TempDir tmp{"divitor-prepared"};
+  const config::ArchiveConfig archive{tmp.path() / "archive"};
+  fs::create_directories(archive.root);
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::Reject);
+  store.recover();
+
+  PreparedIncoming prepared = store.prepareIncoming();
+  ASSERT_FALSE(prepared.empty());
+  ASSERT_EQ(filesIn(archive.incomingDir()), 1u);
+  const fs::path file = prepared.take();
+  ASSERT_FALSE(file.empty());
+  EXPECT_TRUE(prepared.empty());
+  EXPECT_EQ(file.parent_path(), archive.incomingDir());
+  EXPECT_EQ(fs::file_size(file), 0u);
+
+  // The network layer receives into it (truncating, as DCMTK opens it) and the store consumes it.
+  testing::SyntheticSeries series;
+  testing::writeSyntheticInstance(series, 0, file);
+  const StoreResult r = store.store({file, "1.2.840.10008.5.1.4.1.1.2", series.sopUid(0), "CT01", ""});
+  EXPECT_EQ(r.outcome, StoreOutcome::Stored) << r.message;
+  EXPECT_EQ(filesIn(archive.incomingDir()), 0u);
+  EXPECT_TRUE(index.findInstance(series.sopUid(0)));
+}
+
+TEST(PreparedIncoming, OneNotTakenIsRemovedWhenDroppedOrReplaced) {
+  divitor::testing::TempDir tmp{"divitor-prepared"};
+  const config::ArchiveConfig archive{tmp.path() / "archive"};
+  fs::create_directories(archive.root);
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::Reject);
+  store.recover();
+  {
+    PreparedIncoming first = store.prepareIncoming();
+    PreparedIncoming moved = std::move(first);  // the moved-from one owns nothing
+    EXPECT_TRUE(first.empty());
+    EXPECT_EQ(filesIn(archive.incomingDir()), 1u);
+    moved = store.prepareIncoming();  // replacing drops the older file
+    EXPECT_EQ(filesIn(archive.incomingDir()), 1u);
+  }
+  EXPECT_EQ(filesIn(archive.incomingDir()), 0u);
+}
+
+TEST(PreparedIncoming, AFileWhoseCreationDidNotSyncIsNotHandedOver) {
+  divitor::testing::TempDir tmp{"divitor-prepared"};
+  BlockingCallPool pool;
+  const fs::path file = touch(tmp.path() / "1-0.part");
+  PreparedIncoming prepared(file, pool.run([&] {
+    std::this_thread::sleep_for(50ms);  // take() must wait for the sync's verdict
+    throwIo(file.string(), "fsync failed");
+  }));
+  EXPECT_TRUE(prepared.take().empty());
+  EXPECT_FALSE(fs::exists(file)) << "a file the disk may not hold must not be received into";
+}
+
+TEST(PreparedIncoming, TakeWaitsForTheCreationsSync) {
+  divitor::testing::TempDir tmp{"divitor-prepared"};
+  BlockingCallPool pool;
+  const fs::path file = touch(tmp.path() / "1-0.part");
+  std::atomic<bool> synced{false};
+  PreparedIncoming prepared(file, pool.run([&] {
+    std::this_thread::sleep_for(100ms);
+    synced = true;
+  }));
+  EXPECT_EQ(prepared.take(), file);
+  EXPECT_TRUE(synced.load());
+  EXPECT_TRUE(fs::exists(file));
+}
+
+}  // namespace divitor::ingest
