@@ -31,16 +31,21 @@ fs::path touch(const fs::path& file) {
   return file;
 }
 
+// A store over a fresh archive, as divitor-scp runs it.
+class PreparedIncomingTest : public ::testing::Test {
+ protected:
+  divitor::testing::TempDir tmp{"divitor-prepared"};
+  config::ArchiveConfig archive{tmp.path() / "archive"};
+  bool rootMade = fs::create_directories(archive.root);  // before the index opens its file there
+  archive::SqliteIndex index{archive.indexPath()};
+  DurableStore store{archive, index, config::DuplicatePolicy::Reject};
+
+  void SetUp() override { store.recover(); }
+};
+
 }  // namespace
 
-TEST(PreparedIncoming, IsAnEmptyFileInIncomingThatAStoreConsumes) {
-  divitor::testing::TempDir tmp{"divitor-prepared"};
-  const config::ArchiveConfig archive{tmp.path() / "archive"};
-  fs::create_directories(archive.root);
-  archive::SqliteIndex index(archive.indexPath());
-  DurableStore store(archive, index, config::DuplicatePolicy::Reject);
-  store.recover();
-
+TEST_F(PreparedIncomingTest, IsAnEmptyFileInIncomingThatAStoreConsumes) {
   PreparedIncoming prepared = store.prepareIncoming();
   ASSERT_FALSE(prepared.empty());
   ASSERT_EQ(filesIn(archive.incomingDir()), 1u);
@@ -59,13 +64,7 @@ TEST(PreparedIncoming, IsAnEmptyFileInIncomingThatAStoreConsumes) {
   EXPECT_TRUE(index.findInstance(series.sopUid(0)));
 }
 
-TEST(PreparedIncoming, OneNotTakenIsRemovedWhenDroppedOrReplaced) {
-  divitor::testing::TempDir tmp{"divitor-prepared"};
-  const config::ArchiveConfig archive{tmp.path() / "archive"};
-  fs::create_directories(archive.root);
-  archive::SqliteIndex index(archive.indexPath());
-  DurableStore store(archive, index, config::DuplicatePolicy::Reject);
-  store.recover();
+TEST_F(PreparedIncomingTest, OneNotTakenIsRemovedWhenDroppedOrReplaced) {
   {
     PreparedIncoming first = store.prepareIncoming();
     PreparedIncoming moved = std::move(first);  // the moved-from one owns nothing
