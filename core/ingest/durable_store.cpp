@@ -87,7 +87,13 @@ PreparedIncoming DurableStore::prepareIncoming() {
   const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);  // mode as DCMTK creates
   if (fd < 0) throwIo(file.string(), "cannot create");
   ::close(fd);
-  PendingCall synced = pool_.run([file] { syncFile(file); });
+  PendingCall synced;
+  try {
+    synced = pool_.run([file] { syncFile(file); });
+  } catch (...) {
+    removeQuietly(file);
+    throw;
+  }
   return PreparedIncoming(std::move(file), std::move(synced));
 }
 

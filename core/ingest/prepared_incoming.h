@@ -2,8 +2,8 @@
 // An empty file in incoming/ created for an association's next C-STORE before that C-STORE
 // arrives, its creation synced on the store's pool while the sender reads its next file.
 // The fdatasync after the transfer then no longer writes the new inode and its directory
-// entry in incoming/ (ext4 without a journal syncs a new file's parent folder), which is
-// most of that fdatasync's time on one association; the bytes are still synced after the
+// entry in incoming/ (ext4 without a journal syncs a new file's parent folder): about half
+// of that fdatasync's time on one association. The bytes are still synced after the
 // transfer, before the rename, as always. Unused, the file is removed.
 #include <filesystem>
 
