@@ -66,18 +66,14 @@ void StorageWorker::notifyReleaseRequest() {
   spdlog::debug("{}: release requested", tag());
 }
 
-void StorageWorker::notifyAbortRequest() {
-  dropPreparedFile();
-  spdlog::warn("{}: aborted by the peer", tag());
-}
+void StorageWorker::notifyAbortRequest() { spdlog::warn("{}: aborted by the peer", tag()); }
 
 void StorageWorker::notifyDIMSEError(const OFCondition& cond) {
-  dropPreparedFile();
   spdlog::warn("{}: association ended on an error: {}", tag(), cond.text());
 }
 
 void StorageWorker::notifyAssociationTermination() {
-  dropPreparedFile();
+  dropPreparedFile();  // aborts and errors end here too
   if (!admitted_) return;
   admitted_ = false;
   StorageService::current().release();

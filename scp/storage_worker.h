@@ -33,8 +33,8 @@ class StorageWorker : public DcmThreadSCP {
   // as they are written; the same conditions (DIMSEC_OUTOFRESOURCES once the rest was drained).
   OFCondition receiveIntoFile(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId,
                               const std::string& file, std::string& fingerprint);
-  // Drops an unused prepared file; called before a release is acknowledged, so that the
-  // sender never sees incoming/ holding anything once its association is over.
+  // Drops an unused prepared file: before a release is acknowledged (so that the sender
+  // never sees incoming/ holding anything once its association is over) and at termination.
   void dropPreparedFile() { nextIncoming_ = {}; }
   std::string tag() const;  // "assoc 12 CT01@127.0.0.1" for every log line
 

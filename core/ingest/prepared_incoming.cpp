@@ -25,16 +25,15 @@ PreparedIncoming& PreparedIncoming::operator=(PreparedIncoming&& other) noexcept
 }
 
 fs::path PreparedIncoming::take() {
-  fs::path file = std::move(file_);
-  file_.clear();
-  if (file.empty()) return file;
+  if (file_.empty()) return {};
   try {
     if (synced_.started()) synced_.get();
   } catch (...) {
-    std::error_code ec;
-    fs::remove(file, ec);
+    discard();
     return {};
   }
+  fs::path file = std::move(file_);
+  file_.clear();
   return file;
 }
 

@@ -76,6 +76,17 @@ TEST_F(PreparedIncomingTest, OneNotTakenIsRemovedWhenDroppedOrReplaced) {
   EXPECT_EQ(filesIn(archive.incomingDir()), 0u);
 }
 
+TEST_F(PreparedIncomingTest, ACreationTheDiskRefusesIsAnIoErrorNamingTheFile) {
+  fs::remove_all(archive.incomingDir());  // as a full or failing disk refuses the create
+  try {
+    store.prepareIncoming();
+    FAIL() << "prepared a file in a folder that is gone";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::Io) << e.what();
+    EXPECT_NE(std::string(e.what()).find(archive.incomingDir().string()), std::string::npos) << e.what();
+  }
+}
+
 TEST(PreparedIncoming, AFileWhoseCreationDidNotSyncIsNotHandedOver) {
   divitor::testing::TempDir tmp{"divitor-prepared"};
   BlockingCallPool pool;

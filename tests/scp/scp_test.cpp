@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
@@ -15,6 +16,10 @@
 #include <chrono>
 #include <future>
 #include <random>
+
+#include <dcmtk/config/osconfig.h>
+#include <dcmtk/dcmdata/dcuid.h>
+#include <dcmtk/dcmnet/scu.h>
 
 #include "core/dicom/instance_writer.h"
 #include "core/ingest/dataset_fingerprint.h"
@@ -280,6 +285,60 @@ TEST(Scp, DuplicatesUnderKeepNewerPolicy) {
             ingest::datasetFingerprint(other, ingest::readReceivedInstance(other).datasetOffset));
   EXPECT_EQ(countFiles(scp.archive() / "dicom", ".dcm"), 1u);
   EXPECT_NE(scp.log().find("replaced by a newer"), std::string::npos);
+}
+
+// A console that pauses between instances (DCMTK's DcmSCU in this process keeps the
+// association open): after each response incoming/ holds the one empty file prepared for the
+// next C-STORE, that C-STORE is received into it, and the release leaves incoming/ empty.
+TEST(Scp, BetweenCStoresTheNextIncomingFileIsPreparedAndTheReleaseRemovesIt) {
+  ScpUnderTest scp({"stable-seconds=\"60\"", ""});
+  scp.start();
+  const SyntheticSeries s = seriesNumbered(60, 2);
+  const std::vector<fs::path> files = ingest::testing::writeSyntheticSeries(s, scp.dir() / "send");
+  const fs::path incoming = scp.archive() / "incoming";
+  const auto onlyFile = [&] {
+    std::vector<fs::path> all;
+    for (const auto& e : fs::directory_iterator(incoming)) all.push_back(e.path());
+    return all.size() == 1 ? all.front() : fs::path();
+  };
+
+  DcmSCU scu;
+  scu.setAETitle("CT01");
+  scu.setPeerHostName("127.0.0.1");
+  scu.setPeerPort(static_cast<Uint16>(scp.port()));
+  scu.setPeerAETitle("DIVITOR");
+  scu.addPresentationContext(UID_CTImageStorage, {UID_LittleEndianExplicitTransferSyntax});
+  ASSERT_TRUE(scu.initNetwork().good());
+  ASSERT_TRUE(scu.negotiateAssociation().good()) << scp.log();
+  const T_ASC_PresentationContextID context = scu.findPresentationContextID(UID_CTImageStorage, "");
+  ASSERT_NE(context, 0);
+
+  const auto inode = [](const fs::path& p) {
+    struct stat st {};
+    return ::stat(p.c_str(), &st) == 0 ? st.st_ino : ino_t{0};
+  };
+  fs::path prepared;
+  ino_t preparedInode = 0;
+  for (int k = 0; k < 2; ++k) {
+    Uint16 status = 0xFFFF;
+    ASSERT_TRUE(scu.sendSTORERequest(context, files[static_cast<size_t>(k)].c_str(), nullptr, status).good()) << scp.log();
+    EXPECT_EQ(status, 0x0000) << k;
+    const fs::path stored = instancePath(scp.archive(), s, k);
+    ASSERT_TRUE(fs::exists(stored)) << k;
+    // The rename keeps the inode: the second instance is the file prepared after the first response.
+    if (k == 1) {
+      EXPECT_EQ(inode(stored), preparedInode) << "C-STORE 2 was not received into " << prepared;
+    }
+    ASSERT_TRUE(eventually([&] { return !onlyFile().empty() && onlyFile() != prepared; }, std::chrono::seconds(10)))
+        << "no file prepared after response " << k;
+    prepared = onlyFile();
+    preparedInode = inode(prepared);
+    EXPECT_EQ(fs::file_size(prepared), 0u);
+  }
+  ASSERT_TRUE(scu.releaseAssociation().good());
+  EXPECT_EQ(countFiles(incoming), 0u) << "the release was acknowledged with a prepared file left";
+  EXPECT_EQ(countFiles(scp.archive() / "dicom", ".dcm"), 2u);
+  EXPECT_EQ(scp.stop(), 0) << scp.log();
 }
 
 TEST(Scp, KillDuringTransferLosesNothingAcknowledgedAndLeavesNoPartialFile) {
