@@ -87,14 +87,7 @@ PreparedIncoming DurableStore::prepareIncoming() {
   const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);  // mode as DCMTK creates
   if (fd < 0) throwIo(file.string(), "cannot create");
   ::close(fd);
-  PendingCall synced;
-  try {
-    synced = pool_.run([file] { syncFile(file); });
-  } catch (...) {
-    removeQuietly(file);
-    throw;
-  }
-  return PreparedIncoming(std::move(file), std::move(synced));
+  return PreparedIncoming(std::move(file));
 }
 
 void DurableStore::warn(const std::string& line) const {

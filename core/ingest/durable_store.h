@@ -56,9 +56,8 @@ class DurableStore {
   // A fresh, unique file name in incoming/ for the network layer to receive into.
   std::filesystem::path newIncomingPath();
 
-  // The next C-STORE's incoming file, created now (empty) and its creation synced on the
-  // pool while the caller waits for that C-STORE (PreparedIncoming). Throws Io when the
-  // file cannot be created.
+  // The next C-STORE's incoming file, created now (empty) while the caller waits for that
+  // C-STORE (PreparedIncoming). Throws Io when the file cannot be created.
   PreparedIncoming prepareIncoming();
 
   // Never throws: every failure is an outcome with a message.

@@ -1,37 +1,33 @@
 #pragma once
 // An empty file in incoming/ created for an association's next C-STORE before that C-STORE
-// arrives, its creation synced on the store's pool while the sender reads its next file.
-// The fdatasync after the transfer then no longer writes the new inode and its directory
-// entry in incoming/ (ext4 without a journal syncs a new file's parent folder): about half
-// of that fdatasync's time on one association. The bytes are still synced after the
-// transfer, before the rename, as always. Unused, the file is removed.
+// arrives, while the sender reads its next file: creating a file costs 0.3-1 ms on ext4
+// without a journal after many deletions (it scans the recently freed inodes), which is then
+// off the store's path. Its creation is not synced: the fdatasync after the transfer makes
+// the bytes and the inode durable, and the name that counts is the one the rename gives it
+// under dicom/, whose folder is fsynced after (syncing the creation ahead cost a disk flush
+// per instance and was no faster: README, Storage SCP). Unused, the file is removed.
 #include <filesystem>
-
-#include "core/ingest/blocking_call_pool.h"
 
 namespace divitor::ingest {
 
 class PreparedIncoming {
  public:
   PreparedIncoming() = default;
-  PreparedIncoming(std::filesystem::path file, PendingCall synced);
+  explicit PreparedIncoming(std::filesystem::path file) : file_(std::move(file)) {}
   PreparedIncoming(PreparedIncoming&& other) noexcept;
   PreparedIncoming& operator=(PreparedIncoming&& other) noexcept;
   ~PreparedIncoming() { discard(); }
 
   bool empty() const { return file_.empty(); }
 
-  // Waits for the creation's sync and hands the file over (the caller then consumes it, as
-  // DurableStore::store does). When that sync failed the file is removed and an empty path
-  // returned: a later fdatasync on a new descriptor might not report the error again, so the
-  // caller receives into a fresh file, whose own sync then reports the disk's state.
+  // Hands the file over (the caller then consumes it, as DurableStore::store does); an empty
+  // path when none is prepared.
   std::filesystem::path take();
 
  private:
-  void discard();  // waits for the sync, removes an untaken file
+  void discard();  // removes an untaken file
 
   std::filesystem::path file_;
-  PendingCall synced_;
 };
 
 }  // namespace divitor::ingest

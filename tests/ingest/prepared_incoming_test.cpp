@@ -2,10 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <chrono>
-#include <fstream>
-#include <thread>
 
 #include "core/archive/sqlite_index.h"
 #include "core/error/error.h"
@@ -16,7 +12,6 @@
 namespace divitor::ingest {
 
 namespace fs = std::filesystem;
-using namespace std::chrono_literals;
 
 namespace {
 
@@ -24,11 +19,6 @@ size_t filesIn(const fs::path& dir) {
   size_t n = 0;
   for (const auto& e : fs::directory_iterator(dir)) n += e.is_regular_file() ? 1 : 0;
   return n;
-}
-
-fs::path touch(const fs::path& file) {
-  std::ofstream(file).put('\0');
-  return file;
 }
 
 // A store over a fresh archive, as divitor-scp runs it.
@@ -85,32 +75,6 @@ TEST_F(PreparedIncomingTest, ACreationTheDiskRefusesIsAnIoErrorNamingTheFile) {
     EXPECT_EQ(e.kind(), ErrorKind::Io) << e.what();
     EXPECT_NE(std::string(e.what()).find(archive.incomingDir().string()), std::string::npos) << e.what();
   }
-}
-
-TEST(PreparedIncoming, AFileWhoseCreationDidNotSyncIsNotHandedOver) {
-  divitor::testing::TempDir tmp{"divitor-prepared"};
-  BlockingCallPool pool;
-  const fs::path file = touch(tmp.path() / "1-0.part");
-  PreparedIncoming prepared(file, pool.run([&] {
-    std::this_thread::sleep_for(50ms);  // take() must wait for the sync's verdict
-    throwIo(file.string(), "fsync failed");
-  }));
-  EXPECT_TRUE(prepared.take().empty());
-  EXPECT_FALSE(fs::exists(file)) << "a file the disk may not hold must not be received into";
-}
-
-TEST(PreparedIncoming, TakeWaitsForTheCreationsSync) {
-  divitor::testing::TempDir tmp{"divitor-prepared"};
-  BlockingCallPool pool;
-  const fs::path file = touch(tmp.path() / "1-0.part");
-  std::atomic<bool> synced{false};
-  PreparedIncoming prepared(file, pool.run([&] {
-    std::this_thread::sleep_for(100ms);
-    synced = true;
-  }));
-  EXPECT_EQ(prepared.take(), file);
-  EXPECT_TRUE(synced.load());
-  EXPECT_TRUE(fs::exists(file));
 }
 
 }  // namespace divitor::ingest
