@@ -90,6 +90,11 @@ PreparedIncoming DurableStore::prepareIncoming() {
   return PreparedIncoming(std::move(file));
 }
 
+void DurableStore::syncReceived(const fs::path& file) const {
+  faults_.delaySync();
+  syncFile(file);
+}
+
 void DurableStore::warn(const std::string& line) const {
   if (warn_) warn_(line);
 }
@@ -120,7 +125,7 @@ StoreResult DurableStore::commit(const StoreRequest& request) {
   // resent instance (its SOP UID already indexed) is most often an identical duplicate, kept
   // once and never synced: its file is synced only if it turns out to be kept.
   const bool resent = index_.findInstance(request.sopInstanceUid).has_value();
-  PendingCall fileSynced = resent ? PendingCall() : pool_.run([file] { syncFile(file); });
+  PendingCall fileSynced = resent ? PendingCall() : pool_.run([this, file] { syncReceived(file); });
   ReceivedInstance instance;
   try {
     instance = readReceivedInstance(file);
@@ -148,7 +153,7 @@ StoreResult DurableStore::commit(const StoreRequest& request) {
     if (fileSynced.started()) {
       fileSynced.get();
     } else {
-      syncFile(file);
+      syncReceived(file);
     }
     if (!injectedFailure) return;
     errno = ENOSPC;

@@ -86,6 +86,7 @@ class DurableStore {
   // Renames a received file to its place under the archive root, creating its folders durably.
   void renameIntoPlace(const std::filesystem::path& file, const std::filesystem::path& relative);
   void unindexQuietly(const std::string& sopInstanceUid);
+  void syncReceived(const std::filesystem::path& file) const;  // a received file's fdatasync
   void warn(const std::string& line) const;
   void indexOrphanFile(const std::filesystem::path& file, RecoveryReport& report);
 

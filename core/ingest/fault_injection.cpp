@@ -37,6 +37,8 @@ FaultPlan FaultPlan::parse(std::string_view spec) {
       plan.writeFailCount = parseCount(value, flag);
     } else if (flag == "store-delay-ms") {
       plan.storeDelay = std::chrono::milliseconds(parseCount(value, flag));
+    } else if (flag == "sync-delay-ms") {
+      plan.syncDelay = std::chrono::milliseconds(parseCount(value, flag));
     } else {
       throwBadInput("DIVITOR_FAULT", "unknown flag '" + std::string(flag) + "'");
     }
@@ -58,6 +60,10 @@ bool FaultInjector::nextStoreFails() {
 
 void FaultInjector::delayStore() const {
   if (plan_.storeDelay.count() > 0) std::this_thread::sleep_for(plan_.storeDelay);
+}
+
+void FaultInjector::delaySync() const {
+  if (plan_.syncDelay.count() > 0) std::this_thread::sleep_for(plan_.syncDelay);
 }
 
 }  // namespace divitor::ingest

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <fstream>
+#include <utility>
 
 #include "core/archive/sqlite_index.h"
 #include "core/ingest/dataset_fingerprint.h"
@@ -92,6 +94,33 @@ TEST_F(DurableStoreTest, IdenticalDuplicateIsAcknowledgedAndKeptOnce) {
   EXPECT_EQ(filesUnder(archive.dicomDir()), 1u);
   EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
   EXPECT_EQ(index.findSeries(series.seriesUid)->instanceCount, 1);
+}
+
+// A slow disk (every received file's fdatasync delayed) shows which stores sync their file:
+// a new instance and a kept replacement wait for it; an identical resend is answered without.
+TEST_F(DurableStoreTest, AnIdenticalResendIsAnsweredWithoutSyncingItsFile) {
+  using Clock = std::chrono::steady_clock;
+  constexpr auto kSlowSync = std::chrono::milliseconds(1500);
+  archive::SqliteIndex index(archive.indexPath());
+  DurableStore store(archive, index, config::DuplicatePolicy::KeepNewer, FaultPlan::parse("sync-delay-ms:1500"));
+  store.recover();
+  const auto timed = [&](const fs::path& file) {
+    const Clock::time_point start = Clock::now();
+    const StoreResult r = store.store(request(file, 1));
+    return std::pair(r, Clock::now() - start);
+  };
+  const auto [first, firstTime] = timed(received(store, 1, 1000));
+  ASSERT_EQ(first.outcome, StoreOutcome::Stored) << first.message;
+  EXPECT_GE(firstTime, kSlowSync) << "a new instance is acknowledged only after its file's sync";
+
+  const auto [again, againTime] = timed(received(store, 1, 1000));
+  EXPECT_EQ(again.outcome, StoreOutcome::DuplicateIdentical) << again.message;
+  EXPECT_LT(againTime, kSlowSync) << "the identical resend waited for a sync of its file";
+
+  const auto [replaced, replacedTime] = timed(received(store, 1, 1500));
+  EXPECT_EQ(replaced.outcome, StoreOutcome::Replaced) << replaced.message;
+  EXPECT_GE(replacedTime, kSlowSync) << "a resend that is kept is synced before it replaces the stored file";
+  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
 }
 
 TEST_F(DurableStoreTest, DifferentDuplicateRejectedWithWarningUnderRejectPolicy) {

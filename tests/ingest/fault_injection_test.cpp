@@ -31,11 +31,14 @@ TEST(FaultInjection, FailsForACountThenRecovers) {
 TEST(FaultInjection, ParsesDelay) {
   EXPECT_EQ(FaultPlan::parse("store-delay-ms:250").storeDelay.count(), 250);
   EXPECT_TRUE(FaultPlan::parse("store-delay-ms:250").any());
+  EXPECT_EQ(FaultPlan::parse("sync-delay-ms:40").syncDelay.count(), 40);
+  EXPECT_TRUE(FaultPlan::parse("sync-delay-ms:40").any());
+  EXPECT_FALSE(FaultPlan::parse("sync-delay-ms:0").any());
 }
 
 TEST(FaultInjection, MalformedSpecsAreErrorsNamingTheVariable) {
   for (const char* bad : {"write-fail-after", "write-fail-after:", "write-fail-after:-1", "write-fail-after:x",
-                          "write-fail-after:1x", "explode:1", "write-fail-after:1,,"}) {
+                          "write-fail-after:1x", "explode:1", "write-fail-after:1,,", "sync-delay-ms:-5"}) {
     try {
       FaultPlan::parse(bad);
       ADD_FAILURE() << bad;
