@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <string>
 #include <utility>
 
 #include "core/archive/sqlite_index.h"
@@ -102,7 +103,8 @@ TEST_F(DurableStoreTest, AnIdenticalResendIsAnsweredWithoutSyncingItsFile) {
   using Clock = std::chrono::steady_clock;
   constexpr auto kSlowSync = std::chrono::milliseconds(1500);
   archive::SqliteIndex index(archive.indexPath());
-  DurableStore store(archive, index, config::DuplicatePolicy::KeepNewer, FaultPlan::parse("sync-delay-ms:1500"));
+  DurableStore store(archive, index, config::DuplicatePolicy::KeepNewer,
+                     FaultPlan::parse("sync-delay-ms:" + std::to_string(kSlowSync.count())));
   store.recover();
   const auto timed = [&](const fs::path& file) {
     const Clock::time_point start = Clock::now();
