@@ -50,16 +50,6 @@ DcmElement* findElement(DcmItem& item, const DcmTagKey& tag) {
   return element;
 }
 
-bool isStringVr(DcmEVR vr) {
-  switch (vr) {
-    case EVR_AE: case EVR_AS: case EVR_CS: case EVR_DA: case EVR_DS: case EVR_DT: case EVR_IS:
-    case EVR_LO: case EVR_LT: case EVR_PN: case EVR_SH: case EVR_ST: case EVR_TM: case EVR_UC:
-    case EVR_UI: case EVR_UR: case EVR_UT:
-      return true;
-    default:
-      return false;
-  }
-}
 
 bool isBinaryNumberVr(DcmEVR vr) {
   switch (vr) {
@@ -71,6 +61,17 @@ bool isBinaryNumberVr(DcmEVR vr) {
 }
 
 }  // namespace
+
+bool isStringVr(DcmEVR vr) {
+  switch (vr) {
+    case EVR_AE: case EVR_AS: case EVR_CS: case EVR_DA: case EVR_DS: case EVR_DT: case EVR_IS:
+    case EVR_LO: case EVR_LT: case EVR_PN: case EVR_SH: case EVR_ST: case EVR_TM: case EVR_UC:
+    case EVR_UI: case EVR_UR: case EVR_UT:
+      return true;
+    default:
+      return false;
+  }
+}
 
 std::string tagLabel(const DcmTagKey& tag) {
   char code[16];

@@ -10,8 +10,13 @@
 
 #include <dcmtk/dcmdata/dcitem.h>
 #include <dcmtk/dcmdata/dctagkey.h>
+#include <dcmtk/dcmdata/dcvr.h>
 
 namespace divitor::dicom {
+
+// Whether elements of this VR hold text (the string VRs: AE AS CS DA DS DT IS LO LT PN SH
+// ST TM UC UI UR UT).
+bool isStringVr(DcmEVR vr);
 
 // "(0028,0010) Rows" for error messages and warnings.
 std::string tagLabel(const DcmTagKey& tag);

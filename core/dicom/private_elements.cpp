@@ -6,6 +6,8 @@
 #include <dcmtk/dcmdata/dcsequen.h>
 #include <dcmtk/dcmdata/dcvr.h>
 
+#include "core/dicom/element_values.h"
+
 namespace divitor::dicom {
 
 namespace {
@@ -27,17 +29,6 @@ std::string hexBytes(const Uint8* data, unsigned long length) {
   return out;
 }
 
-bool isTextVr(DcmEVR vr) {
-  switch (vr) {
-    case EVR_AE: case EVR_AS: case EVR_CS: case EVR_DA: case EVR_DS: case EVR_DT: case EVR_IS:
-    case EVR_LO: case EVR_LT: case EVR_PN: case EVR_SH: case EVR_ST: case EVR_TM: case EVR_UC:
-    case EVR_UI: case EVR_UR: case EVR_UT:
-      return true;
-    default:
-      return false;
-  }
-}
-
 std::string valueOf(DcmObject& object, TextDecoder& text) {
   const DcmEVR vr = object.getTag().getEVR();
   if (vr == EVR_SQ) {
@@ -57,7 +48,7 @@ std::string valueOf(DcmObject& object, TextDecoder& text) {
   OFString value;
   if (element.getOFStringArray(value).bad()) return "";
   const std::string raw(value.c_str(), value.length());
-  return isTextVr(vr) ? text.toUtf8(raw, vr == EVR_PN ? "\\^=" : "\\") : withoutControlCharacters(raw);
+  return isStringVr(vr) ? text.toUtf8(raw, vr == EVR_PN ? "\\^=" : "\\") : withoutControlCharacters(raw);
 }
 
 }  // namespace

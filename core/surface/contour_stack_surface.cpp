@@ -212,11 +212,7 @@ class SlabBuilder {
       const auto ring = capTriangles({{&big, &rim}, {&small, &foot}}, bigBelow);
       out_.triangles.insert(out_.triangles.end(), ring.begin(), ring.end());
     } catch (const Error&) {
-      out_.triangles.resize(trianglesBefore);
-      out_.extra.resize(extraBefore);
-      stepped_ = false;
-      if (bigBelow) ruledBand(big, bigIds, small, smallIds);
-      else ruledBand(small, smallIds, big, bigIds);
+      undoStep(trianglesBefore, extraBefore, big, bigIds, small, smallIds, bigBelow);
       return;
     }
     if (bigBelow) {
@@ -237,15 +233,22 @@ class SlabBuilder {
       const auto ring = capTriangles({{&big, &bigIds}, {&small, &foot}}, bigBelow);
       out_.triangles.insert(out_.triangles.end(), ring.begin(), ring.end());
     } catch (const Error&) {
-      out_.triangles.resize(trianglesBefore);
-      out_.extra.resize(extraBefore);
-      stepped_ = false;
-      if (bigBelow) ruledBand(big, bigIds, small, smallIds);
-      else ruledBand(small, smallIds, big, bigIds);
+      undoStep(trianglesBefore, extraBefore, big, bigIds, small, smallIds, bigBelow);
       return;
     }
     if (bigBelow) ruledBand(small, foot, small, smallIds);
     else ruledBand(small, smallIds, small, foot);
+  }
+
+  // A step whose ring the cap triangulation refused: drops what it added and joins the
+  // loops by a ruled band instead.
+  void undoStep(size_t trianglesBefore, size_t extraBefore, const std::vector<Vec2>& big, const IdLoop& bigIds,
+                const std::vector<Vec2>& small, const IdLoop& smallIds, bool bigBelow) {
+    out_.triangles.resize(trianglesBefore);
+    out_.extra.resize(extraBefore);
+    stepped_ = false;
+    if (bigBelow) ruledBand(big, bigIds, small, smallIds);
+    else ruledBand(small, smallIds, big, bigIds);
   }
 
   void ruledBand(const std::vector<Vec2>& p, const IdLoop& pid, const std::vector<Vec2>& q, const IdLoop& qid) {
