@@ -16,6 +16,7 @@
 namespace divitor::ingest {
 
 namespace fs = std::filesystem;
+using divitor::testing::countFiles;
 using testing::SyntheticSeries;
 
 namespace {
@@ -41,12 +42,6 @@ class DurableStoreTest : public ::testing::Test {
   }
   StoreRequest request(const fs::path& file, int k) { return {file, kCtImage, series.sopUid(k), "CT01", ""}; }
   fs::path archived(int k) const { return archive.dicomDir() / series.studyUid / series.seriesUid / (series.sopUid(k) + ".dcm"); }
-  static size_t filesUnder(const fs::path& dir) {
-    size_t n = 0;
-    if (!fs::exists(dir)) return 0;
-    for (const auto& e : fs::recursive_directory_iterator(dir)) n += e.is_regular_file() ? 1 : 0;
-    return n;
-  }
 };
 
 }  // namespace
@@ -60,7 +55,7 @@ TEST_F(DurableStoreTest, StoresIndexesAndLeavesNothingInIncoming) {
   EXPECT_EQ(dimseStatus(r.outcome), 0x0000);
   EXPECT_EQ(r.seriesUid, series.seriesUid);
   EXPECT_TRUE(fs::is_regular_file(archived(0)));
-  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+  EXPECT_EQ(countFiles(archive.incomingDir()), 0u);
   const auto row = index.findInstance(series.sopUid(0));
   ASSERT_TRUE(row);
   EXPECT_EQ(archive.root / row->path, archived(0));
@@ -92,8 +87,8 @@ TEST_F(DurableStoreTest, IdenticalDuplicateIsAcknowledgedAndKeptOnce) {
   const StoreResult again = store.store(request(received(store, 1), 1));
   EXPECT_EQ(again.outcome, StoreOutcome::DuplicateIdentical) << again.message;
   EXPECT_EQ(dimseStatus(again.outcome), 0x0000);
-  EXPECT_EQ(filesUnder(archive.dicomDir()), 1u);
-  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+  EXPECT_EQ(countFiles(archive.dicomDir()), 1u);
+  EXPECT_EQ(countFiles(archive.incomingDir()), 0u);
   EXPECT_EQ(index.findSeries(series.seriesUid)->instanceCount, 1);
 }
 
@@ -122,7 +117,7 @@ TEST_F(DurableStoreTest, AnIdenticalResendIsAnsweredWithoutSyncingItsFile) {
   const auto [replaced, replacedTime] = timed(received(store, 1, 1500));
   EXPECT_EQ(replaced.outcome, StoreOutcome::Replaced) << replaced.message;
   EXPECT_GE(replacedTime, kSlowSync) << "a resend that is kept is synced before it replaces the stored file";
-  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+  EXPECT_EQ(countFiles(archive.incomingDir()), 0u);
 }
 
 TEST_F(DurableStoreTest, DifferentDuplicateRejectedWithWarningUnderRejectPolicy) {
@@ -136,7 +131,7 @@ TEST_F(DurableStoreTest, DifferentDuplicateRejectedWithWarningUnderRejectPolicy)
   EXPECT_EQ(r.outcome, StoreOutcome::DuplicateRejected);
   EXPECT_EQ(dimseStatus(r.outcome), 0xB006);
   EXPECT_EQ(divitor::testing::readFile(archived(1)), firstBytes);
-  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+  EXPECT_EQ(countFiles(archive.incomingDir()), 0u);
 }
 
 TEST_F(DurableStoreTest, DifferentDuplicateReplacesUnderKeepNewer) {
@@ -152,7 +147,7 @@ TEST_F(DurableStoreTest, DifferentDuplicateReplacesUnderKeepNewer) {
   EXPECT_EQ(dimseStatus(r.outcome), 0x0000);
   EXPECT_EQ(divitor::testing::readFile(archived(1)), secondBytes);
   EXPECT_NE(index.findInstance(series.sopUid(1))->fingerprint, oldHash);
-  EXPECT_EQ(filesUnder(archive.dicomDir()), 1u);
+  EXPECT_EQ(countFiles(archive.dicomDir()), 1u);
 }
 
 TEST_F(DurableStoreTest, EqualFingerprintsAreConfirmedByTheBytes) {
@@ -237,8 +232,8 @@ TEST_F(DurableStoreTest, HostileUidsNeverBecomePaths) {
     EXPECT_EQ(dimseStatus(r.outcome), 0xC000);
     EXPECT_NE(r.message.find("invalid UID"), std::string::npos) << r.message;
   }
-  EXPECT_EQ(filesUnder(archive.dicomDir()), 0u);
-  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+  EXPECT_EQ(countFiles(archive.dicomDir()), 0u);
+  EXPECT_EQ(countFiles(archive.incomingDir()), 0u);
   EXPECT_FALSE(fs::exists(tmp.path() / "tmp"));
 }
 
@@ -254,7 +249,7 @@ TEST_F(DurableStoreTest, MismatchedRequestIsA900) {
   const StoreResult r = store.store(wrongClass);
   EXPECT_EQ(r.outcome, StoreOutcome::SopMismatch);
   EXPECT_EQ(dimseStatus(r.outcome), 0xA900);
-  EXPECT_EQ(filesUnder(archive.dicomDir()), 0u);
+  EXPECT_EQ(countFiles(archive.dicomDir()), 0u);
 }
 
 TEST_F(DurableStoreTest, GarbageAndTruncatedFilesAreC000) {
@@ -273,8 +268,8 @@ TEST_F(DurableStoreTest, GarbageAndTruncatedFilesAreC000) {
     EXPECT_EQ(r.outcome, StoreOutcome::CannotUnderstand) << cut << ": " << r.message;
   }
   fs::remove(good);
-  EXPECT_EQ(filesUnder(archive.dicomDir()), 0u);
-  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+  EXPECT_EQ(countFiles(archive.dicomDir()), 0u);
+  EXPECT_EQ(countFiles(archive.incomingDir()), 0u);
 }
 
 TEST_F(DurableStoreTest, InjectedWriteFailureIsOutOfResourcesAndLeavesNothing) {
@@ -289,7 +284,7 @@ TEST_F(DurableStoreTest, InjectedWriteFailureIsOutOfResourcesAndLeavesNothing) {
   EXPECT_FALSE(fs::exists(archived(1)));
   EXPECT_FALSE(index.findInstance(series.sopUid(1)));
   EXPECT_EQ(store.store(request(received(store, 2), 2)).outcome, StoreOutcome::Stored);  // the disk is back
-  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+  EXPECT_EQ(countFiles(archive.incomingDir()), 0u);
 }
 
 // A resent UID is not synced early; a replacement that is kept after all is synced before
@@ -306,8 +301,8 @@ TEST_F(DurableStoreTest, AReplacementWhoseSyncFailsKeepsTheStoredInstance) {
   EXPECT_NE(failed.message.find("injected"), std::string::npos) << failed.message;
   EXPECT_EQ(divitor::testing::readFile(archived(1)), firstBytes);
   EXPECT_EQ(index.findInstance(series.sopUid(1))->fingerprint, firstRow.fingerprint);
-  EXPECT_EQ(filesUnder(archive.dicomDir()), 1u);
-  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+  EXPECT_EQ(countFiles(archive.dicomDir()), 1u);
+  EXPECT_EQ(countFiles(archive.incomingDir()), 0u);
   // An identical resend needs no sync at all: acknowledged even while the disk fails.
   const StoreResult again = store.store(request(received(store, 1, 1000), 1));
   EXPECT_EQ(again.outcome, StoreOutcome::DuplicateIdentical) << again.message;
@@ -335,7 +330,7 @@ TEST_F(DurableStoreTest, RecoveryRemovesLeftoversAndReconcilesIndexAndFiles) {
   EXPECT_EQ(report.rowsRemoved, 1);
   EXPECT_EQ(report.filesIndexed, 1);
   EXPECT_EQ(report.filesRefused, 1);
-  EXPECT_EQ(filesUnder(archive.incomingDir()), 0u);
+  EXPECT_EQ(countFiles(archive.incomingDir()), 0u);
   EXPECT_FALSE(index.findInstance(series.sopUid(0)));
   EXPECT_TRUE(index.findInstance(series.sopUid(1)));
   EXPECT_TRUE(index.findInstance(series.sopUid(5)));

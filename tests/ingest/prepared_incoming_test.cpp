@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 
-
 #include "core/archive/sqlite_index.h"
 #include "core/error/error.h"
 #include "core/ingest/durable_store.h"
@@ -15,11 +14,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-size_t filesIn(const fs::path& dir) {
-  size_t n = 0;
-  for (const auto& e : fs::directory_iterator(dir)) n += e.is_regular_file() ? 1 : 0;
-  return n;
-}
+using divitor::testing::countFiles;
 
 // A store over a fresh archive, as divitor-scp runs it.
 class PreparedIncomingTest : public ::testing::Test {
@@ -38,7 +33,7 @@ class PreparedIncomingTest : public ::testing::Test {
 TEST_F(PreparedIncomingTest, IsAnEmptyFileInIncomingThatAStoreConsumes) {
   PreparedIncoming prepared = store.prepareIncoming();
   ASSERT_FALSE(prepared.empty());
-  ASSERT_EQ(filesIn(archive.incomingDir()), 1u);
+  ASSERT_EQ(countFiles(archive.incomingDir()), 1u);
   const fs::path file = prepared.take();
   ASSERT_FALSE(file.empty());
   EXPECT_TRUE(prepared.empty());
@@ -50,7 +45,7 @@ TEST_F(PreparedIncomingTest, IsAnEmptyFileInIncomingThatAStoreConsumes) {
   testing::writeSyntheticInstance(series, 0, file);
   const StoreResult r = store.store({file, "1.2.840.10008.5.1.4.1.1.2", series.sopUid(0), "CT01", ""});
   EXPECT_EQ(r.outcome, StoreOutcome::Stored) << r.message;
-  EXPECT_EQ(filesIn(archive.incomingDir()), 0u);
+  EXPECT_EQ(countFiles(archive.incomingDir()), 0u);
   EXPECT_TRUE(index.findInstance(series.sopUid(0)));
 }
 
@@ -59,11 +54,11 @@ TEST_F(PreparedIncomingTest, OneNotTakenIsRemovedWhenDroppedOrReplaced) {
     PreparedIncoming first = store.prepareIncoming();
     PreparedIncoming moved = std::move(first);  // the moved-from one owns nothing
     EXPECT_TRUE(first.empty());
-    EXPECT_EQ(filesIn(archive.incomingDir()), 1u);
+    EXPECT_EQ(countFiles(archive.incomingDir()), 1u);
     moved = store.prepareIncoming();  // replacing drops the older file
-    EXPECT_EQ(filesIn(archive.incomingDir()), 1u);
+    EXPECT_EQ(countFiles(archive.incomingDir()), 1u);
   }
-  EXPECT_EQ(filesIn(archive.incomingDir()), 0u);
+  EXPECT_EQ(countFiles(archive.incomingDir()), 0u);
 }
 
 TEST_F(PreparedIncomingTest, ACreationTheDiskRefusesIsAnIoErrorNamingTheFile) {

@@ -103,14 +103,7 @@ inline std::vector<std::string> storeResponses(const std::string& output) {
   return statuses;
 }
 
-inline size_t countFiles(const fs::path& dir, const std::string& extension = "") {
-  size_t n = 0;
-  if (!fs::exists(dir)) return 0;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (e.is_regular_file() && (extension.empty() || e.path().extension() == extension)) ++n;
-  }
-  return n;
-}
+using divitor::testing::countFiles;
 
 // Polls until pred() holds or the timeout passes.
 template <class Pred>

@@ -245,6 +245,15 @@ std::string readFile(const fs::path& path) {
   return ss.str();
 }
 
+size_t countFiles(const fs::path& dir, const std::string& extension) {
+  size_t n = 0;
+  if (!fs::exists(dir)) return 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file() && (extension.empty() || e.path().extension() == extension)) ++n;
+  }
+  return n;
+}
+
 void writeFile(const fs::path& path, const std::string& bytes) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw std::runtime_error("cannot write " + path.string());

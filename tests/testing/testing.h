@@ -2,6 +2,7 @@
 // Helpers shared by the tests: where the shared data is, temporary folders, free
 // loopback ports, and child processes that are always cleaned up.
 #include <chrono>
+#include <cstddef>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -71,6 +72,8 @@ class Process {
 bool waitForPort(int port, std::chrono::milliseconds timeout = std::chrono::milliseconds(10000));
 
 std::string readFile(const std::filesystem::path& path);
+// Regular files under dir, recursively (with extension, e.g. ".dcm": only those); 0 when dir is absent.
+size_t countFiles(const std::filesystem::path& dir, const std::string& extension = "");
 void writeFile(const std::filesystem::path& path, const std::string& bytes);
 
 }  // namespace divitor::testing
