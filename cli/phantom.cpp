@@ -1,5 +1,7 @@
 // divitor phantom: a synthetic plaster CT exam with its ground truth (core/phantom).
+#include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -7,6 +9,7 @@
 #include "cli/command.h"
 #include "core/dicom/instance_writer.h"
 #include "core/error/error.h"
+#include "core/phantom/cast_variation.h"
 #include "core/phantom/phantom_writer.h"
 
 namespace divitor::cli {
@@ -37,6 +40,18 @@ surface as binary PLY. --pair writes both casts of one exam as the lab scans the
   --transfer-syntax NAME     implicit-le, explicit-le (default), explicit-be, deflate, rle,
                              jpeg-lossless, jpeg-lossless-57, jpeg-ls, jpeg2000
   --acr-nema                 bare datasets (no meta header, implicit LE, retired geometry tags)
+
+The cast family (README, "Cast family"); --variety draws all of them from one seed:
+  --variety SEED             every cast, box and scan parameter below drawn at random from SEED
+                             (printed); options given beside it override what it drew
+  --slice-spacing MM         distance between slices (default: the in-plane spacing)
+  --ridge MM                 alveolar ridge between base and crowns (0..12, default 0)
+  --base MM                  base thickness (8..25, default 12)
+  --missing FDI,FDI,...      teeth left out (their place stays empty)
+  --maxillary-below          the box the other way round: maxillary at the lower z
+  --needles in-base|in-air   needles set into the base (default) or held by the box in air
+  --needle-lean DEG          both needles lean from the box axis (0..10)
+  --extra-metal              a metal screw of the box beside each cast (not a mark)
 )";
 
 phantom::Jaw parseJaw(const std::string& v) {
@@ -48,8 +63,9 @@ phantom::Jaw parseJaw(const std::string& v) {
 int runPhantom(const std::vector<std::string>& argv) {
   const Args args(argv,
                   {"jaw", "out", "size", "slices", "spacing", "tilt-x", "tilt-y", "shift-x", "shift-y", "gap", "seed",
-                   "noise", "surface-spacing", "threads", "transfer-syntax"},
-                  {"pair", "single-series", "acr-nema", "help"});
+                   "noise", "surface-spacing", "threads", "transfer-syntax", "variety", "slice-spacing", "ridge", "base",
+                   "missing", "needles", "needle-lean"},
+                  {"pair", "single-series", "acr-nema", "help", "maxillary-below", "extra-metal"});
   if (args.has("help")) {
     std::fputs(kHelp, stdout);
     return 0;
@@ -66,20 +82,54 @@ int runPhantom(const std::vector<std::string>& argv) {
     throwUsage("option --jaw does not go with --pair / --single-series");
   }
   r.out = args.required("out");
-  e.size = args.integer("size", 256);
+  // A variety draws the cast, box and scan; explicit options then override it.
+  std::optional<phantom::Variety> variety;
+  if (args.value("variety")) {
+    const int v = args.integer("variety", 0);
+    if (v < 0) throwUsage("option --variety: must not be negative");
+    variety = phantom::drawVariety(static_cast<uint64_t>(v));
+    e.variation = variety->cast;
+  }
+  const phantom::ScanVariation scan = variety ? variety->scan : phantom::ScanVariation{};
+  e.size = args.integer("size", variety ? scan.size : 256);
   e.slices = args.integer("slices", 0);
   if (args.value("slices") && e.slices <= 0) throwUsage("option --slices: must be at least 1");
-  e.spacing = args.number("spacing", 0);
+  e.spacing = args.number("spacing", variety ? scan.inPlane : 0);
   if (args.value("spacing") && !(e.spacing > 0)) throwUsage("option --spacing: must be greater than 0");
-  e.tiltX = args.number("tilt-x", 0);
-  e.tiltY = args.number("tilt-y", 0);
+  e.sliceSpacing = args.number("slice-spacing", variety ? scan.sliceSpacing : 0);
+  if (args.value("slice-spacing") && !(e.sliceSpacing > 0)) throwUsage("option --slice-spacing: must be greater than 0");
+  e.tiltX = args.number("tilt-x", variety ? scan.tiltX : 0);
+  e.tiltY = args.number("tilt-y", variety ? scan.tiltY : 0);
+  phantom::CastVariation& cv = e.variation;
+  cv.ridgeHeight = args.number("ridge", cv.ridgeHeight);
+  cv.baseThickness = args.number("base", cv.baseThickness);
+  if (auto list = args.value("missing")) {
+    cv.missing.clear();
+    size_t start = 0;
+    while (start <= list->size()) {
+      const size_t comma = std::min(list->find(',', start), list->size());
+      const std::string item = list->substr(start, comma - start);
+      if (item.empty() || item.find_first_not_of("0123456789") != std::string::npos || item.size() != 2)
+        throwUsage("option --missing: '" + item + "' is not an FDI number");
+      cv.missing.insert(std::stoi(item));
+      start = comma + 1;
+    }
+  }
+  if (args.has("maxillary-below")) cv.maxillaryBelow = true;
+  if (auto m = args.value("needles")) {
+    if (*m == "in-base") cv.needleMount = phantom::NeedleMount::InBase;
+    else if (*m == "in-air") cv.needleMount = phantom::NeedleMount::InAir;
+    else throwUsage("option --needles: '" + *m + "' is not in-base or in-air");
+  }
+  if (args.value("needle-lean")) cv.needleLeanDeg[0] = cv.needleLeanDeg[1] = args.number("needle-lean", 0);
+  if (args.has("extra-metal")) cv.extraMetal = true;
   e.shiftX = args.number("shift-x", 0);
   e.shiftY = args.number("shift-y", 0);
   e.gap = args.number("gap", 15);
   const int seed = args.integer("seed", 1);
   if (seed < 0) throwUsage("option --seed: must not be negative");
   e.seed = static_cast<uint64_t>(seed);
-  r.noiseSigma = args.number("noise", 25);
+  r.noiseSigma = args.number("noise", variety ? scan.noiseHu : 25);
   r.surfaceSpacing = args.number("surface-spacing", 0.2);
   r.threads = args.integer("threads", 0);
   if (r.threads < 0) throwUsage("option --threads: must not be negative");
@@ -89,6 +139,12 @@ int runPhantom(const std::vector<std::string>& argv) {
     r.syntax = dicom::writeSyntaxFromName(*name);
   }
 
+  if (variety) {
+    std::printf("variety %llu: scan %dx%d, %.3g mm in-plane, %.3g mm slices, noise %.3g HU, tilt %.3g/%.3g deg\n",
+                static_cast<unsigned long long>(variety->seed), e.size, e.size, e.effectiveSpacing(),
+                e.effectiveSliceSpacing(), r.noiseSigma, e.tiltX, e.tiltY);
+    for (const std::string& line : e.variation.describe()) std::printf("variety %llu: %s\n", static_cast<unsigned long long>(variety->seed), line.c_str());
+  }
   const phantom::PhantomReport report = phantom::writePhantom(r);
   for (const auto& w : report.warnings) std::fprintf(stderr, "divitor phantom: warning: %s\n", w.c_str());
   for (const auto& f : report.seriesFolders) std::printf("series %s\n", f.string().c_str());

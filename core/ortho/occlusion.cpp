@@ -72,19 +72,20 @@ OcclusionCorrection computeOcclusion(const NeedleMark& maxillary, const NeedleMa
     throwBadInput(where, "the mark tips are " + fmt(length) + " mm apart (maxillary " + vecText(maxillary.tip) +
                              ", mandible " + vecText(mandible.tip) + "), less than " + fmt(options.minDistanceMm) +
                              " mm: the casts were not pulled apart, or one needle was found twice");
-  const double lean = std::acos(std::clamp(c.errorVector.z / length, -1.0, 1.0)) * kDeg;
+  // The box lies either way round on the bed: the mark vector runs along +z or -z.
+  c.boxTurned = c.errorVector.z < 0;
+  const double lean = std::acos(std::clamp(std::fabs(c.errorVector.z) / length, 0.0, 1.0)) * kDeg;
   if (lean > options.maxTiltDeg)
     throwBadInput(where, "implausible marks: the vector from the mandible's tip to the maxillary's " +
-                             vecText(c.errorVector) + " leans " + fmt(lean, 1) + " degrees from superior (+z), more than " +
-                             fmt(options.maxTiltDeg, 0) +
-                             (c.errorVector.z < 0 ? ": the maxillary mark lies below the mandible's (marks swapped, or "
-                                                    "the box scanned upside down)"
-                                                  : ": not a bed slope"));
+                             vecText(c.errorVector) + " leans " + fmt(lean, 1) + " degrees from the bed axis (z), more than " +
+                             fmt(options.maxTiltDeg, 0) + ": not a bed slope (a mark of the wrong needle?)");
   c.rotation = occlusionRotation(c.errorVector, where);
   c.maxillary = Transform::fromRotationTranslation(c.rotation, {});
   c.mandible = Transform::fromRotationTranslation(c.rotation, {0, 0, length});
   c.slopeDeg = rotationAngleDeg(c.rotation);
-  const Vec3 u = c.errorVector / length;
+  // The slope of the box's own axis (maxillary side up): the mark vector, reversed when
+  // the box is turned.
+  const Vec3 u = c.errorVector / length * (c.boxTurned ? -1.0 : 1.0);
   c.tiltXDeg = std::asin(std::clamp(-u.y, -1.0, 1.0)) * kDeg;
   c.tiltYDeg = std::atan2(u.x, u.z) * kDeg;
   return c;

@@ -2,8 +2,9 @@
 // Occlusion correction from the two needle marks: sets the scanned mandible in occlusion
 // with the scanned maxillary and removes the bed slope, without scanning the casts again.
 //
-// Conventions (patient frame, DICOM LPS mm, +z superior; the lab scans the box upright,
-// maxillary cast above the mandible, pulled apart along the box's axis):
+// Conventions (patient frame, DICOM LPS mm, +z superior; the box lies on the bed either
+// way round, maxillary cast above or below the mandible, pulled apart along the box's
+// axis; the series' roles, not the z order, say which cast is which):
 //   V_err = tip_maxillary − tip_mandible = (e_x, e_y, dist_Z): from the mandible's tip up to
 //     the maxillary's. dist_Z = (I_m − I_n)·RZ when both slice indices count from one
 //     slice lattice along +z; computed from the tips' patient z, so two series with
@@ -15,10 +16,11 @@
 //   T_maxil = [R | 0], T_mand = [R | (0, 0, ‖V_err‖)]: after them the tips coincide.
 //   The common frame (the "occlusion frame"): the scanned maxillary's patient frame
 //     rotated by R about the patient origin — i.e. with the bed slope removed.
-// The sign trap: taking V_err the other way (mandible − maxillary, or slice indices that
-// grow inferiorly) points it along −z and R becomes a ≈180° turn that sets the model
-// upside down. V_err must point superior; otherwise the marks are swapped or the box lies
-// upside down, and computeOcclusion refuses (maxTiltDeg) instead of turning the model over.
+// The box turned: with the maxillary below, V_err points along −z and R is a ≈180° turn
+// about patient y (Y stays patient y): it sets the maxillary above, as a box turned the
+// other way round on the bed (about the vertical) is undone. V_err must lie within
+// maxTiltDeg of the bed axis either way; the bed slope (tiltX/Y) is that of the box's own
+// axis, maxillary side up.
 #include <string>
 
 #include "core/geometry/vec.h"
@@ -42,6 +44,7 @@ struct OcclusionCorrection {
   // The bed slope as Ry(tiltY)·Rx(tiltX) turning +z onto V̂_err (the phantom's --tilt-x/-y):
   // tiltX = asin(−V̂.y), tiltY = atan2(V̂.x, V̂.z).
   double tiltXDeg = 0, tiltYDeg = 0;
+  bool boxTurned = false;              // the maxillary lay below the mandible (V_err along −z)
 };
 
 struct OcclusionOptions {
@@ -50,8 +53,7 @@ struct OcclusionOptions {
 };
 
 // @throws BadInput (where) when a mark has the wrong role, the tips are closer than
-//   minDistanceMm, or V_err leans more than maxTiltDeg from +z (maxillary not above the
-//   mandible: marks swapped, or the box upside down).
+//   minDistanceMm, or V_err leans more than maxTiltDeg from the bed axis.
 OcclusionCorrection computeOcclusion(const NeedleMark& maxillary, const NeedleMark& mandible,
                                      const std::string& where = "occlusion", const OcclusionOptions& options = {});
 

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "core/error/error.h"
+#include "core/ortho/cast_levels.h"
 
 namespace divitor::ortho {
 
@@ -162,8 +163,54 @@ std::string componentText(const std::vector<VoxelIndex>& c, const Volume& v) {
          " around column " + fmt(si / n, 1) + ", row " + fmt(sj / n, 1);
 }
 
-NeedleMark measureNeedle(const Volume& v, const std::vector<VoxelIndex>& comp, const CastExtent& cast, int superior,
-                         const std::string& where, const MarkDetectionOptions& o) {
+// The needle's extent along the slices and its principal axis, in mm: what tells a needle
+// (long and thin) from the box's other metal (a screw, a plate).
+struct MetalShape {
+  int kLo = 0, kHi = -1;
+  double lengthMm = 0, radiusMm = 0, tiltDeg = 0;
+  double ci = 0, cj = 0, ck = 0;  // centroid, index space
+};
+
+MetalShape metalShape(const Volume& v, const std::vector<VoxelIndex>& comp) {
+  MetalShape m;
+  m.kLo = v.size[2];
+  const double n = static_cast<double>(comp.size());
+  for (const VoxelIndex& p : comp) {
+    m.kLo = std::min(m.kLo, p.k), m.kHi = std::max(m.kHi, p.k);
+    m.ci += p.i / n, m.cj += p.j / n, m.ck += p.k / n;
+  }
+  // Covariance in mm, its principal axis by power iteration (the needle's axis).
+  double c[3][3] = {};
+  for (const VoxelIndex& p : comp) {
+    const double d[3] = {(p.i - m.ci) * v.spacing.x, (p.j - m.cj) * v.spacing.y, (p.k - m.ck) * v.spacing.z};
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) c[a][b] += d[a] * d[b] / n;
+  }
+  double e[3] = {0, 0, 1};
+  for (int it = 0; it < 50; ++it) {
+    double x[3] = {};
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) x[a] += c[a][b] * e[b];
+    const double len = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+    if (len < 1e-12) break;
+    for (int a = 0; a < 3; ++a) e[a] = x[a] / len;
+  }
+  double lo = 1e300, hi = -1e300;
+  for (const VoxelIndex& p : comp) {
+    const double t = (p.i - m.ci) * v.spacing.x * e[0] + (p.j - m.cj) * v.spacing.y * e[1] + (p.k - m.ck) * v.spacing.z * e[2];
+    lo = std::min(lo, t), hi = std::max(hi, t);
+  }
+  // Each voxel spans about one voxel along the axis beyond its centre.
+  const double along = std::fabs(e[0]) * v.spacing.x + std::fabs(e[1]) * v.spacing.y + std::fabs(e[2]) * v.spacing.z;
+  m.lengthMm = hi - lo + along;
+  m.radiusMm = std::sqrt(n * v.spacing.x * v.spacing.y * v.spacing.z / (std::numbers::pi * m.lengthMm));
+  m.tiltDeg = std::acos(std::min(1.0, std::fabs(e[2]))) * 180 / std::numbers::pi;
+  return m;
+}
+
+// s: the direction of k towards the needle's tip (+1 or -1).
+NeedleMark measureNeedle(const Volume& v, const std::vector<VoxelIndex>& comp, const CastExtent& cast, int superior, int s,
+                         batch::Arch role, const std::string& where, const MarkDetectionOptions& o) {
   const std::string what = "metal component (" + componentText(comp, v) + ")";
   int kLo = v.size[2], kHi = -1;
   for (const VoxelIndex& p : comp) kLo = std::min(kLo, p.k), kHi = std::max(kHi, p.k);
@@ -189,16 +236,13 @@ NeedleMark measureNeedle(const Volume& v, const std::vector<VoxelIndex>& comp, c
   const double radiusVox = std::sqrt(static_cast<double>(widest) / std::numbers::pi) + 1.2 / pixel;
   const double ringVox = std::max(2.0, 0.8 / pixel);
 
-  // Which end stands in air: that is the tip.
+  // The tip is the end towards the crowns (s); it must stand in air to be measured.
   const int probe = std::max(1, static_cast<int>(std::lround(1.0 / h)));
-  auto backgroundAt = [&](int k) { return sliceMass(v, k, rough.i(k), rough.j(k), radiusVox, ringVox).background; };
-  const double bgLo = backgroundAt(std::min(kHi, kLo + probe)), bgHi = backgroundAt(std::max(kLo, kHi - probe));
-  const bool airLo = bgLo < o.castThresholdHu, airHi = bgHi < o.castThresholdHu;
-  if (airLo == airHi)
-    throwBadInput(where, what + ": both ends are in " + std::string(airLo ? "air" : "plaster") +
-                             " (background " + fmt(bgLo, 0) + " and " + fmt(bgHi, 0) +
-                             " HU): a needle mark is set into the cast's base with its tip in air");
-  const int s = airHi ? 1 : -1;  // direction of k towards the tip
+  const int tipProbe = s > 0 ? std::max(kLo, kHi - probe) : std::min(kHi, kLo + probe);
+  const double bgTip = sliceMass(v, tipProbe, rough.i(tipProbe), rough.j(tipProbe), radiusVox, ringVox).background;
+  if (bgTip >= o.castThresholdHu)
+    throwBadInput(where, what + ": its end towards the crowns (slice " + std::to_string(tipProbe) + ") is in plaster (" +
+                             fmt(bgTip, 0) + " HU around it): a reference needle's tip stands in air");
   const bool tipSuperior = s == superior;
 
   // Axis: centroids of the excess HU where the background is uniform.
@@ -234,7 +278,8 @@ NeedleMark measureNeedle(const Volume& v, const std::vector<VoxelIndex>& comp, c
     beyond += sliceMass(v, k, axis.i(k), axis.j(k), radiusVox, ringVox).mass / full;
   }
   NeedleMark mark;
-  mark.role = tipSuperior ? batch::Arch::Mandible : batch::Arch::Maxillary;
+  mark.role = role;
+  mark.tipTowardsSuperior = tipSuperior;
   mark.sliceIndex = k0 + s * (0.5 + beyond);
   mark.column = axis.i(mark.sliceIndex);
   mark.row = axis.j(mark.sliceIndex);
@@ -247,11 +292,7 @@ NeedleMark measureNeedle(const Volume& v, const std::vector<VoxelIndex>& comp, c
                              fmt(o.maxNeedleTiltDeg, 0) + "): not an upright reference needle");
   const double farK = s > 0 ? kLo - 0.5 : kHi + 0.5;
   mark.lengthMm = norm(mark.tip - v.toPatient(axis.i(farK), axis.j(farK), farK));
-  if (!cast.contains(mark.column, mark.row))
-    throwBadInput(where, what + ": its tip (column " + fmt(mark.column, 1) + ", row " + fmt(mark.row, 1) +
-                             ") lies outside the cast's extent (columns " + std::to_string(cast.iLo) + "-" +
-                             std::to_string(cast.iHi) + ", rows " + std::to_string(cast.jLo) + "-" +
-                             std::to_string(cast.jHi) + ")");
+  (void)cast;
   return mark;
 }
 
@@ -270,30 +311,52 @@ std::vector<NeedleMark> detectReferenceMarks(const Volume& v, batch::Arch series
   const size_t expected = seriesRole == batch::Arch::Both ? 2 : 1;
   const std::string expectText = std::to_string(expected) + " needle mark" + (expected > 1 ? "s" : "") + " (HU > " +
                                  fmt(o.metalThresholdHu, 0) + ") in a " + roleText(seriesRole) + " series";
-  if (comps.size() < expected)
-    throwBadInput(where, "reference mark missing: found " + std::to_string(comps.size()) + " metal components, expected " +
-                             expectText + "; give the mark by hand in the batch file's <reference-marks>");
-  if (comps.size() > expected) {
-    std::string list;
-    for (const auto& c : comps) list += "\n  " + componentText(c, v);
-    throwBadInput(where, "found " + std::to_string(comps.size()) + " metal components, expected " + expectText +
-                             ": cannot tell which is the mark; give it by hand in the batch file:" + list);
-  }
   const CastExtent cast = castExtent(v, o);
-  std::vector<NeedleMark> marks;
-  for (const auto& c : comps) marks.push_back(measureNeedle(v, c, cast, superior, where, o));
-  if (seriesRole != batch::Arch::Both) {
-    if (marks[0].role != seriesRole)
-      throwBadInput(where, "the needle's tip (its end in air) points " +
-                               std::string(seriesRole == batch::Arch::Maxillary ? "up" : "down") + ", as on a " +
-                               roleText(marks[0].role) + " cast, but the series is the " + roleText(seriesRole) +
-                               " (roles swapped, or the box scanned upside down?)");
-  } else {
-    if (marks[0].role == marks[1].role)
-      throwBadInput(where, "both needles' tips point " + std::string(marks[0].role == batch::Arch::Maxillary ? "down" : "up") +
-                               ": expected one maxillary (tip down) and one mandible (tip up)");
-    if (marks[0].role != batch::Arch::Maxillary) std::swap(marks[0], marks[1]);
+  // A needle is long, thin, upright and near the cast; any other metal (the box's screws
+  // and plates) is listed but not taken for a mark.
+  const double pixel = std::min(v.spacing.x, v.spacing.y);
+  const double margin = o.maxDistanceFromCastMm / pixel;
+  std::vector<const std::vector<VoxelIndex>*> needles;
+  std::string others;
+  for (const auto& c : comps) {
+    const MetalShape m = metalShape(v, c);
+    std::string why;
+    if (m.lengthMm < o.minNeedleLengthMm) why = "shorter than " + fmt(o.minNeedleLengthMm, 1) + " mm";
+    else if (m.lengthMm < o.minNeedleAspect * 2 * m.radiusMm) why = "not thin: " + fmt(m.lengthMm, 1) + " mm long, " + fmt(2 * m.radiusMm, 1) + " mm across";
+    else if (m.tiltDeg > o.maxNeedleTiltDeg) why = "leans " + fmt(m.tiltDeg, 1) + " degrees from the slice normal";
+    else if (cast.iHi < 0 || m.ci < cast.iLo - margin || m.ci > cast.iHi + margin || m.cj < cast.jLo - margin || m.cj > cast.jHi + margin)
+      why = "more than " + fmt(o.maxDistanceFromCastMm, 0) + " mm from the cast";
+    if (why.empty()) needles.push_back(&c);
+    else others += "\n  " + componentText(c, v) + ": not a needle (" + why + ")";
   }
+  if (needles.size() < expected)
+    throwBadInput(where, "reference mark missing: found " + std::to_string(needles.size()) + " needle-like metal component" +
+                             (needles.size() == 1 ? "" : "s") + " (at least " + fmt(o.minNeedleLengthMm, 0) +
+                             " mm long, thin, within " + fmt(o.maxNeedleTiltDeg, 0) + " degrees of the slice normal, within " +
+                             fmt(o.maxDistanceFromCastMm, 0) + " mm of the cast), expected " + expectText +
+                             "; give the mark by hand in the batch file's <reference-marks>" + others);
+  if (needles.size() > expected) {
+    std::string list;
+    for (const auto* c : needles) list += "\n  " + componentText(*c, v);
+    throwBadInput(where, "found " + std::to_string(needles.size()) + " needle-like metal components, expected " + expectText +
+                             ": cannot tell which is the mark; give it by hand in the batch file:" + list + others);
+  }
+  std::vector<NeedleMark> marks;
+  if (seriesRole != batch::Arch::Both) {
+    // The tip is the needle's end towards the crowns, whichever way the box lies.
+    const CastLevels levels = findCastLevels(v, static_cast<int>(std::ceil(o.castThresholdHu)), where.c_str());
+    marks.push_back(measureNeedle(v, *needles[0], cast, superior, levels.crownStep, seriesRole, where, o));
+    return marks;
+  }
+  // Both casts in one series: the tips face each other across the gap; the higher one is
+  // the maxillary's (one series cannot tell a box turned over).
+  const MetalShape a = metalShape(v, *needles[0]), b = metalShape(v, *needles[1]);
+  const int towardsB = b.ck > a.ck ? 1 : -1;
+  NeedleMark ma = measureNeedle(v, *needles[0], cast, superior, towardsB, batch::Arch::Maxillary, where, o);
+  NeedleMark mb = measureNeedle(v, *needles[1], cast, superior, -towardsB, batch::Arch::Mandible, where, o);
+  if (ma.tip.z < mb.tip.z) std::swap(ma, mb), std::swap(ma.role, mb.role);
+  marks.push_back(ma);
+  marks.push_back(mb);
   return marks;
 }
 

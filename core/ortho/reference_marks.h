@@ -1,15 +1,19 @@
 #pragma once
-// The metal needle reference marks of a plaster box scan. Each cast carries one needle, a
-// thin straight cylinder set into its base and rising out of the base face to a tip on
-// the occlusal plane; in occlusion the two tips coincide. The lab scans the box upright:
-// maxillary cast above (higher patient z, DICOM LPS: +z superior), mandible below, pulled
-// apart along the bed axis. So the maxillary needle's tip is its lower end (towards −z),
-// the mandible's its upper end (towards +z), and both tips stand in air while the other
-// ends are buried in plaster.
+// The metal needle reference marks of a plaster box scan. Each cast has one needle, a
+// thin straight cylinder whose tip lies on the occlusal plane; in occlusion the two tips
+// coincide. The box holds a needle either set into the cast's base (rising out of the base
+// face) or itself, beside the cast (both ends in air), and may lean it; the box lies in the
+// scanner either way round (maxillary above or below along the bed axis). So the series'
+// role says which cast a needle belongs to, and the tip is the needle's end towards that
+// cast's crowns (the side of the base slab that holds the crowns, cast_levels.h), not the
+// end in air nor a patient direction. The tip must stand in air.
 //
 // A mark's reference point is the centre of the needle's tip face (the phantom's
 // "referenceMark.tip"), found to a fraction of a voxel:
-//  - metal voxels (HU > metalThreshold) grouped in 3D (26-connected) components;
+//  - metal voxels (HU > metalThreshold) grouped in 3D (26-connected) components; a needle
+//    is a component at least minNeedleLengthMm long along its principal axis, minNeedleAspect
+//    times longer than it is wide, within maxNeedleTiltDeg of the slice normal and within
+//    maxDistanceFromCastMm of the cast (the box's other metal fails one of these);
 //  - the needle axis: a least-squares line through the per-slice centroids of the
 //    needle's excess HU over its local background (slices where that background is
 //    uniform, i.e. the needle is in air or wholly in plaster);
@@ -32,7 +36,9 @@ struct MarkDetectionOptions {
   double metalThresholdHu = 2500;  // well above plaster (~1800), below metal (~3000)
   double castThresholdHu = 400;    // plaster vs air, for the cast's extent
   double minNeedleLengthMm = 4;    // shorter metal components are not needles
+  double minNeedleAspect = 4;      // length over width: a needle, not a screw or a plate
   double maxNeedleTiltDeg = 20;    // from the slice normal
+  double maxDistanceFromCastMm = 20;  // a needle held by the box stands beside the cast
 };
 
 struct NeedleMark {
@@ -43,16 +49,18 @@ struct NeedleMark {
   int tipSlice() const;
   Vec3 tip{};     // patient mm
   Vec3 toTip{};   // unit, along the needle towards its tip (patient); zero for a manual mark
+  bool tipTowardsSuperior = false;  // detected: the tip points to +z (a mandible in an upright box)
   double lengthMm = 0;  // metal length along the axis (0 for manual)
 };
 
 // Finds the needle(s) of a series: one for a Maxillary or Mandible series, two for Both.
 // `where` names the series in errors (its folder or UID).
 // @pre volume.hu.size() == volume.voxelCount().
-// @throws BadInput "where: ..." when a needle is missing, there are more metal
-//   components than needles expected, a needle is too short, too tilted, or outside the
-//   cast's extent, or its tip points the wrong way for the series' role (maxillary tip
-//   down, mandible tip up — e.g. the series' roles swapped).
+// The series' role is the marks' role; a Both series' two marks are told apart by height
+// (maxillary above: one series cannot tell a box turned over).
+// @throws BadInput "where: ..." naming every metal component when no needle-like one is
+//   found or more than expected are (give the mark by hand), or the tip end stands in
+//   plaster or is too short in air to measure.
 std::vector<NeedleMark> detectReferenceMarks(const Volume& volume, batch::Arch seriesRole, const std::string& where,
                                              const MarkDetectionOptions& options = {});
 

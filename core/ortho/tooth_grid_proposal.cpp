@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "core/error/error.h"
+#include "core/ortho/quadrant_numbering.h"
 #include "core/ortho/tooth_grid.h"
 
 namespace divitor::ortho {
@@ -140,67 +142,57 @@ double arcOf(const CurveSamples& c, Vec2 q) {
   return c.arc[best];
 }
 
-struct Segment {
-  int first = 0, last = 0;  // bins, inclusive
+// One slice's grid and where its teeth stand: the centres along the arch, signed by side
+// (mm from the midline, + the patient's left).
+struct SliceProposal {
+  batch::KeyImage key;
+  std::vector<std::pair<int, double>> centres;  // (FDI, centre), sorted
 };
 
-// Runs of plaster along the curve split at their necks.
-std::vector<Segment> toothSegments(const std::vector<double>& t, const GridProposalOptions& o) {
-  const int n = static_cast<int>(t.size());
-  const int window = std::max(1, static_cast<int>(std::lround(o.neckWindowMm / o.binMm)));
-  const int group = std::max(1, static_cast<int>(std::lround(2.0 / o.binMm)));
-  std::vector<Segment> segments;
-  int b = 0;
-  while (b < n) {
-    while (b < n && t[static_cast<size_t>(b)] <= 0) ++b;
-    if (b == n) break;
-    int e = b;
-    while (e + 1 < n && t[static_cast<size_t>(e + 1)] > 0) ++e;
-    std::vector<int> necks;
-    for (int m = b + 1; m < e; ++m) {
-      const double v = t[static_cast<size_t>(m)];
-      if (v > t[static_cast<size_t>(m - 1)] || v > t[static_cast<size_t>(m + 1)]) continue;
-      double left = 0, right = 0;
-      for (int q = std::max(b, m - window); q < m; ++q) left = std::max(left, t[static_cast<size_t>(q)]);
-      for (int q = m + 1; q <= std::min(e, m + window); ++q) right = std::max(right, t[static_cast<size_t>(q)]);
-      if (v > o.neckRatio * std::min(left, right)) continue;
-      if (!necks.empty() && m - necks.back() < group) {
-        if (v < t[static_cast<size_t>(necks.back())]) necks.back() = m;
-        continue;
-      }
-      necks.push_back(m);
-    }
-    int start = b;
-    for (int m : necks) {
-      segments.push_back({start, m});
-      start = m + 1;
-    }
-    segments.push_back({start, e});
-    b = e + 1;
+// The arch's medial curve, one for every slice, so that places along it compare across
+// slices: fitted to the plaster of all the slices tried.
+struct ArchCurve {
+  ArchParabola f;
+  double a0 = 0, a1 = 0;  // extent of the plaster along a
+  CurveSamples curve;
+  Vec2 ab(const Pixel& p, const Volume& v) const {
+    return f.swapped ? Vec2{p.j * v.spacing.y, p.i * v.spacing.x} : Vec2{p.i * v.spacing.x, p.j * v.spacing.y};
   }
-  return segments;
-}
+};
 
-batch::KeyImage proposeOnSlice(const Volume& volume, batch::Arch jaw, int plasterHu, const CastLevels& levels, int k,
-                               const GridProposalOptions& o) {
-  batch::KeyImage key{jaw, k, {}};
-  const std::string where = keyImageWhere(key) + " (proposed)";
-  const std::vector<Pixel> pixels = archPixels(volume, k, plasterHu, o);
-  if (pixels.size() < 20) throwBadInput(where, "no arch of crowns on this slice to propose a grid from");
-  const double sx = volume.spacing.x, sy = volume.spacing.y;
+ArchCurve fitArchCurve(const Volume& volume, const std::vector<std::vector<Pixel>>& slices, const std::string& where) {
   std::vector<Vec2> xy, yx;
-  for (const Pixel& p : pixels) {
-    xy.push_back({p.i * sx, p.j * sy});
-    yx.push_back({p.j * sy, p.i * sx});
-  }
+  for (const auto& pixels : slices)
+    for (const Pixel& p : pixels) {
+      xy.push_back({p.i * volume.spacing.x, p.j * volume.spacing.y});
+      yx.push_back({p.j * volume.spacing.y, p.i * volume.spacing.x});
+    }
+  if (xy.size() < 20) throwBadInput(where, "no arch of crowns beyond the base to propose a grid from");
   const auto byColumns = fitParabola(xy, false), byRows = fitParabola(yx, true);
   if (!byColumns && !byRows) throwBadInput(where, "the crowns do not follow an arch");
-  const ArchParabola f = !byRows || (byColumns && byColumns->rms <= byRows->rms) ? *byColumns : *byRows;
-  const std::vector<Vec2>& ab = f.swapped ? yx : xy;
-  if (std::abs(f.p2) < 1e-4) throwBadInput(where, "the crowns do not follow a curved arch");
-  double a0 = 1e300, a1 = -1e300;
-  for (const Vec2& q : ab) a0 = std::min(a0, q.x), a1 = std::max(a1, q.x);
-  const CurveSamples curve = sampleCurve(f, a0 - 1, a1 + 1, 0.05);
+  ArchCurve c;
+  c.f = !byRows || (byColumns && byColumns->rms <= byRows->rms) ? *byColumns : *byRows;
+  if (std::abs(c.f.p2) < 1e-4) throwBadInput(where, "the crowns do not follow a curved arch");
+  const std::vector<Vec2>& ab = c.f.swapped ? yx : xy;
+  c.a0 = 1e300, c.a1 = -1e300;
+  for (const Vec2& q : ab) c.a0 = std::min(c.a0, q.x), c.a1 = std::max(c.a1, q.x);
+  c.curve = sampleCurve(c.f, c.a0 - 1, c.a1 + 1, 0.05);
+  return c;
+}
+
+SliceProposal proposeOnSlice(const Volume& volume, batch::Arch jaw, const CastLevels& levels, int k,
+                             const std::vector<Pixel>& pixels, const ArchCurve& arch, const GridProposalOptions& o) {
+  SliceProposal proposal{{jaw, k, {}}, {}};
+  batch::KeyImage& key = proposal.key;
+  const std::string where = keyImageWhere(key) + " (proposed)";
+  if (pixels.size() < 20) throwBadInput(where, "no arch of crowns on this slice to propose a grid from");
+  const double sx = volume.spacing.x, sy = volume.spacing.y;
+  const ArchParabola& f = arch.f;
+  const double a0 = arch.a0, a1 = arch.a1;
+  const CurveSamples& curve = arch.curve;
+  std::vector<Vec2> ab;
+  ab.reserve(pixels.size());
+  for (const Pixel& p : pixels) ab.push_back(arch.ab(p, volume));
 
   std::vector<int> bins(pixels.size());
   const int binCount = static_cast<int>(std::ceil(curve.arc.back() / o.binMm)) + 1;
@@ -215,21 +207,53 @@ batch::KeyImage proposeOnSlice(const Volume& volume, batch::Arch jaw, int plaste
     if (thickness[static_cast<size_t>(b)] > 0)
       smooth[static_cast<size_t>(b)] = 0.25 * thickness[static_cast<size_t>(b - 1)] + 0.5 * thickness[static_cast<size_t>(b)] +
                                        0.25 * thickness[static_cast<size_t>(b + 1)];
-  std::vector<Segment> segments;
-  for (const Segment& s : toothSegments(smooth, o)) {
+  // Plaster wider across the arch than any crown is the base (or a palate) in this slice,
+  // not teeth: a gap in the profile.
+  for (double& t : smooth)
+    if (t > o.maxAcrossMm) t = 0;
+  // Runs of plaster along the curve (specks dropped) and the candidate necks inside them.
+  const int window = std::max(1, static_cast<int>(std::lround(o.neckWindowMm / o.binMm)));
+  const int group = std::max(1, static_cast<int>(std::lround(2.0 / o.binMm)));
+  struct Neck {
+    int bin;
+    double ratio;
+  };
+  struct Run {
+    int first, last;  // bins, inclusive
+    std::vector<Neck> necks;
+  };
+  std::vector<Run> runs;
+  for (int b = 0; b < binCount;) {
+    if (smooth[static_cast<size_t>(b)] <= 0) {
+      ++b;
+      continue;
+    }
+    int e = b;
+    while (e + 1 < binCount && smooth[static_cast<size_t>(e + 1)] > 0) ++e;
     double area = 0;
-    for (int b = s.first; b <= s.last; ++b) area += thickness[static_cast<size_t>(b)] * o.binMm;
-    if ((s.last - s.first + 1) * o.binMm >= o.minToothLengthMm && area >= o.minToothAreaMm2) segments.push_back(s);
+    for (int q = b; q <= e; ++q) area += thickness[static_cast<size_t>(q)] * o.binMm;
+    if ((e - b + 1) * o.binMm >= o.minToothLengthMm && area >= o.minToothAreaMm2) {
+      Run run{b, e, {}};
+      for (int q = b + 1; q < e; ++q) {
+        const double v = smooth[static_cast<size_t>(q)];
+        if (v > smooth[static_cast<size_t>(q - 1)] || v > smooth[static_cast<size_t>(q + 1)]) continue;
+        double left = 0, right = 0;
+        for (int w = std::max(b, q - window); w < q; ++w) left = std::max(left, smooth[static_cast<size_t>(w)]);
+        for (int w = q + 1; w <= std::min(e, q + window); ++w) right = std::max(right, smooth[static_cast<size_t>(w)]);
+        const double ratio = v / std::max(1e-9, std::min(left, right));
+        if (ratio >= o.neckCandidateRatio) continue;
+        if (!run.necks.empty() && q - run.necks.back().bin < group) {
+          if (ratio < run.necks.back().ratio) run.necks.back() = {q, ratio};
+          continue;
+        }
+        run.necks.push_back({q, ratio});
+      }
+      runs.push_back(std::move(run));
+    }
+    b = e + 1;
   }
-  if (segments.empty()) throwBadInput(where, "no tooth found along the arch");
+  if (runs.empty()) throwBadInput(where, "no tooth found along the arch");
 
-  // The midline: the boundary between teeth nearest the curve's vertex (within 3 mm), else the vertex.
-  const double vertexArc = arcOf(curve, {f.mean - f.p1 / (2 * f.p2), f.at(f.mean - f.p1 / (2 * f.p2))});
-  double midline = vertexArc, nearest = 3.0;
-  for (size_t s = 0; s + 1 < segments.size(); ++s) {
-    const double boundary = 0.5 * (segments[s].last + 1 + segments[s + 1].first) * o.binMm;
-    if (std::abs(boundary - vertexArc) < nearest) nearest = std::abs(boundary - vertexArc), midline = boundary;
-  }
   auto patientAt = [&](Vec2 q) {
     const double i = (f.swapped ? q.y : q.x) / sx, j = (f.swapped ? q.x : q.y) / sy;
     return volume.toPatient(i, j, k);
@@ -238,102 +262,149 @@ batch::KeyImage proposeOnSlice(const Volume& volume, batch::Arch jaw, int plaste
     const size_t s = static_cast<size_t>(std::lower_bound(curve.arc.begin(), curve.arc.end(), arc) - curve.arc.begin());
     return curve.points[std::min(s, curve.points.size() - 1)];
   };
+  const double vertexArc = arcOf(curve, {f.mean - f.p1 / (2 * f.p2), f.at(f.mean - f.p1 / (2 * f.p2))});
   const Vec3 vertex = patientAt(curveAt(vertexArc));
   const Vec3 ends = (patientAt({a0, f.at(a0)}) + patientAt({a1, f.at(a1)})) * 0.5;
   const Vec3 anterior = normalized(vertex - ends);
   const Vec3 crownDirection = volume.axes[2] * static_cast<double>(levels.crownStep);
   const Vec3 superior = jaw == batch::Arch::Maxillary ? -crownDirection : crownDirection;
   const Vec3 left = cross(-anterior, superior);
-  const Vec3 midPoint = patientAt(curveAt(midline));
+  // +1 when increasing arc runs towards the patient's left.
+  const int leftward = dot(patientAt(curveAt(std::min(curve.arc.back(), vertexArc + 5.0))) - vertex, left) > 0 ? 1 : -1;
 
-  struct Found {
-    int side;
-    double fromMidline;
-    int i0, i1, j0, j1;
-  };
-  std::vector<Found> teeth;
-  for (const Segment& s : segments) {
-    Found t{0, 0, volume.size[0], -1, volume.size[1], -1};
-    double ci = 0, cj = 0, count = 0;
-    for (size_t p = 0; p < pixels.size(); ++p) {
-      if (bins[p] < s.first || bins[p] > s.last) continue;
-      t.i0 = std::min(t.i0, pixels[p].i), t.i1 = std::max(t.i1, pixels[p].i);
-      t.j0 = std::min(t.j0, pixels[p].j), t.j1 = std::max(t.j1, pixels[p].j);
-      ci += pixels[p].i, cj += pixels[p].j, ++count;
+  // One side's runs and necks in mm from a midline, cut into numbered teeth.
+  auto numberSide = [&](double midline, int side) {
+    const int dir = side * leftward;  // +1: this side lies at increasing arc
+    std::vector<ProfileRun> profile;
+    for (const Run& r : runs) {
+      double lo = r.first * o.binMm, hi = (r.last + 1) * o.binMm;
+      double nearMm = dir > 0 ? lo - midline : midline - hi, farMm = dir > 0 ? hi - midline : midline - lo;
+      if (farMm <= 0) continue;
+      nearMm = std::max(0.0, nearMm);
+      ProfileRun pr{nearMm, farMm, {}, {}, o.binMm};
+      for (double at = nearMm + 0.5 * o.binMm; at < farMm; at += o.binMm) {
+        const int bin = static_cast<int>(std::floor((midline + dir * at) / o.binMm));
+        pr.across.push_back(bin >= 0 && bin < binCount ? smooth[static_cast<size_t>(bin)] : 0.0);
+      }
+      for (const Neck& n : r.necks) {
+        const double at = dir * ((n.bin + 0.5) * o.binMm - midline);
+        if (at > nearMm + 0.5 * o.binMm && at < farMm - 0.5 * o.binMm) pr.necks.push_back({at, n.ratio});
+      }
+      std::sort(pr.necks.begin(), pr.necks.end(), [](const auto& x, const auto& y) { return x.atMm < y.atMm; });
+      profile.push_back(std::move(pr));
     }
-    const Vec3 centre = volume.toPatient(ci / count, cj / count, k);
-    t.side = dot(centre - midPoint, left) > 0 ? 1 : -1;
-    t.fromMidline = std::abs(0.5 * (s.first + s.last + 1) * o.binMm - midline);
-    teeth.push_back(t);
+    std::sort(profile.begin(), profile.end(), [](const auto& x, const auto& y) { return x.nearMm < y.nearMm; });
+    return numberQuadrant(profile, jaw);
+  };
+  // The midline: of the gaps and necks within midlineSearchMm of the curve's vertex (and the
+  // vertex itself), the one whose two quadrants are cut and numbered at least cost. The
+  // teeth's own sizes tell it: a midline one incisor off leaves a molar where a premolar
+  // should stand.
+  std::vector<double> candidates{vertexArc};
+  for (size_t r = 0; r < runs.size(); ++r) {
+    if (r + 1 < runs.size()) candidates.push_back(0.5 * (runs[r].last + 1 + runs[r + 1].first) * o.binMm);
+    for (const Neck& n : runs[r].necks) candidates.push_back((n.bin + 0.5) * o.binMm);
   }
-  std::sort(teeth.begin(), teeth.end(), [](const Found& a, const Found& b) { return a.fromMidline < b.fromMidline; });
+  double midline = vertexArc, bestCost = std::numeric_limits<double>::infinity();
+  QuadrantNumbering sides[2];
+  for (double m : candidates) {
+    if (std::abs(m - vertexArc) > o.midlineSearchMm) continue;
+    QuadrantNumbering right = numberSide(m, -1), leftSide = numberSide(m, 1);
+    // The arch is near symmetric: a midline far from the curve's vertex costs.
+    const double off = (m - vertexArc) / o.midlineSigmaMm;
+    const double cost = right.cost + leftSide.cost + off * off;
+    if (cost < bestCost) bestCost = cost, midline = m, sides[0] = std::move(right), sides[1] = std::move(leftSide);
+  }
+
   const double mi = o.cellMarginMm / sx, mj = o.cellMarginMm / sy;
   for (int side : {-1, 1}) {
-    int position = 0;
-    for (const Found& t : teeth) {
-      if (t.side != side) continue;
-      if (++position > 8)
-        throwBadInput(where, "more than 8 teeth found on the patient's " + std::string(side > 0 ? "left" : "right") +
-                                 " side of the midline");
+    const int dir = side * leftward;
+    const std::vector<QuadrantTooth>& placed = sides[side > 0 ? 1 : 0].teeth;
+    if (getenv("DBG_GRID")) { fprintf(stderr, "  side %d midline %.1f (vertex %.1f) teeth:", side, midline, vertexArc); for (auto& t : placed) fprintf(stderr, " %d[%.1f..%.1f]", t.position, t.nearMm, t.farMm); fprintf(stderr, "\n"); }
+    if (placed.empty() && !std::isfinite(bestCost))
+      throwBadInput(where, "the plaster on the patient's " + std::string(side > 0 ? "left" : "right") +
+                               " side of the midline cannot be cut into at most 8 teeth");
+    for (const QuadrantTooth& t : placed) {
+      // A piece far longer than any tooth is plaster that does not stand apart into teeth
+      // on this slice (a ridge, the base beside a tilted face): no cell.
+      if (t.farMm - t.nearMm > o.maxToothShare * typicalMesiodistalMm(jaw, t.position)) continue;
+      int i0 = volume.size[0], i1 = -1, j0 = volume.size[1], j1 = -1;
+      for (size_t p = 0; p < pixels.size(); ++p) {
+        const double at = dir * ((bins[p] + 0.5) * o.binMm - midline);
+        if (at < t.nearMm || at >= t.farMm) continue;
+        i0 = std::min(i0, pixels[p].i), i1 = std::max(i1, pixels[p].i);
+        j0 = std::min(j0, pixels[p].j), j1 = std::max(j1, pixels[p].j);
+      }
+      if (i1 < 0) continue;
       batch::ToothCell cell;
-      cell.fdi = permanentQuadrant(jaw, side) * 10 + position;
-      cell.column = std::max(0.0, std::floor(t.i0 - mi));
-      cell.row = std::max(0.0, std::floor(t.j0 - mj));
-      cell.width = std::min(static_cast<double>(volume.size[0]), std::ceil(t.i1 + 1 + mi)) - cell.column;
-      cell.height = std::min(static_cast<double>(volume.size[1]), std::ceil(t.j1 + 1 + mj)) - cell.row;
+      cell.fdi = permanentQuadrant(jaw, side) * 10 + t.position;
+      cell.column = std::max(0.0, std::floor(i0 - mi));
+      cell.row = std::max(0.0, std::floor(j0 - mj));
+      cell.width = std::min(static_cast<double>(volume.size[0]), std::ceil(i1 + 1 + mi)) - cell.column;
+      cell.height = std::min(static_cast<double>(volume.size[1]), std::ceil(j1 + 1 + mj)) - cell.row;
       key.cells.push_back(cell);
+      proposal.centres.push_back({cell.fdi, side * 0.5 * (t.nearMm + t.farMm)});
     }
   }
   std::sort(key.cells.begin(), key.cells.end(), [](const auto& a, const auto& b) { return a.fdi < b.fdi; });
-  return key;
+  std::sort(proposal.centres.begin(), proposal.centres.end());
+  return proposal;
 }
 
 }  // namespace
 
 batch::KeyImage proposeToothGrid(const Volume& volume, batch::Arch jaw, int plasterHu, const CastLevels& levels,
                                  const GridProposalOptions& o) {
-  // Every slice of the window gets a proposal; the number of teeth found most often wins
-  // (one slice may split a crown at a false neck, or merge two still standing in the base),
-  // and among the slices with that many, the middle of the longest run.
-  const int steps = std::max(1, static_cast<int>(std::lround(o.searchMm / std::abs(volume.spacing.z))));
-  std::vector<std::optional<batch::KeyImage>> proposals;
+  // Every slice from the base to the highest tip gets a proposal; among those that stand
+  // at least two teeth apart, the one kept has the best-supported teeth: a tooth is there
+  // on most slices through the crowns, while a false neck or a split cusp shows on few.
+  std::vector<SliceProposal> proposals;
   std::optional<Error> firstError;
-  size_t most = 0;
-  for (int n = 1; n <= steps; ++n) {
-    const int k = levels.baseEdge + n * levels.crownStep;
-    if (k < 0 || k >= volume.size[2] || (k - levels.crownEnd) * levels.crownStep > 0) break;
+  std::vector<int> slices;
+  std::vector<std::vector<Pixel>> pixels;
+  for (int k = levels.baseEdge + levels.crownStep; k >= 0 && k < volume.size[2] && (k - levels.crownEnd) * levels.crownStep <= 0;
+       k += levels.crownStep) {
+    slices.push_back(k);
+    pixels.push_back(archPixels(volume, k, plasterHu, o));
+  }
+  const ArchCurve arch = fitArchCurve(volume, pixels, "<tooth-grid> (proposed)");
+  for (size_t n = 0; n < slices.size(); ++n) {
+    const int k = slices[n];
     try {
-      proposals.push_back(proposeOnSlice(volume, jaw, plasterHu, levels, k, o));
-      most = std::max(most, proposals.back()->cells.size());
+      SliceProposal p = proposeOnSlice(volume, jaw, levels, k, pixels[n], arch, o);
+      if (getenv("DBG_GRID")) { fprintf(stderr, "slice %d: %zu:", k, p.key.cells.size()); for (auto& c : p.key.cells) fprintf(stderr, " %d", c.fdi); fprintf(stderr, "\n"); }
+      if (p.centres.size() >= 2) proposals.push_back(std::move(p));
     } catch (const Error& e) {
       if (e.kind() != ErrorKind::BadInput) throw;
+      if (getenv("DBG_GRID")) fprintf(stderr, "slice %d: %s\n", k, e.what());
       if (!firstError) firstError = e;
-      proposals.push_back(std::nullopt);
     }
   }
-  if (most == 0) {
+  if (proposals.empty()) {
     if (firstError) throw *firstError;
-    throwBadInput("<tooth-grid> (proposed)", "no slice beyond the base to propose a grid on");
+    throwBadInput("<tooth-grid> (proposed)", "no slice beyond the base stands two teeth apart to propose a grid on");
   }
-  std::map<size_t, int> votes;
-  for (const auto& p : proposals)
-    if (p) ++votes[p->cells.size()];
-  size_t common = 0;
-  int best = 0;
-  for (const auto& [count, n] : votes)
-    if (n >= best) best = n, common = count;  // ties: the larger count
-  size_t bestStart = 0, bestLength = 0;
-  for (size_t n = 0; n < proposals.size();) {
-    if (!proposals[n] || proposals[n]->cells.size() != common) {
-      ++n;
-      continue;
+  // A tooth's support: the slices that have the same tooth (its FDI number, within matchMm
+  // along the arch). A slice scores
+  // the support of its teeth beyond minSupport of the slices: a tooth that few slices
+  // show (a false split, a cusp) costs, one that most show adds.
+  const double floor = o.minSupport * static_cast<double>(proposals.size());
+  size_t best = 0;
+  double bestScore = -std::numeric_limits<double>::infinity();
+  for (size_t a = 0; a < proposals.size(); ++a) {
+    double score = 0;
+    for (const auto& [fdi, x] : proposals[a].centres) {
+      double support = 0;
+      for (const SliceProposal& b : proposals) {
+        const auto it = std::lower_bound(b.centres.begin(), b.centres.end(), std::pair{fdi, x - o.matchMm});
+        if (it != b.centres.end() && it->first == fdi && it->second <= x + o.matchMm) support += 1;
+      }
+      score += support - floor;
     }
-    size_t e = n;
-    while (e < proposals.size() && proposals[e] && proposals[e]->cells.size() == common) ++e;
-    if (e - n > bestLength) bestStart = n, bestLength = e - n;
-    n = e;
+    if (getenv("DBG_GRID")) fprintf(stderr, "score slice %d: %.1f\n", proposals[a].key.slice, score);
+    if (score > bestScore) best = a, bestScore = score;  // ties: the slice nearer the base
   }
-  return *proposals[bestStart + (bestLength - 1) / 2];
+  return proposals[best].key;
 }
 
 }  // namespace divitor::ortho

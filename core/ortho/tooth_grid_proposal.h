@@ -1,21 +1,28 @@
 #pragma once
 // An automatic first proposal of the tooth grid from the arch's shape, so that the common
-// case needs no hand work. On a slice through the crowns just above the base, they stand
-// side by side along the arch with their full footprints:
+// case needs no hand work. On a slice through the crowns, they stand side by side along
+// the arch:
 //  1. the plaster there (metal and its rim, and specks, left out) is fitted by a parabola,
 //     the arch's medial curve, b = p0 + p1·a + p2·a² with (a, b) the image axes in the
 //     order that fits better (the arch opening along rows or along columns);
 //  2. each pixel is projected on the curve; the plaster per arc-length bin is the arch's
-//     thickness profile along the curve, whose deep minima (necks, or gaps) separate teeth;
-//  3. the teeth are numbered from the midline (the neck nearest the curve's vertex)
-//     outwards, the quadrant from the side of the midline in the patient frame: the
-//     anterior direction points from the arch's ends to its vertex, superior is against
-//     the crowns on a maxillary cast and with them on a mandible, left = posterior ×
-//     superior (DICOM LPS: x = y × z);
-//  4. each tooth's cell is the bounding box of its pixels plus a margin.
-// Every slice up to searchMm beyond the base is tried (a tilted base face meets the crowns
-// at different slices); the number of teeth found on most slices wins, and the middle of
-// the longest run of slices with that number is kept.
+//     thickness profile along the curve: its runs (between gaps) and their local minima
+//     thinner than neckCandidateRatio of the peaks beside them (candidate necks);
+//  3. the midline is the gap or neck near the curve's vertex that lets both quadrants be
+//     cut and numbered at least cost (step 4); the quadrant of each side
+//     from the patient frame: the anterior direction points from the arch's ends to its
+//     vertex, superior is against the crowns on a maxillary cast and with them on a
+//     mandible, left = posterior × superior (DICOM LPS: x = y × z);
+//  4. which necks separate teeth and which FDI position each tooth holds are chosen
+//     together by size, space and neck depth (quadrant_numbering.h): crowded teeth with a
+//     shallow neck are still two, and a missing tooth's place is not given to its neighbour;
+//  5. each tooth's cell is the bounding box of its pixels plus a margin.
+// Every slice from the base to the highest tip is tried (crowns may stand on an alveolar
+// ridge of any height, or a tilted base face); among the slices that stand two or more
+// teeth apart, the one kept scores best: each of its teeth adds the number of slices with
+// the same tooth (FDI number) at the same place along the arch (within matchMm), less
+// minSupport of all slices, so a slice that has every tooth wins, and a false neck, a
+// split cusp or a number that few slices give cost the slice that has them.
 #include "core/batch/render_batch.h"
 #include "core/image/volume.h"
 #include "core/ortho/cast_levels.h"
@@ -26,12 +33,17 @@ struct GridProposalOptions {
   double metalHu = 2500;         // metal (a needle) and 2 pixels around it are not tooth
   double minPieceAreaMm2 = 3;    // smaller plaster pieces are specks or the needle's rim
   double binMm = 0.25;           // arc-length bin of the thickness profile
-  double neckRatio = 0.5;        // a neck is thinner than this share of the thickness either side
+  double neckCandidateRatio = 0.95; // a local minimum thinner than this share of the peaks beside it may be a neck
+  double maxToothShare = 1.7;    // a piece longer than this share of its position's typical width is not one tooth
+  double maxAcrossMm = 16;       // plaster wider across the arch than this is the base, not crowns (the widest molars are ~12 mm)
+  double midlineSearchMm = 4.5;  // the midline is a gap or neck this close to the arch curve's vertex
+  double midlineSigmaMm = 1.5;   // ... costing ((its distance from the vertex) / this)²
   double neckWindowMm = 4;       // ... within this distance along the curve
   double minToothLengthMm = 2.5; // shorter pieces along the curve are not teeth
   double minToothAreaMm2 = 5;
   double cellMarginMm = 1.0;     // around each tooth's pixels
-  double searchMm = 4;           // slices tried: this far beyond the base slab
+  double matchMm = 1.2;          // two slices' teeth are the same when their FDI numbers agree and centres are this close along the arch
+  double minSupport = 0.3;       // a tooth found on fewer than this share of the slices costs its slice
 };
 
 // @pre jaw Maxillary or Mandible; levels from findCastLevels with the same plasterHu.

@@ -29,12 +29,14 @@ struct ArchLayout {
   std::vector<ToothModel> teeth;  // quadrant 1 or 4 first (11..17 / 41..47), then 2 or 3
 };
 
-ArchLayout layArch(Jaw jaw, uint64_t seed);
+// The variation's missing teeth leave their place empty (the others stand where they
+// would with every tooth present); its overlaps, rotations and sizes shape the rest.
+ArchLayout layArch(Jaw jaw, uint64_t seed, const CastVariation& variation = {});
 
 // Placement of one quadrant on the side x > 0 (side = +1) or x < 0 (side = -1): the
-// central incisor reaches contactOverlap/2 past the midline, each next tooth is pushed
-// distally along the curve until it overlaps its mesial neighbour by contactOverlap.
-std::vector<ToothPlacement> placeQuadrant(const Parabola& curve, const std::vector<ToothSpec>& specs, double side,
-                                          double contactOverlap);
+// central incisor reaches mesialOverlap/2 past the midline, each next tooth is pushed
+// distally along the curve until it overlaps its mesial neighbour by its mesialOverlap
+// (a negative overlap leaves a gap), both footprints turned by their rotations.
+std::vector<ToothPlacement> placeQuadrant(const Parabola& curve, const std::vector<ToothSpec>& specs, double side);
 
 }  // namespace divitor::phantom

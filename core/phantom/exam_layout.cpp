@@ -44,6 +44,18 @@ void ExamOptions::validate() const {
   requireRange(std::fabs(shiftX) <= 50, "shift-x", text(shiftX), "-50..50 mm");
   requireRange(std::fabs(shiftY) <= 50, "shift-y", text(shiftY), "-50..50 mm");
   requireRange(gap >= 2 && gap <= 100, "gap", text(gap), "2..100 mm");
+  requireRange(sliceSpacing >= 0 && sliceSpacing <= 2 && std::isfinite(sliceSpacing), "slice-spacing", text(sliceSpacing),
+               "0 < MM <= 2");
+  const CastVariation& v = variation;
+  requireRange(v.ridgeHeight >= 0 && v.ridgeHeight <= 12, "ridge", text(v.ridgeHeight), "0..12 mm");
+  requireRange(v.baseThickness >= 8 && v.baseThickness <= 25, "base", text(v.baseThickness), "8..25 mm");
+  requireRange(v.ridgeHalfWidth >= 3 && v.ridgeHalfWidth <= 10, "ridge-half-width", text(v.ridgeHalfWidth), "3..10 mm");
+  requireRange(v.baseHalfWidth >= v.ridgeHalfWidth && v.baseHalfWidth <= 14, "base-half-width", text(v.baseHalfWidth),
+               "ridge half width..14 mm");
+  for (double lean : v.needleLeanDeg) requireRange(lean >= 0 && lean <= 10, "needle-lean", text(lean), "0..10 degrees");
+  for (int fdi : v.missing)
+    requireRange(fdi % 10 >= 1 && fdi % 10 <= 7 && fdi / 10 >= 1 && fdi / 10 <= 4, "missing", std::to_string(fdi),
+                 "FDI 11..17, 21..27, 31..37, 41..47");
 }
 
 std::string ExamOptions::canonical() const {
@@ -51,6 +63,9 @@ std::string ExamOptions::canonical() const {
   s << "mode=" << static_cast<int>(mode) << ";jaw=" << jawName(jaw) << ";size=" << size << ";slices=" << slices
     << ";spacing=" << text(effectiveSpacing()) << ";tilt=" << text(tiltX) << "," << text(tiltY)
     << ";shift=" << text(shiftX) << "," << text(shiftY) << ";gap=" << text(gap);
+  // Only a varied cast or scan adds to the text, so the classic phantom keeps its UIDs.
+  if (sliceSpacing > 0) s << ";slice-spacing=" << text(sliceSpacing);
+  if (!variation.isDefault()) s << ";variation=" << variation.canonical();
   return s.str();
 }
 
@@ -74,8 +89,11 @@ ExamLayout layoutExam(const ExamOptions& options) {
   ExamLayout layout;
   layout.options = options;
   layout.tilt = RigidTransform::tilt(options.tiltX, options.tiltY);
-  const ArchLayout upper = layArch(Jaw::Maxillary, options.seed), lower = layArch(Jaw::Mandible, options.seed);
-  const Vec2 mark = referenceMarkPosition(upper, lower);
+  if (options.variation.maxillaryBelow) layout.flip.rotation.m = {-1, 0, 0, 0, 1, 0, 0, 0, -1};
+  const CastVariation& variation = options.variation;
+  const ArchLayout upper = layArch(Jaw::Maxillary, options.seed, variation),
+                   lower = layArch(Jaw::Mandible, options.seed, variation);
+  const Vec2 mark = referenceMarkPosition(upper, lower, variation);
 
   std::vector<Jaw> jaws;
   if (options.mode == ExamMode::SingleJaw) jaws = {options.jaw};
@@ -86,7 +104,7 @@ ExamLayout layoutExam(const ExamOptions& options) {
   Box3 all{{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
   std::vector<std::pair<CastModel, Vec3>> models;
   for (Jaw jaw : jaws) {
-    CastModel m = buildCast(jaw == Jaw::Maxillary ? upper : lower, mark, options.seed);
+    CastModel m = buildCast(jaw == Jaw::Maxillary ? upper : lower, mark, options.seed, variation);
     const Vec3 d{0, 0, jaw == Jaw::Mandible && pulledApart ? -options.gap : 0};
     all.extend(transformedBox(m.bounds(), RigidTransform::translationBy(d)));
     models.emplace_back(std::move(m), d);
@@ -94,14 +112,14 @@ ExamLayout layoutExam(const ExamOptions& options) {
   layout.boxCentre = (all.lo + all.hi) * 0.5;
   const Vec3 table{options.shiftX, options.shiftY, kTableZ};
   for (auto& [model, d] : models) {
-    const RigidTransform toPatient =
-        RigidTransform::translationBy(table) * layout.tilt * RigidTransform::translationBy(d - layout.boxCentre);
+    const RigidTransform toPatient = RigidTransform::translationBy(table) * layout.tilt * layout.flip *
+                                     RigidTransform::translationBy(d - layout.boxCentre);
     layout.casts.push_back({std::move(model), toPatient});
   }
 
   // Field of view centred on the unshifted box: every cast must fit in-plane.
   const int n = options.size;
-  const double h = options.effectiveSpacing();
+  const double h = options.effectiveSpacing(), hz = options.effectiveSliceSpacing();
   const double half = (n - 1) * h / 2;
   for (const PlacedCast& pc : layout.casts) {
     const Box3 b = transformedBox(pc.cast.bounds(), pc.toPatient);
@@ -133,15 +151,16 @@ ExamLayout layoutExam(const ExamOptions& options) {
       zLo = std::min(zLo, b.lo.z);
       zHi = std::max(zHi, b.hi.z);
     }
-    const double margin = 1.0;
-    const int needed = static_cast<int>(std::ceil((zHi - zLo + 2 * margin) / h)) + 1;
+    const double margin = std::max(1.0, hz);
+    const int needed = static_cast<int>(std::ceil((zHi - zLo + 2 * margin) / hz)) + 1;
     const int slices = options.slices > 0 ? options.slices : needed;
-    plan.coversCasts = slices >= static_cast<int>(std::ceil((zHi - zLo) / h)) + 1;
+    plan.coversCasts = slices >= static_cast<int>(std::ceil((zHi - zLo) / hz)) + 1;
     const double zCentre = (zLo + zHi) / 2;
     plan.grid.size = {n, n, slices};
     plan.grid.spacing = h;
+    plan.grid.sliceSpacing = options.sliceSpacing > 0 ? hz : 0;
     // Slice positions on a multiple of the spacing: neighbouring series share one lattice.
-    plan.grid.origin = {-half, -half, std::round((zCentre - (slices - 1) * h / 2) / h) * h};
+    plan.grid.origin = {-half, -half, std::round((zCentre - (slices - 1) * hz / 2) / hz) * hz};
     plan.seriesUid = phantomUid(options.seed, canon, "series:" + plan.folder);
     layout.series.push_back(std::move(plan));
   }

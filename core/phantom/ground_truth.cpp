@@ -65,17 +65,30 @@ json castJson(const PlacedCast& pc, const GroundTruthInputs& in) {
   const bool upper = c.jaw == Jaw::Maxillary;
   const ToothModel *cr = tooth(c, upper ? 13 : 43), *cl = tooth(c, upper ? 23 : 33);
   const ToothModel *mr = tooth(c, upper ? 16 : 46), *ml = tooth(c, upper ? 26 : 36);
-  json landmarks{
-      {"canineCuspTips", {{std::to_string(cr->spec.fdi), vec(P.apply(cr->tip))}, {std::to_string(cl->spec.fdi), vec(P.apply(cl->tip))}}},
-      {"interCanineWidth", norm(cr->tip - cl->tip)},
-      {"mesiobuccalCuspTips",
-       {{std::to_string(mr->spec.fdi), vec(P.apply(*mr->mesiobuccalCuspTip))},
-        {std::to_string(ml->spec.fdi), vec(P.apply(*ml->mesiobuccalCuspTip))}}},
-      {"interMolarWidth", norm(*mr->mesiobuccalCuspTip - *ml->mesiobuccalCuspTip)}};
+  // Arch widths need both teeth of the pair; a missing one leaves the width out.
+  json landmarks = json::object();
+  if (cr && cl) {
+    landmarks["canineCuspTips"] = {{std::to_string(cr->spec.fdi), vec(P.apply(cr->tip))},
+                                   {std::to_string(cl->spec.fdi), vec(P.apply(cl->tip))}};
+    landmarks["interCanineWidth"] = norm(cr->tip - cl->tip);
+  }
+  if (mr && ml) {
+    landmarks["mesiobuccalCuspTips"] = {{std::to_string(mr->spec.fdi), vec(P.apply(*mr->mesiobuccalCuspTip))},
+                                        {std::to_string(ml->spec.fdi), vec(P.apply(*ml->mesiobuccalCuspTip))}};
+    landmarks["interMolarWidth"] = norm(*mr->mesiobuccalCuspTip - *ml->mesiobuccalCuspTip);
+  }
+  json missing = json::array();
+  for (int fdi : c.variation.missing)
+    if ((fdi / 10 <= 2) == upper) missing.push_back(fdi);
   json bubbles = json::array();
   for (const Sphere& b : c.bubbles) bubbles.push_back({{"centre", vec(P.apply(b.centre))}, {"radius", b.radius}});
-  const VerticalCylinder& n = c.mark.needle;
-  const Vec3 far{n.centre.x, n.centre.y, c.mark.toTip.z > 0 ? n.zLow : n.zHigh};
+  const Cylinder& n = c.mark.needle;
+  const Vec3 far = n.base;
+  json otherMetal = json::array();
+  for (const Solid& m : c.otherMetal) {
+    const Box3 b = box(m);
+    otherMetal.push_back({{"centre", vec(P.apply((b.lo + b.hi) * 0.5))}});
+  }
   const ArchParameters& a = c.parameters;
   json j{{"jaw", jawName(c.jaw)},
          {"occlusalToPatient", matrix(P)},
@@ -86,10 +99,14 @@ json castJson(const PlacedCast& pc, const GroundTruthInputs& in) {
            {"baseCentreLineXEnd", a.curve.xEnd},
            {"baseHalfWidth", c.base.halfWidth},
            {"baseZOcclusal", json::array({c.base.zLow, c.base.zHigh})},
+           {"ridgeHeight", c.variation.ridgeHeight},
+           {"ridgeHalfWidth", c.ridge ? c.ridge->halfWidth : 0.0},
+           {"palate", c.palate.has_value()},
            {"faceZOcclusal", a.faceZ},
            {"crownDirectionOcclusal", a.up},
            {"contactOverlap", a.contactOverlap}}},
          {"teeth", teeth},
+         {"missingTeeth", missing},
          {"landmarks", landmarks},
          {"referenceMark",
           {{"tip", vec(P.apply(c.mark.tip))},
@@ -97,17 +114,24 @@ json castJson(const PlacedCast& pc, const GroundTruthInputs& in) {
            {"end", vec(P.apply(far))},
            {"toTip", vec(P.applyToVector(c.mark.toTip))},
            {"radius", n.radius},
+           {"mount", needleMountName(c.variation.needleMount)},
            {"hu", in.hu.metal}}},
+         {"otherMetal", otherMetal},
          {"bubbles", bubbles}};
   if (auto it = in.trueSurfaceFile.find(c.jaw); it != in.trueSurfaceFile.end()) j["trueSurface"] = it->second;
   if (auto it = in.trueSurfacePoints.find(c.jaw); it != in.trueSurfacePoints.end()) j["trueSurfacePoints"] = it->second;
   return j;
 }
 
+// NaN when a tooth of the sum is missing (Bolton needs all of them).
 double sumWidths(const CastModel& c, std::initializer_list<int> positions) {
   double s = 0;
   const int q1 = c.jaw == Jaw::Maxillary ? 1 : 4, q2 = c.jaw == Jaw::Maxillary ? 2 : 3;
-  for (int p : positions) s += tooth(c, q1 * 10 + p)->spec.mesiodistal + tooth(c, q2 * 10 + p)->spec.mesiodistal;
+  for (int p : positions) {
+    const ToothModel *a = tooth(c, q1 * 10 + p), *b = tooth(c, q2 * 10 + p);
+    if (!a || !b) return std::nan("");
+    s += a->spec.mesiodistal + b->spec.mesiodistal;
+  }
   return s;
 }
 
@@ -117,16 +141,21 @@ json occlusionJson(const ExamLayout& l) {
   // Scanned mandible → in occlusion with the scanned maxillary (patient frame).
   const RigidTransform toOcclusion = up->toPatient * low->toPatient.inverse();
   // The bed-slope correction: rotate the box's axis onto patient z (about the origin).
-  const RigidTransform slope{l.tilt.rotation.transposed(), {}};
+  // The box turned over: the slope correction is (Rt·F)ᵀ, which sets the maxillary above.
+  const RigidTransform slope{(l.tilt.rotation * l.flip.rotation).transposed(), {}};
   const double overall = sumWidths(low->cast, {1, 2, 3, 4, 5, 6}) / sumWidths(up->cast, {1, 2, 3, 4, 5, 6});
   const double anterior = sumWidths(low->cast, {1, 2, 3}) / sumWidths(up->cast, {1, 2, 3});
-  return {{"occlusalDistance", l.options.gap},
+  json bolton = json::object();
+  if (std::isfinite(overall)) bolton["boltonOverallPercent"] = 100 * overall;
+  if (std::isfinite(anterior)) bolton["boltonAnteriorPercent"] = 100 * anterior;
+  json out{{"occlusalDistance", l.options.gap},
           {"markVectorMaxillaryMinusMandible", vec(markVector)},
           {"mandibleToOcclusion", matrix(toOcclusion)},
           {"maxillaryBedSlopeCorrection", matrix(slope)},
           {"mandibleToCorrectedOcclusion", matrix(slope * toOcclusion)},
-          {"boltonOverallPercent", 100 * overall},
-          {"boltonAnteriorPercent", 100 * anterior}};
+          {"maxillaryBelow", l.options.variation.maxillaryBelow}};
+  out.update(bolton);
+  return out;
 }
 
 }  // namespace
@@ -145,7 +174,7 @@ std::string groundTruthJson(const GroundTruthInputs& in) {
                       {"seriesInstanceUid", s.seriesUid},
                       {"seriesNumber", s.number},
                       {"size", json::array({s.grid.size[0], s.grid.size[1], s.grid.size[2]})},
-                      {"spacing", json::array({s.grid.spacing, s.grid.spacing, s.grid.spacing})},
+                      {"spacing", json::array({s.grid.spacing, s.grid.spacing, s.grid.dz()})},
                       {"origin", vec(s.grid.origin)},
                       {"rowDirection", json::array({1, 0, 0})},
                       {"columnDirection", json::array({0, 1, 0})},
@@ -199,6 +228,11 @@ std::string groundTruthJson(const GroundTruthInputs& in) {
       {"frameOfReferenceUid", l.frameOfReferenceUid},
       {"series", series},
       {"casts", casts}};
+  if (!o.variation.isDefault()) {
+    json v = json::array();
+    for (const std::string& line : o.variation.describe()) v.push_back(line);
+    root["variation"] = v;
+  }
   if (l.cast(Jaw::Maxillary) && l.cast(Jaw::Mandible)) root["occlusion"] = occlusionJson(l);
   return root.dump(2) + "\n";
 }

@@ -87,7 +87,7 @@ dicom::InstanceHeader sliceHeader(const ExamLayout& layout, const SeriesPlan& pl
   in.position = p;
   in.orientation = std::array<double, 6>{1, 0, 0, 0, 1, 0};
   in.pixelSpacing = std::array<double, 2>{plan.grid.spacing, plan.grid.spacing};
-  in.sliceThickness = plan.grid.spacing;
+  in.sliceThickness = plan.grid.dz();
   in.sliceLocation = p.z;
   in.pixel = {plan.grid.size[1], plan.grid.size[0], 16, 12, 11, false, 1, "MONOCHROME2"};
   in.rescale = {1.0, -1024.0, true, "HU"};

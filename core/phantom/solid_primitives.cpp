@@ -166,6 +166,18 @@ void sampleCylinder(const VerticalCylinder& s, double step, std::vector<SurfaceP
   sampleColumn(EllipticColumn{s.centre, 0, s.radius, s.radius, s.zLow, s.zHigh}, step, out);
 }
 
+// A vertical cylinder sampled at the origin, then carried onto the cylinder's own frame.
+void sampleTiltedCylinder(const Cylinder& s, double step, std::vector<SurfacePoint>& out) {
+  const Vec3 w = s.axis;
+  const Vec3 helper = std::fabs(w.z) < 0.9 ? Vec3{0, 0, 1} : Vec3{1, 0, 0};
+  const Vec3 u = normalized(cross(helper, w)), v = cross(w, u);
+  std::vector<SurfacePoint> local;
+  sampleColumn(EllipticColumn{{0, 0}, 0, s.radius, s.radius, 0, s.length}, step, local);
+  for (const SurfacePoint& q : local)
+    out.push_back({s.base + u * q.position.x + v * q.position.y + w * q.position.z,
+                   u * q.normal.x + v * q.normal.y + w * q.normal.z});
+}
+
 void sampleSphere(const Sphere& s, double step, std::vector<SurfacePoint>& out) {
   sampleEllipsoid(Ellipsoid{s.centre, 0, s.radius, s.radius, s.radius}, step, out);
 }
@@ -231,6 +243,12 @@ double bound(const Ellipsoid& s, Vec3 p) {
   return std::min({s.a, s.b, s.c}) * (r - 1);
 }
 
+double bound(const Cylinder& s, Vec3 p) {
+  const Vec3 d = p - s.base;
+  const double t = dot(d, s.axis);
+  return prismSlab(norm(d - s.axis * t) - s.radius, slabDistance(t, 0, s.length));
+}
+
 double bound(const VerticalCylinder& s, Vec3 p) {
   return prismSlab(std::hypot(p.x - s.centre.x, p.y - s.centre.y) - s.radius, slabDistance(p.z, s.zLow, s.zHigh));
 }
@@ -259,6 +277,11 @@ Box3 box(const Solid& solid) {
     Box3 operator()(const VerticalCylinder& s) const {
       return {{s.centre.x - s.radius, s.centre.y - s.radius, s.zLow}, {s.centre.x + s.radius, s.centre.y + s.radius, s.zHigh}};
     }
+    Box3 operator()(const Cylinder& s) const {
+      const Vec3 r{s.radius, s.radius, s.radius}, e = s.end();
+      return {Vec3{std::min(s.base.x, e.x), std::min(s.base.y, e.y), std::min(s.base.z, e.z)} - r,
+              Vec3{std::max(s.base.x, e.x), std::max(s.base.y, e.y), std::max(s.base.z, e.z)} + r};
+    }
     Box3 operator()(const Sphere& s) const {
       const Vec3 r{s.radius, s.radius, s.radius};
       return {s.centre - r, s.centre + r};
@@ -275,6 +298,7 @@ void sampleSurface(const Solid& solid, double step, std::vector<SurfacePoint>& o
     void operator()(const EllipticColumn& s) const { sampleColumn(s, step, out); }
     void operator()(const Ellipsoid& s) const { sampleEllipsoid(s, step, out); }
     void operator()(const VerticalCylinder& s) const { sampleCylinder(s, step, out); }
+    void operator()(const Cylinder& s) const { sampleTiltedCylinder(s, step, out); }
     void operator()(const Sphere& s) const { sampleSphere(s, step, out); }
   };
   std::visit(Visitor{step, out}, solid);

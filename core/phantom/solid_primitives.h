@@ -68,13 +68,23 @@ struct Sphere {
   double radius = 1;
 };
 
-using Solid = std::variant<ArchBand, EllipticColumn, Ellipsoid, VerticalCylinder, Sphere>;
+// Circular cylinder along any axis (a leaning needle): from `base` along the unit `axis`
+// for `length`.
+struct Cylinder {
+  Vec3 base;
+  Vec3 axis{0, 0, 1};
+  double radius = 0.5, length = 1;
+  Vec3 end() const { return base + axis * length; }
+};
+
+using Solid = std::variant<ArchBand, EllipticColumn, Ellipsoid, VerticalCylinder, Sphere, Cylinder>;
 
 double bound(const ArchBand& s, Vec3 p);
 double bound(const EllipticColumn& s, Vec3 p);
 double bound(const Ellipsoid& s, Vec3 p);
 double bound(const VerticalCylinder& s, Vec3 p);
 double bound(const Sphere& s, Vec3 p);
+double bound(const Cylinder& s, Vec3 p);
 double bound(const Solid& s, Vec3 p);
 
 Box3 box(const Solid& s);

@@ -1,6 +1,8 @@
 #include "core/phantom/tooth_shapes.h"
 
+#include <algorithm>
 #include <cmath>
+#include <variant>
 
 #include "core/phantom/random_stream.h"
 
@@ -50,14 +52,25 @@ const char* toothTypeName(ToothType type) {
   return "tooth";
 }
 
-std::vector<ToothSpec> quadrantSpecs(int quadrant, uint64_t seed) {
+std::vector<ToothSpec> quadrantSpecs(int quadrant, uint64_t seed, const CastVariation& variation) {
   const TypicalTooth* table = quadrant <= 2 ? kUpper : kLower;
   std::vector<ToothSpec> specs;
   for (int i = 0; i < 7; ++i) {
     const int fdi = quadrant * 10 + i + 1;
     RandomStream random(seed, "tooth-size", static_cast<uint64_t>(fdi));
-    specs.push_back({fdi, table[i].type, table[i].md + random.uniform(-0.2, 0.2),
-                     table[i].vl + random.uniform(-0.2, 0.2), table[i].height + random.uniform(-0.2, 0.2)});
+    ToothSpec s{fdi, table[i].type, table[i].md + random.uniform(-0.2, 0.2),
+                table[i].vl + random.uniform(-0.2, 0.2), table[i].height + random.uniform(-0.2, 0.2)};
+    const ToothVariation& v = variation.tooth(fdi);
+    if (variation.sizeSdMm > 0) {
+      s.mesiodistal = table[i].md + v.sizeZ[0] * variation.sizeSdMm;
+      s.vestibulolingual = table[i].vl + v.sizeZ[1] * variation.sizeSdMm;
+      s.crownHeight = table[i].height + v.sizeZ[2] * variation.sizeSdMm;
+    }
+    s.mesialOverlap = v.mesialOverlap;
+    s.rotationDeg = v.rotationDeg;
+    s.worn = v.worn;
+    s.brokenCusp = v.brokenCusp;
+    specs.push_back(s);
   }
   return specs;
 }
@@ -69,10 +82,18 @@ ToothModel buildTooth(const ToothSpec& spec, const ToothPlacement& placement, do
   t.faceZ = faceZ;
   t.up = up;
   const double a = spec.mesiodistal / 2, b = spec.vestibulolingual / 2, h = spec.crownHeight;
-  const double angle = std::atan2(placement.distal.y, placement.distal.x);
+  // A rotated crown turns its own axes: distal and buccal below are the crown's, not the arch's.
+  const double turn = spec.rotationDeg * 3.141592653589793 / 180;
+  const Vec2 distal{std::cos(turn) * placement.distal.x - std::sin(turn) * placement.distal.y,
+                    std::sin(turn) * placement.distal.x + std::cos(turn) * placement.distal.y};
+  const Vec2 buccal{std::cos(turn) * placement.buccal.x - std::sin(turn) * placement.buccal.y,
+                    std::sin(turn) * placement.buccal.x + std::cos(turn) * placement.buccal.y};
+  t.placement.distal = distal;
+  t.placement.buccal = buccal;
+  const double angle = std::atan2(distal.y, distal.x);
   // Local (u distal, v buccal, w above the face) → occlusal frame.
   auto at = [&](double u, double v, double w) {
-    const Vec2 xy = placement.centre + placement.distal * u + placement.buccal * v;
+    const Vec2 xy = placement.centre + distal * u + buccal * v;
     return Vec3{xy.x, xy.y, faceZ + up * w};
   };
 
@@ -84,7 +105,16 @@ ToothModel buildTooth(const ToothSpec& spec, const ToothPlacement& placement, do
   t.solids.push_back(Ellipsoid{at(0, 0, columnTop), angle, a, b, capTop - columnTop});
   t.tip = at(0, 0, h);
 
+  // Worn cusps stand only a little above the cap; a broken cusp is left out (its tip then
+  // is the cap's highest point under it).
+  const double rise = spec.worn ? 0.25 : kCuspRise;
+  int cusp = 0;
   auto addCusp = [&](double u, double v, double ra, double rb, double top) {
+    top -= kCuspRise - rise;
+    if (cusp++ == spec.brokenCusp) {
+      const double ru = u / a, rv = v / b;
+      return at(u, v, columnTop + (capTop - columnTop) * std::sqrt(std::max(0.0, 1 - ru * ru - rv * rv)));
+    }
     t.solids.push_back(Ellipsoid{at(u, v, top - kCuspHeight), angle, ra, rb, kCuspHeight});
     return at(u, v, top);
   };
@@ -99,6 +129,11 @@ ToothModel buildTooth(const ToothSpec& spec, const ToothPlacement& placement, do
     addCusp(0.35 * a, -0.35 * b, 0.4 * a, 0.4 * b, h - 0.3);
     t.tip = *t.mesiobuccalCuspTip;
   }
+  // The crown's height is its highest point above the face, after wear and breakage.
+  double highest = capTop;
+  for (const Solid& solid : t.solids)
+    if (const auto* e = std::get_if<Ellipsoid>(&solid)) highest = std::max(highest, up * (e->centre.z - faceZ) + e->c);
+  t.spec.crownHeight = highest;
   t.contactHeight = columnTop;
   t.mesialContact = at(-a, 0, columnTop);
   t.distalContact = at(a, 0, columnTop);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/geometry/vec.h"
+#include "core/phantom/cast_variation.h"
 #include "core/phantom/solid_primitives.h"
 
 namespace divitor::phantom {
@@ -27,12 +28,17 @@ struct ToothSpec {
   int fdi = 0;
   ToothType type = ToothType::CentralIncisor;
   double mesiodistal = 0, vestibulolingual = 0, crownHeight = 0;  // mm
+  double mesialOverlap = 0.1;  // with the mesial neighbour along the line of centres (< 0: a gap)
+  double rotationDeg = 0;      // the crown turned about its vertical axis
+  bool worn = false;           // cusps worn flat
+  int brokenCusp = -1;         // the cusp left out, -1 none
 };
 
 // Quadrant's teeth from the central incisor to the second molar, typical sizes jittered by
-// up to ±0.2 mm from the seed (each tooth its own stream, so left and right differ).
+// up to ±0.2 mm from the seed (each tooth its own stream, so left and right differ), or,
+// with variation.sizeSdMm > 0, drawn at the variation's z-scores of that SD.
 // quadrant: 1, 2 (maxillary) or 3, 4 (mandible).
-std::vector<ToothSpec> quadrantSpecs(int quadrant, uint64_t seed);
+std::vector<ToothSpec> quadrantSpecs(int quadrant, uint64_t seed, const CastVariation& variation = {});
 
 // Where a tooth stands: footprint centre on the arch curve, unit directions in the
 // occlusal plane (distal along the arch, buccal away from the arch's inside).

@@ -16,11 +16,14 @@ constexpr double kInsideTolerance = 1e-7;  // mm: points on two solids' common b
 
 bool strictlyInside(const Solid& s, Vec3 p) { return bound(s, p) < -kInsideTolerance; }
 
-void keepOutside(const std::vector<SurfacePoint>& candidates, const CastModel& cast, const Solid* self, bool isNeedle,
-                 std::vector<SurfacePoint>& out) {
-  const Solid needle{cast.mark.needle};
+// metal: the needle, then other metal parts. A point of one solid is kept when it lies in
+// no other solid of the cast (metal points are checked against plaster and other metal).
+void keepOutside(const std::vector<SurfacePoint>& candidates, const CastModel& cast, const std::vector<Solid>& metal,
+                 const Solid* self, std::vector<SurfacePoint>& out) {
   for (const SurfacePoint& sp : candidates) {
-    bool hidden = !isNeedle && strictlyInside(needle, sp.position);
+    bool hidden = false;
+    for (size_t i = 0; !hidden && i < metal.size(); ++i)
+      if (&metal[i] != self) hidden = strictlyInside(metal[i], sp.position);
     for (size_t i = 0; !hidden && i < cast.plaster.size(); ++i)
       if (&cast.plaster[i] != self) hidden = strictlyInside(cast.plaster[i], sp.position);
     if (!hidden) out.push_back(sp);
@@ -33,14 +36,18 @@ static_assert(std::endian::native == std::endian::little, "the PLY writer assume
 
 std::vector<SurfacePoint> sampleTrueSurface(const CastModel& cast, double step) {
   std::vector<SurfacePoint> out, candidates;
+  std::vector<Solid> metal{Solid{cast.mark.needle}};
+  metal.insert(metal.end(), cast.otherMetal.begin(), cast.otherMetal.end());
   for (const Solid& s : cast.plaster) {
     candidates.clear();
     sampleSurface(s, step, candidates);
-    keepOutside(candidates, cast, &s, false, out);
+    keepOutside(candidates, cast, metal, &s, out);
   }
-  candidates.clear();
-  sampleSurface(Solid{cast.mark.needle}, step, candidates);
-  keepOutside(candidates, cast, nullptr, true, out);
+  for (const Solid& m : metal) {
+    candidates.clear();
+    sampleSurface(m, step, candidates);
+    keepOutside(candidates, cast, metal, &m, out);
+  }
   return out;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
 // The true surface of a cast, from the analytic shape (not from a voxelisation): the
-// boundary of plaster ∪ needle, as points about `step` mm apart with outward normals
+// boundary of plaster ∪ metal (needle, other metal parts), as points about `step` mm apart with outward normals
 // (from plaster or metal into air). A point of one solid's surface is kept when it is
 // not strictly inside another solid of the cast. Bubbles' inner surfaces are EXCLUDED
 // (trapped air must get no surface); they are listed in ground-truth.json instead.

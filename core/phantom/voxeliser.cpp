@@ -29,6 +29,7 @@ struct CastIndex {
   const CastModel* cast = nullptr;
   RigidTransform toCast;  // patient → occlusal frame of the cast
   Box3 bounds;
+  std::vector<Solid> metal;  // the needle first, then other metal parts
 };
 
 // The solids of one cast that can matter inside one tile.
@@ -37,12 +38,12 @@ struct ActiveCast {
   std::vector<const Solid*> plaster;
   bool full = false;  // the tile lies wholly inside some plaster solid
   std::vector<const Sphere*> bubbles;
-  bool needle = false;
+  std::vector<const Solid*> metal;  // the needle and other metal parts near the tile
 };
 
 Material sampleMaterial(const ActiveCast& a, Vec3 p) {
-  const CastModel& c = *a.index->cast;
-  if (a.needle && bound(c.mark.needle, p) < 0) return Material::Metal;
+  for (const Solid* m : a.metal)
+    if (bound(*m, p) < 0) return Material::Metal;
   bool inPlaster = a.full;
   for (size_t i = 0; !inPlaster && i < a.plaster.size(); ++i) inPlaster = bound(*a.plaster[i], p) < 0;
   if (!inPlaster) return Material::Air;
@@ -53,12 +54,10 @@ Material sampleMaterial(const ActiveCast& a, Vec3 p) {
 
 // The material of the whole ball of radius r around p, or nullopt when it is mixed.
 std::optional<Material> uniformMaterial(const ActiveCast& a, Vec3 p, double r) {
-  const CastModel& c = *a.index->cast;
-  double dNeedle = INFINITY;
-  if (a.needle) {
-    dNeedle = bound(c.mark.needle, p);
-    if (std::fabs(dNeedle) <= r) return std::nullopt;
-    if (dNeedle < 0) return Material::Metal;
+  for (const Solid* m : a.metal) {
+    const double dMetal = bound(*m, p);
+    if (std::fabs(dMetal) <= r) return std::nullopt;
+    if (dMetal < 0) return Material::Metal;
   }
   double dPlaster = a.full ? -INFINITY : INFINITY;
   for (const Solid* s : a.plaster) dPlaster = std::min(dPlaster, bound(*s, p));
@@ -77,8 +76,9 @@ class SliceVoxeliser {
   void run(int k, float* out) {
     const int nx = grid_.size[0], ny = grid_.size[1];
     const double h = grid_.spacing;
-    const double tileRadius = h * std::sqrt(2.0 * kTile * kTile + 1) / 2;
-    const double voxelRadius = h * std::sqrt(3.0) / 2;
+    const double dz = grid_.dz();
+    const double tileRadius = std::sqrt(2.0 * kTile * kTile * h * h + dz * dz) / 2;
+    const double voxelRadius = std::sqrt(2 * h * h + dz * dz) / 2;
     for (int tj = 0; tj < ny; tj += kTile)
       for (int ti = 0; ti < nx; ti += kTile) {
         const int ei = std::min(ti + kTile, nx), ej = std::min(tj + kTile, ny);
@@ -113,12 +113,11 @@ class SliceVoxeliser {
         if (d < radius) a.plaster.push_back(&s);
       }
       if (a.full) a.plaster.clear();
-      if (!a.full && a.plaster.empty()) {
-        if (bound(c.mark.needle, p) >= radius) continue;
-      }
+      for (const Solid& m : ci.metal)
+        if (bound(m, p) < radius) a.metal.push_back(&m);
+      if (!a.full && a.plaster.empty() && a.metal.empty()) continue;
       for (const Sphere& b : c.bubbles)
         if (bound(b, p) < radius) a.bubbles.push_back(&b);
-      a.needle = bound(c.mark.needle, p) < radius;
       active_.push_back(std::move(a));
     }
   }
@@ -135,7 +134,7 @@ class SliceVoxeliser {
     if (!mixed) return hu(whole);
     double sum = 0;
     for (const Vec3& o : offsets_) {
-      const Vec3 q = centre + o * grid_.spacing;
+      const Vec3 q = centre + Vec3{o.x * grid_.spacing, o.y * grid_.spacing, o.z * grid_.dz()};
       Material m = Material::Air;
       for (const ActiveCast& a : active_) m = std::max(m, sampleMaterial(a, a.index->toCast.apply(q)));
       sum += hu(m);
@@ -155,12 +154,16 @@ class SliceVoxeliser {
 Volume voxelise(const VoxelGrid& grid, const std::vector<PlacedCast>& casts, const VoxeliseOptions& options) {
   Volume v;
   v.size = grid.size;
-  v.spacing = {grid.spacing, grid.spacing, grid.spacing};
+  v.spacing = {grid.spacing, grid.spacing, grid.dz()};
   v.origin = grid.origin;
   v.hu.assign(v.voxelCount(), 0);
 
   std::vector<CastIndex> index;
-  for (const PlacedCast& pc : casts) index.push_back({&pc.cast, pc.toPatient.inverse(), pc.cast.bounds()});
+  for (const PlacedCast& pc : casts) {
+    std::vector<Solid> metal{Solid{pc.cast.mark.needle}};
+    metal.insert(metal.end(), pc.cast.otherMetal.begin(), pc.cast.otherMetal.end());
+    index.push_back({&pc.cast, pc.toPatient.inverse(), pc.cast.bounds(), std::move(metal)});
+  }
 
   const int threads = std::max(1, options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency()));
   std::atomic<int> next{0};

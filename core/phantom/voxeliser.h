@@ -23,9 +23,12 @@ struct PlacedCast {
 // Axial grid: rows along patient +y, columns along +x, slices along +z.
 struct VoxelGrid {
   std::array<int, 3> size{0, 0, 0};
-  double spacing = 0.4;  // isotropic, mm
-  Vec3 origin{};         // centre of voxel (0, 0, 0)
-  Vec3 at(double i, double j, double k) const { return origin + Vec3{i * spacing, j * spacing, k * spacing}; }
+  double spacing = 0.4;       // in-plane (rows and columns), mm
+  double sliceSpacing = 0;    // between slices, mm; 0: the in-plane spacing (isotropic)
+  Vec3 origin{};              // centre of voxel (0, 0, 0)
+  double dz() const { return sliceSpacing > 0 ? sliceSpacing : spacing; }
+  Vec3 step() const { return {spacing, spacing, dz()}; }
+  Vec3 at(double i, double j, double k) const { return origin + Vec3{i * spacing, j * spacing, k * dz()}; }
 };
 
 struct HuValues {

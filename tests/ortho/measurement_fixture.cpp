@@ -19,7 +19,7 @@ phantom::PlacedCast lonelyCrown(const phantom::ToothModel& t, const phantom::Pla
   pc.cast.jaw = cast.cast.jaw;
   pc.cast.parameters = cast.cast.parameters;
   pc.cast.plaster = t.solids;
-  pc.cast.mark.needle = phantom::VerticalCylinder{{5000, 5000}, 0.1, 0, 0.1};  // far outside every grid
+  pc.cast.mark.needle = phantom::Cylinder{{5000, 5000, 0}, {0, 0, 1}, 0.1, 0.1};  // far outside every grid
   pc.toPatient = cast.toPatient;
   return pc;
 }
