@@ -389,21 +389,23 @@ batch::KeyImage proposeToothGrid(const Volume& volume, batch::Arch jaw, int plas
   // the support of its teeth beyond minSupport of the slices: a tooth that few slices
   // show (a false split, a cusp) costs, one that most show adds.
   const double floor = o.minSupport * static_cast<double>(proposals.size());
-  size_t best = 0;
-  double bestScore = -std::numeric_limits<double>::infinity();
+  std::vector<double> scores(proposals.size(), 0);
   for (size_t a = 0; a < proposals.size(); ++a) {
-    double score = 0;
     for (const auto& [fdi, x] : proposals[a].centres) {
       double support = 0;
       for (const SliceProposal& b : proposals) {
         const auto it = std::lower_bound(b.centres.begin(), b.centres.end(), std::pair{fdi, x - o.matchMm});
         if (it != b.centres.end() && it->first == fdi && it->second <= x + o.matchMm) support += 1;
       }
-      score += support - floor;
+      scores[a] += support - floor;
     }
-    if (getenv("DBG_GRID")) fprintf(stderr, "score slice %d: %.1f\n", proposals[a].key.slice, score);
-    if (score > bestScore) best = a, bestScore = score;  // ties: the slice nearer the base
+    if (getenv("DBG_GRID")) fprintf(stderr, "score slice %d: %.1f\n", proposals[a].key.slice, scores[a]);
   }
+  // Of the slices scoring near the best, the one nearest the base: its sections are the
+  // crowns' fullest, the best start for labelling them.
+  const double top = *std::max_element(scores.begin(), scores.end());
+  size_t best = 0;
+  while (scores[best] < top - o.nearBestShare * std::abs(top)) ++best;
   return proposals[best].key;
 }
 

@@ -22,7 +22,9 @@
 // teeth apart, the one kept scores best: each of its teeth adds the number of slices with
 // the same tooth (FDI number) at the same place along the arch (within matchMm), less
 // minSupport of all slices, so a slice that has every tooth wins, and a false neck, a
-// split cusp or a number that few slices give cost the slice that has them.
+// split cusp or a number that few slices give cost the slice that has them; of the slices
+// scoring within nearBestShare of the best, the one nearest the base is kept (the crowns'
+// fullest sections).
 #include "core/batch/render_batch.h"
 #include "core/image/volume.h"
 #include "core/ortho/cast_levels.h"
@@ -44,6 +46,7 @@ struct GridProposalOptions {
   double cellMarginMm = 1.0;     // around each tooth's pixels
   double matchMm = 1.2;          // two slices' teeth are the same when their FDI numbers agree and centres are this close along the arch
   double minSupport = 0.3;       // a tooth found on fewer than this share of the slices costs its slice
+  double nearBestShare = 0.1;    // of the slices scoring within this share of the best, the one nearest the base is kept
 };
 
 // @pre jaw Maxillary or Mandible; levels from findCastLevels with the same plasterHu.
