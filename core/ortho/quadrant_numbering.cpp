@@ -79,10 +79,8 @@ QuadrantNumbering numberQuadrant(const std::vector<ProfileRun>& runs, batch::Arc
       const double length = b[j].at - b[i].at;
       const ProfileRun& run = runs[b[j].run];
       double across = 0;
-      for (size_t q = 0; q < run.across.size(); ++q) {
-        const double at = run.nearMm + (static_cast<double>(q) + 0.5) * run.acrossStepMm;
-        if (at >= b[i].at && at < b[j].at) across = std::max(across, run.across[q]);
-      }
+      for (const auto& [at, width] : run.across)
+        if (at >= b[i].at && at < b[j].at) across = std::max(across, width);
       for (int p = 1; p <= 8; ++p) {
         const double wider = run.across.empty() ? 0.0 : std::max(0.0, across - typicalVestibulolingualMm(jaw, p));
         const double own = inside + cut + sq((length - typicalMesiodistalMm(jaw, p)) / o.widthSigmaMm) +

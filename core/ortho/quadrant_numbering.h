@@ -22,6 +22,7 @@
 //   neck   a neck of depth ratio r (its thickness over the lower of the peaks beside it)
 //          costs (r / cutSigma)² when cut and ((1 − r) / keepSigma)² when kept inside a tooth.
 // O(m² · 8²) for m runs' ends and necks.
+#include <utility>
 #include <vector>
 
 #include "core/batch/render_batch.h"
@@ -36,10 +37,9 @@ struct ProfileNeck {
 struct ProfileRun {
   double nearMm = 0, farMm = 0;     // extent along the arch from the midline
   std::vector<ProfileNeck> necks;   // inside the run, ordered by atMm
-  // The plaster's width across the arch, sampled every acrossStepMm from nearMm (a tooth's
-  // greatest width across is its vestibulolingual size on a slice through its crown).
-  std::vector<double> across;
-  double acrossStepMm = 0.25;
+  // The plaster's width across the arch (at, width), ordered by at (a tooth's greatest
+  // width across is its vestibulolingual size on a slice through its crown).
+  std::vector<std::pair<double, double>> across;
 };
 
 struct QuadrantTooth {

@@ -346,6 +346,10 @@ std::vector<NeedleMark> detectReferenceMarks(const Volume& v, batch::Arch series
     // The tip is the needle's end towards the crowns, whichever way the box lies.
     const CastLevels levels = findCastLevels(v, static_cast<int>(std::ceil(o.castThresholdHu)), where.c_str());
     marks.push_back(measureNeedle(v, *needles[0], cast, superior, levels.crownStep, seriesRole, where, o));
+    // The tip lies on the occlusal plane, among the crowns: beyond the base slab on their side.
+    if ((marks[0].sliceIndex - levels.baseEdge) * levels.crownStep < 0)
+      throwBadInput(where, "the needle's tip (slice " + fmt(marks[0].sliceIndex, 1) + ") lies on the base's side of the base slab (edge slice " +
+                               std::to_string(levels.baseEdge) + "), not among the crowns: cannot tell its tip; give the mark by hand");
     return marks;
   }
   // Both casts in one series: the tips face each other across the gap; the higher one is

@@ -147,6 +147,7 @@ double arcOf(const CurveSamples& c, Vec2 q) {
 struct SliceProposal {
   batch::KeyImage key;
   std::vector<std::pair<int, double>> centres;  // (FDI, centre), sorted
+  double meanCost = 0;                          // of the numbering, per tooth
 };
 
 // The arch's medial curve, one for every slice, so that places along it compare across
@@ -201,6 +202,35 @@ SliceProposal proposeOnSlice(const Volume& volume, batch::Arch jaw, const CastLe
     bins[p] = std::min(binCount - 1, static_cast<int>(arcOf(curve, ab[p]) / o.binMm));
     thickness[static_cast<size_t>(bins[p])] += sx * sy / o.binMm;
   }
+  // Positions along the arch are measured along the plaster's own medial line (the
+  // polyline through each bin's centroid, lightly smoothed), not along the fitted curve:
+  // a curve lying lingual or buccal of the crowns would shorten or lengthen them where the
+  // arch bends most (the incisors). edge[b] is the position of bin b's start, mm.
+  std::vector<Vec2> centroid(static_cast<size_t>(binCount), Vec2{0, 0});
+  std::vector<double> count(static_cast<size_t>(binCount), 0);
+  for (size_t p = 0; p < pixels.size(); ++p) {
+    centroid[static_cast<size_t>(bins[p])] = centroid[static_cast<size_t>(bins[p])] + ab[p];
+    count[static_cast<size_t>(bins[p])] += 1;
+  }
+  std::vector<Vec2> line(static_cast<size_t>(binCount), Vec2{0, 0});
+  for (int b = 0; b < binCount; ++b) {
+    Vec2 sum{0, 0};
+    double n = 0;
+    for (int q = std::max(0, b - 2); q <= std::min(binCount - 1, b + 2); ++q) sum = sum + centroid[static_cast<size_t>(q)], n += count[static_cast<size_t>(q)];
+    line[static_cast<size_t>(b)] = count[static_cast<size_t>(b)] > 0 ? sum * (1.0 / n) : Vec2{0, 0};
+  }
+  std::vector<double> edge(static_cast<size_t>(binCount) + 1, 0.0);
+  for (int b = 0; b < binCount; ++b) {
+    const bool both = b > 0 && count[static_cast<size_t>(b)] > 0 && count[static_cast<size_t>(b - 1)] > 0;
+    edge[static_cast<size_t>(b) + 1] =
+        edge[static_cast<size_t>(b)] + (both ? norm(line[static_cast<size_t>(b)] - line[static_cast<size_t>(b - 1)]) : o.binMm);
+  }
+  auto centreMm = [&](int b) { return 0.5 * (edge[static_cast<size_t>(b)] + edge[static_cast<size_t>(b) + 1]); };
+  auto arcToMm = [&](double arc) {
+    const double q = std::clamp(arc / o.binMm, 0.0, static_cast<double>(binCount));
+    const int b = std::min(binCount - 1, static_cast<int>(q));
+    return edge[static_cast<size_t>(b)] + (q - b) * (edge[static_cast<size_t>(b) + 1] - edge[static_cast<size_t>(b)]);
+  };
   // Light [1 2 1] smoothing against pixel quantisation; zero stays zero (gaps stay gaps).
   std::vector<double> smooth = thickness;
   for (int b = 1; b + 1 < binCount; ++b)
@@ -232,7 +262,7 @@ SliceProposal proposeOnSlice(const Volume& volume, batch::Arch jaw, const CastLe
     while (e + 1 < binCount && smooth[static_cast<size_t>(e + 1)] > 0) ++e;
     double area = 0;
     for (int q = b; q <= e; ++q) area += thickness[static_cast<size_t>(q)] * o.binMm;
-    if ((e - b + 1) * o.binMm >= o.minToothLengthMm && area >= o.minToothAreaMm2) {
+    if (edge[static_cast<size_t>(e) + 1] - edge[static_cast<size_t>(b)] >= o.minToothLengthMm && area >= o.minToothAreaMm2) {
       Run run{b, e, {}};
       for (int q = b + 1; q < e; ++q) {
         const double v = smooth[static_cast<size_t>(q)];
@@ -262,32 +292,35 @@ SliceProposal proposeOnSlice(const Volume& volume, batch::Arch jaw, const CastLe
     const size_t s = static_cast<size_t>(std::lower_bound(curve.arc.begin(), curve.arc.end(), arc) - curve.arc.begin());
     return curve.points[std::min(s, curve.points.size() - 1)];
   };
-  const double vertexArc = arcOf(curve, {f.mean - f.p1 / (2 * f.p2), f.at(f.mean - f.p1 / (2 * f.p2))});
-  const Vec3 vertex = patientAt(curveAt(vertexArc));
+  const double vertexCurveArc = arcOf(curve, {f.mean - f.p1 / (2 * f.p2), f.at(f.mean - f.p1 / (2 * f.p2))});
+  const double vertexArc = arcToMm(vertexCurveArc);
+  const Vec3 vertex = patientAt(curveAt(vertexCurveArc));
   const Vec3 ends = (patientAt({a0, f.at(a0)}) + patientAt({a1, f.at(a1)})) * 0.5;
   const Vec3 anterior = normalized(vertex - ends);
   const Vec3 crownDirection = volume.axes[2] * static_cast<double>(levels.crownStep);
   const Vec3 superior = jaw == batch::Arch::Maxillary ? -crownDirection : crownDirection;
   const Vec3 left = cross(-anterior, superior);
   // +1 when increasing arc runs towards the patient's left.
-  const int leftward = dot(patientAt(curveAt(std::min(curve.arc.back(), vertexArc + 5.0))) - vertex, left) > 0 ? 1 : -1;
+  const int leftward = dot(patientAt(curveAt(std::min(curve.arc.back(), vertexCurveArc + 5.0))) - vertex, left) > 0 ? 1 : -1;
 
   // One side's runs and necks in mm from a midline, cut into numbered teeth.
   auto numberSide = [&](double midline, int side) {
     const int dir = side * leftward;  // +1: this side lies at increasing arc
     std::vector<ProfileRun> profile;
     for (const Run& r : runs) {
-      double lo = r.first * o.binMm, hi = (r.last + 1) * o.binMm;
+      double lo = edge[static_cast<size_t>(r.first)], hi = edge[static_cast<size_t>(r.last) + 1];
       double nearMm = dir > 0 ? lo - midline : midline - hi, farMm = dir > 0 ? hi - midline : midline - lo;
       if (farMm <= 0) continue;
       nearMm = std::max(0.0, nearMm);
-      ProfileRun pr{nearMm, farMm, {}, {}, o.binMm};
-      for (double at = nearMm + 0.5 * o.binMm; at < farMm; at += o.binMm) {
-        const int bin = static_cast<int>(std::floor((midline + dir * at) / o.binMm));
-        pr.across.push_back(bin >= 0 && bin < binCount ? smooth[static_cast<size_t>(bin)] : 0.0);
+      ProfileRun pr{nearMm, farMm, {}, {}};
+      for (int b = r.first; b <= r.last; ++b) {
+        const double at = dir * (centreMm(b) - midline);
+        const double length = edge[static_cast<size_t>(b) + 1] - edge[static_cast<size_t>(b)];
+        if (at >= nearMm && at < farMm) pr.across.push_back({at, smooth[static_cast<size_t>(b)] * o.binMm / std::max(1e-9, length)});
       }
+      std::sort(pr.across.begin(), pr.across.end());
       for (const Neck& n : r.necks) {
-        const double at = dir * ((n.bin + 0.5) * o.binMm - midline);
+        const double at = dir * (centreMm(n.bin) - midline);
         if (at > nearMm + 0.5 * o.binMm && at < farMm - 0.5 * o.binMm) pr.necks.push_back({at, n.ratio});
       }
       std::sort(pr.necks.begin(), pr.necks.end(), [](const auto& x, const auto& y) { return x.atMm < y.atMm; });
@@ -302,8 +335,9 @@ SliceProposal proposeOnSlice(const Volume& volume, batch::Arch jaw, const CastLe
   // should stand.
   std::vector<double> candidates{vertexArc};
   for (size_t r = 0; r < runs.size(); ++r) {
-    if (r + 1 < runs.size()) candidates.push_back(0.5 * (runs[r].last + 1 + runs[r + 1].first) * o.binMm);
-    for (const Neck& n : runs[r].necks) candidates.push_back((n.bin + 0.5) * o.binMm);
+    if (r + 1 < runs.size())
+      candidates.push_back(0.5 * (edge[static_cast<size_t>(runs[r].last) + 1] + edge[static_cast<size_t>(runs[r + 1].first)]));
+    for (const Neck& n : runs[r].necks) candidates.push_back(centreMm(n.bin));
   }
   double midline = vertexArc, bestCost = std::numeric_limits<double>::infinity();
   QuadrantNumbering sides[2];
@@ -313,9 +347,14 @@ SliceProposal proposeOnSlice(const Volume& volume, batch::Arch jaw, const CastLe
     // The arch is near symmetric: a midline far from the curve's vertex costs.
     const double off = (m - vertexArc) / o.midlineSigmaMm;
     const double cost = right.cost + leftSide.cost + off * off;
+    if (getenv("DBG_MID")) { fprintf(stderr, "  k %d midline %.1f (vertex %.1f): right %.1f left %.1f off %.1f\n", k, m, vertexArc, right.cost, leftSide.cost, off * off); }
     if (cost < bestCost) bestCost = cost, midline = m, sides[0] = std::move(right), sides[1] = std::move(leftSide);
   }
 
+  // How well the pieces fit teeth on average (widths, spaces, necks): a slice where a ridge
+  // or the base still joins the crowns fits far worse than one through the crowns.
+  const size_t pieces = sides[0].teeth.size() + sides[1].teeth.size();
+  proposal.meanCost = pieces > 0 ? bestCost / static_cast<double>(pieces) : std::numeric_limits<double>::infinity();
   const double mi = o.cellMarginMm / sx, mj = o.cellMarginMm / sy;
   for (int side : {-1, 1}) {
     const int dir = side * leftward;
@@ -330,7 +369,7 @@ SliceProposal proposeOnSlice(const Volume& volume, batch::Arch jaw, const CastLe
       if (t.farMm - t.nearMm > o.maxToothShare * typicalMesiodistalMm(jaw, t.position)) continue;
       int i0 = volume.size[0], i1 = -1, j0 = volume.size[1], j1 = -1;
       for (size_t p = 0; p < pixels.size(); ++p) {
-        const double at = dir * ((bins[p] + 0.5) * o.binMm - midline);
+        const double at = dir * (centreMm(bins[p]) - midline);
         if (at < t.nearMm || at >= t.farMm) continue;
         i0 = std::min(i0, pixels[p].i), i1 = std::max(i1, pixels[p].i);
         j0 = std::min(j0, pixels[p].j), j1 = std::max(j1, pixels[p].j);
@@ -384,6 +423,10 @@ batch::KeyImage proposeToothGrid(const Volume& volume, batch::Arch jaw, int plas
     if (firstError) throw *firstError;
     throwBadInput("<tooth-grid> (proposed)", "no slice beyond the base stands two teeth apart to propose a grid on");
   }
+  // Only slices whose pieces fit teeth nearly as well as the best slice's are crown levels.
+  double bestFit = std::numeric_limits<double>::infinity();
+  for (const SliceProposal& p : proposals) bestFit = std::min(bestFit, p.meanCost);
+  std::erase_if(proposals, [&](const SliceProposal& p) { return p.meanCost > o.maxCostRatio * std::max(bestFit, 1.0); });
   // A tooth's support: the slices that have the same tooth (its FDI number, within matchMm
   // along the arch). A slice scores
   // the support of its teeth beyond minSupport of the slices: a tooth that few slices
@@ -401,11 +444,15 @@ batch::KeyImage proposeToothGrid(const Volume& volume, batch::Arch jaw, int plas
     }
     if (getenv("DBG_GRID")) fprintf(stderr, "score slice %d: %.1f\n", proposals[a].key.slice, scores[a]);
   }
-  // Of the slices scoring near the best, the one nearest the base: its sections are the
-  // crowns' fullest, the best start for labelling them.
+  // The run of slices scoring near the best that lies nearest the base: its sections are
+  // the crowns' fullest; its middle keeps clear of a tilted base face at its start.
   const double top = *std::max_element(scores.begin(), scores.end());
-  size_t best = 0;
-  while (scores[best] < top - o.nearBestShare * std::abs(top)) ++best;
+  auto near = [&](size_t a) { return scores[a] >= top - o.nearBestShare * std::abs(top); };
+  size_t first = 0;
+  while (!near(first)) ++first;
+  size_t last = first;
+  while (last + 1 < proposals.size() && near(last + 1)) ++last;
+  const size_t best = first + (last - first) / 2;
   return proposals[best].key;
 }
 

@@ -19,12 +19,14 @@
 //  5. each tooth's cell is the bounding box of its pixels plus a margin.
 // Every slice from the base to the highest tip is tried (crowns may stand on an alveolar
 // ridge of any height, or a tilted base face); among the slices that stand two or more
-// teeth apart, the one kept scores best: each of its teeth adds the number of slices with
+// teeth apart and whose pieces fit teeth (mean numbering cost) within maxCostRatio of the
+// best slice's — a ridge or the base joining the crowns fits ten times worse — the one kept
+// scores best: each of its teeth adds the number of slices with
 // the same tooth (FDI number) at the same place along the arch (within matchMm), less
 // minSupport of all slices, so a slice that has every tooth wins, and a false neck, a
-// split cusp or a number that few slices give cost the slice that has them; of the slices
-// scoring within nearBestShare of the best, the one nearest the base is kept (the crowns'
-// fullest sections).
+// split cusp or a number that few slices give cost the slice that has them; of the runs of
+// slices scoring within nearBestShare of the best, the middle of the one nearest the base
+// is kept (the crowns' fullest sections, clear of a tilted base face).
 #include "core/batch/render_batch.h"
 #include "core/image/volume.h"
 #include "core/ortho/cast_levels.h"
@@ -37,6 +39,7 @@ struct GridProposalOptions {
   double binMm = 0.25;           // arc-length bin of the thickness profile
   double neckCandidateRatio = 0.95; // a local minimum thinner than this share of the peaks beside it may be a neck
   double maxToothShare = 1.7;    // a piece longer than this share of its position's typical width is not one tooth
+  double maxCostRatio = 4;       // a slice whose teeth fit this much worse on average than the best slice's is no crown level
   double maxAcrossMm = 16;       // plaster wider across the arch than this is the base, not crowns (the widest molars are ~12 mm)
   double midlineSearchMm = 4.5;  // the midline is a gap or neck this close to the arch curve's vertex
   double midlineSigmaMm = 1.5;   // ... costing ((its distance from the vertex) / this)²
@@ -46,7 +49,7 @@ struct GridProposalOptions {
   double cellMarginMm = 1.0;     // around each tooth's pixels
   double matchMm = 1.2;          // two slices' teeth are the same when their FDI numbers agree and centres are this close along the arch
   double minSupport = 0.3;       // a tooth found on fewer than this share of the slices costs its slice
-  double nearBestShare = 0.1;    // of the slices scoring within this share of the best, the one nearest the base is kept
+  double nearBestShare = 0.1;    // slices scoring within this share of the best count as best
 };
 
 // @pre jaw Maxillary or Mandible; levels from findCastLevels with the same plasterHu.

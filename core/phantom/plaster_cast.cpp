@@ -71,12 +71,13 @@ CastModel buildCast(const ArchLayout& arch, Vec2 markPosition, uint64_t seed, co
     const double foot = ridgeFoot - p.up * 0.1;
     cast.ridge = ArchBand{ridgeCurve, halfWidth, std::min(face, foot), std::max(face, foot)};
     if (cast.jaw == Jaw::Maxillary && v.palateFill > 0) {
-      // The palate fills the arch's inside from the base up to palateFill of the ridge.
+      // The palate fills the arch's inside up to palateFill of the ridge, on a base that is
+      // solid under it (a maxillary base is a block; only the mandible's has the tongue space).
       const double yBack = curve.y0 + curve.c * ridgeCurve.xEnd * ridgeCurve.xEnd;
       const double yc = (curve.y0 + yBack) / 2, b = (yBack - curve.y0) / 2;
       const double a = 0.8 * std::sqrt((yc - curve.y0) / curve.c);
       const double top = ridgeFoot + p.up * v.palateFill * v.ridgeHeight;
-      cast.palate = EllipticColumn{{0, yc}, 0, a, b, std::min(foot, top), std::max(foot, top)};
+      cast.palate = EllipticColumn{{0, yc}, 0, a, b, std::min(back, top), std::max(back, top)};
     }
   }
   cast.mark = referenceMark(arch, markPosition, v, cast.backFaceZ());

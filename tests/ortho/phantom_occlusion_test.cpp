@@ -149,32 +149,91 @@ TEST(PhantomMarks, MissingNeedleIsAClearError) {
   EXPECT_NE(e.find("mandible/: reference mark missing"), std::string::npos) << e;
 }
 
-TEST(PhantomMarks, ExtraMetalIsAClearError) {
-  Volume v = phantomPair(kBad).maxillary;
+TEST(PhantomMarks, ASecondNeedleBesideTheCastIsAClearError) {
+  // A second long thin rod beside the needle: which is the mark cannot be told.
+  const Pair& p = phantomPair(kBad);
+  Volume v = p.maxillary;
+  const NeedleMark real = detectReferenceMarks(v, batch::Arch::Maxillary, "maxillary/")[0];
+  const int ci = static_cast<int>(real.column) + 12, cj = static_cast<int>(real.row);
   for (int k = 10; k < 40; ++k)
-    for (int j = 5; j < 8; ++j)
-      for (int i = 5; i < 8; ++i) v.hu[v.index(i, j, k)] = 3000;
+    for (int j = cj; j < cj + 3; ++j)
+      for (int i = ci; i < ci + 3; ++i) v.hu[v.index(i, j, k)] = 3000;
   const std::string e = errorOf([&] { detectReferenceMarks(v, batch::Arch::Maxillary, "maxillary/"); });
-  EXPECT_NE(e.find("maxillary/: found 2 metal components, expected 1"), std::string::npos) << e;
+  EXPECT_NE(e.find("maxillary/: found 2 needle-like metal components, expected 1"), std::string::npos) << e;
 }
 
-TEST(PhantomMarks, NeedleOutsideTheCastIsImplausible) {
-  // A lone metal rod in the air, the needle removed: its "tip" cannot be told (both ends in air).
+TEST(PhantomMarks, TheBoxsOtherMetalIsNamedButNotTakenForAMark) {
+  // A screw (as wide as it is long) and a rod far from the cast: the needle is still the mark.
+  const Pair& p = phantomPair(kBad);
+  Volume v = p.maxillary;
+  const NeedleMark real = detectReferenceMarks(v, batch::Arch::Maxillary, "maxillary/")[0];
+  for (int k = 20; k < 28; ++k)
+    for (int j = 20; j < 28; ++j)
+      for (int i = 60; i < 68; ++i) v.hu[v.index(i, j, k)] = 3000;
+  for (int k = 10; k < 40; ++k)
+    for (int j = 2; j < 5; ++j)
+      for (int i = 2; i < 5; ++i) v.hu[v.index(i, j, k)] = 3000;
+  const NeedleMark got = detectReferenceMarks(v, batch::Arch::Maxillary, "maxillary/")[0];
+  EXPECT_LT(norm(got.tip - real.tip), 1e-9);
+  // With the needle gone, the error lists what was seen and why it is no mark.
+  Volume bare = p.maxillary;
+  for (int16_t& h : bare.hu)
+    if (h > 2500) h = 1800;
+  for (int k = 20; k < 28; ++k)
+    for (int j = 20; j < 28; ++j)
+      for (int i = 60; i < 68; ++i) bare.hu[bare.index(i, j, k)] = 3000;
+  const std::string e = errorOf([&] { detectReferenceMarks(bare, batch::Arch::Maxillary, "maxillary/"); });
+  EXPECT_NE(e.find("maxillary/: reference mark missing: found 0 needle-like metal components"), std::string::npos) << e;
+  EXPECT_NE(e.find(": not a needle ("), std::string::npos) << e;
+}
+
+TEST(PhantomMarks, ARodFarFromTheCastIsNoMark) {
   Volume v = phantomPair(kBad).maxillary;
   for (int16_t& h : v.hu)
     if (h > 2500) h = 1800;
   for (int k = 10; k < 40; ++k)
-    for (int j = 5; j < 8; ++j)
-      for (int i = 5; i < 8; ++i) v.hu[v.index(i, j, k)] = 3000;
+    for (int j = 2; j < 5; ++j)
+      for (int i = 2; i < 5; ++i) v.hu[v.index(i, j, k)] = 3000;
   const std::string e = errorOf([&] { detectReferenceMarks(v, batch::Arch::Maxillary, "maxillary/"); });
-  EXPECT_NE(e.find("both ends are in air"), std::string::npos) << e;
+  EXPECT_NE(e.find("reference mark missing"), std::string::npos) << e;
+  EXPECT_NE(e.find("mm from the cast"), std::string::npos) << e;
 }
 
-TEST(PhantomMarks, SeriesRolesSwappedAreAClearError) {
-  const Pair& p = phantomPair(kBad);
-  const std::string e = errorOf([&] { detectReferenceMarks(p.mandible, batch::Arch::Maxillary, "series 2"); });
-  EXPECT_NE(e.find("series 2: the needle's tip"), std::string::npos) << e;
-  EXPECT_NE(e.find("roles swapped"), std::string::npos) << e;
+TEST(PhantomMarks, TheTipIsTheEndTowardsTheCrownsForEveryMountAndOrientation) {
+  // Needles held by the box in air (both ends in air), leaning, the box either way round,
+  // a box screw beside each cast: each tip within 0.1 mm of the truth, the occlusion
+  // within 0.1 degrees and 0.25 mm.
+  for (const bool turned : {false, true})
+    for (const auto mount : {phantom::NeedleMount::InAir, phantom::NeedleMount::InBase}) {
+      SCOPED_TRACE(std::string(turned ? "maxillary below, " : "maxillary above, ") + phantom::needleMountName(mount));
+      testing::TempDir dir("marks-mount");
+      phantom::PhantomRequest request;
+      request.exam.mode = phantom::ExamMode::Pair;
+      request.exam.tiltX = 2, request.exam.tiltY = -1;
+      request.exam.variation.maxillaryBelow = turned;
+      request.exam.variation.needleMount = mount;
+      request.exam.variation.needleLeanDeg[0] = 7, request.exam.variation.needleLeanAzimuth[0] = 30;
+      request.exam.variation.needleLeanDeg[1] = 4, request.exam.variation.needleLeanAzimuth[1] = 200;
+      request.exam.variation.extraMetal = true;
+      request.exam.variation.ridgeHeight = 5;
+      request.surfaceSpacing = 2;
+      request.out = dir.path();
+      phantom::writePhantom(request);
+      auto load = [&](const char* f) { return dicom::loadVolume(dicom::assembleSeries(dicom::collectFiles({dir.path() / f}))); };
+      std::ifstream in(dir.path() / "ground-truth.json");
+      const json truth = json::parse(in);
+      const NeedleMark up = detectReferenceMarks(load("maxillary"), batch::Arch::Maxillary, "maxillary")[0];
+      const NeedleMark low = detectReferenceMarks(load("mandible"), batch::Arch::Mandible, "mandible")[0];
+      EXPECT_LT(norm(up.tip - vec(castTruth(truth, "maxillary")["referenceMark"]["tip"])), 0.1);
+      EXPECT_LT(norm(low.tip - vec(castTruth(truth, "mandible")["referenceMark"]["tip"])), 0.1);
+      const OcclusionCorrection o = computeOcclusion(up, low, "exam");
+      EXPECT_EQ(o.boxTurned, turned);
+      // The mandible's pose relative to the maxillary: the residual of the method's
+      // translation against the true mark vector (both casts ride the same box).
+      const Vec3 trueVector = vec(truth["occlusion"]["markVectorMaxillaryMinusMandible"]);
+      EXPECT_LT(norm(o.errorVector - trueVector), 0.25);
+      EXPECT_LT(std::acos(std::min(1.0, dot(normalized(o.errorVector), normalized(trueVector)))) * 180 / M_PI, 0.1);
+    }
 }
 
 TEST(PhantomMarks, ManualOverrideReplacesDetection) {
@@ -242,7 +301,7 @@ TEST(PhantomMarks, BothJawsInOneSeries) {
   EXPECT_LE(residualAngleDeg(o.mandible, trueMand), 0.1);
   EXPECT_LE(norm(o.mandible.translationPart() - trueMand.translationPart()), 0.25);
   // A single-arch reading of it sees one needle too many.
-  EXPECT_NE(errorOf([&] { detectReferenceMarks(v, batch::Arch::Maxillary, "both"); }).find("found 2 metal components"),
+  EXPECT_NE(errorOf([&] { detectReferenceMarks(v, batch::Arch::Maxillary, "both"); }).find("found 2 needle-like metal components"),
             std::string::npos);
 }
 
@@ -274,11 +333,10 @@ TEST(OccludeCommand, PrintsTheCorrectionAndWritesTheModel) {
   EXPECT_TRUE(above && below);
   const double scanned = p.maxillary.toPatient(0, 0, p.maxillary.size[2] - 1).z - p.mandible.origin.z;
   EXPECT_LT(zHi - zLo, scanned - 0.8 * kBad.gap);
-  // Swapped series: a clear error, exit 1.
+  // A series with no mark: a clear error, exit 1.
   const auto bad = testing::run({testing::binaryPath("divitor").string(), "occlude", "--maxillary",
-                                 (p.dir / "mandible").string(), "--mandible", (p.dir / "maxillary").string()});
+                                 (p.dir / "maxillary").string(), "--mandible", p.dir.string() + "/no-such-series"});
   EXPECT_EQ(bad.exitCode, 1);
-  EXPECT_NE(bad.err.find("roles swapped"), std::string::npos) << bad.err;
 }
 
 }  // namespace

@@ -81,22 +81,31 @@ TEST(ComputeOcclusion, SmallSlopeAndTipsMeet) {
   EXPECT_NEAR(c.mandible.translationPart().z, norm(v), 1e-12);
 }
 
-TEST(ComputeOcclusion, SwappedMarksAreRefusedNotTurnedOver) {
+TEST(ComputeOcclusion, MarksOfTheWrongRoleAreRefused) {
   const Vec3 upper{-25, 18, 110}, lower{-25.5, 18.8, 95};
-  // Roles swapped.
   try {
     computeOcclusion(mark(batch::Arch::Mandible, lower), mark(batch::Arch::Maxillary, upper), "exam A1");
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("exam A1: marks swapped"), std::string::npos) << e.what();
   }
-  // Positions swapped (the maxillary mark below the mandible's): V_err along −z.
-  try {
-    computeOcclusion(mark(batch::Arch::Maxillary, lower), mark(batch::Arch::Mandible, upper), "exam A1");
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("below the mandible"), std::string::npos) << e.what();
-  }
+}
+
+TEST(ComputeOcclusion, ABoxTurnedOverIsSetUprightAboutTheVertical) {
+  // The maxillary below the mandible (the box the other way round on the bed): V_err runs
+  // along -z, R turns it onto +z about patient y, and the tips still meet.
+  const Vec3 upper{-25, 18, 95}, lower{-25.5, 18.8, 110};
+  const OcclusionCorrection c = computeOcclusion(mark(batch::Arch::Maxillary, upper), mark(batch::Arch::Mandible, lower), "exam A1");
+  EXPECT_TRUE(c.boxTurned);
+  EXPECT_NEAR(c.rotation(1, 1), 1.0, 5e-3);  // Y stays patient y (up to the slope)
+  EXPECT_GT(c.slopeDeg, 175.0);
+  const Vec3 up = c.maxillary.applyToPoint(upper), low = c.mandible.applyToPoint(lower);
+  EXPECT_LT(norm(up - low), 1e-9);
+  // The bed slope is that of the box's own axis: the tips' 0.5/0.8 mm offset over 15 mm.
+  EXPECT_LT(std::hypot(c.tiltXDeg, c.tiltYDeg), 4.0);
+  // The same vector leaning 30 degrees from the bed axis is refused either way round.
+  EXPECT_THROW(computeOcclusion(mark(batch::Arch::Maxillary, {0, 0, 100}), mark(batch::Arch::Mandible, {8.66, 0, 115})),
+               Error);
 }
 
 TEST(ComputeOcclusion, ImplausibleMarksAreRefused) {
