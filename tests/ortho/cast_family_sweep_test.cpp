@@ -121,7 +121,8 @@ TEST(CastFamilySweep, MarksOcclusionAndTeethOnTheFirstSeedsOfTheFamily) {
       if (found < worstFound) worstFound = found, worstSeedFound = static_cast<int>(seed);
       // Floors: most teeth numbered right on every arch of the family (the goal, every
       // tooth, is not met: README, "Cast family").
-      EXPECT_GE(numbered, 0.5) << name;
+      EXPECT_GE(numbered, 0.65) << name;
+      EXPECT_GE(found, 0.65) << name;
     }
   }
   std::printf("sweep worst: occlusion %.3f mm (variety %d), %.3f deg; cells numbered right %.0f %% (variety %d); teeth found "
