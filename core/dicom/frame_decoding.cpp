@@ -6,9 +6,11 @@
 #include <dcmtk/dcmdata/dcpixel.h>
 #include <dcmtk/dcmdata/dcpxitem.h>
 
+#include "core/dicom/dcmtk_warnings.h"
 #include "core/dicom/hounsfield_conversion.h"
 #include "core/dicom/jpeg2000_codec.h"
 #include "core/dicom/pixel_layout.h"
+#include "core/dicom/rle_codec.h"
 #include "core/error/error.h"
 
 namespace divitor::dicom {
@@ -53,11 +55,15 @@ std::vector<uint32_t> basicOffsetTable(DcmPixelSequence& sequence, const std::st
   return offsets;
 }
 
+// Whether a fragment starts a frame's compressed stream; nullptr for codecs whose streams
+// cannot be told from continuations (RLE: one fragment per frame, PS3.5 A.4.2).
+using StartsFrame = bool (*)(std::span<const uint8_t>);
+
 // Indices [first, last) of the fragments of `frame`: from the offset table, one
 // fragment per frame, all fragments for a single frame, or else by finding the
-// fragments that start a JPEG 2000 codestream.
+// fragments that start a frame's stream.
 std::pair<size_t, size_t> frameFragments(const std::vector<Fragment>& fragments, const std::vector<uint32_t>& table,
-                                         size_t frame, size_t frames, const std::string& where) {
+                                         size_t frame, size_t frames, StartsFrame startsFrame, const std::string& where) {
   if (!table.empty()) {
     if (table.size() != frames)
       throwBadInput(where, kPixelDataTag + ": basic offset table has " + std::to_string(table.size()) + " entries for " +
@@ -79,11 +85,14 @@ std::pair<size_t, size_t> frameFragments(const std::vector<Fragment>& fragments,
   }
   if (fragments.size() == frames) return {frame, frame + 1};
   if (frames == 1) return {0, fragments.size()};
+  if (!startsFrame)
+    throwBadInput(where, kPixelDataTag + ": " + std::to_string(fragments.size()) + " fragments for " +
+                             std::to_string(frames) + " frames and no basic offset table to say which is which");
   std::vector<size_t> starts;
   for (size_t i = 0; i < fragments.size(); ++i)
-    if (startsJpeg2000({fragments[i].data, fragments[i].length})) starts.push_back(i);
+    if (startsFrame({fragments[i].data, fragments[i].length})) starts.push_back(i);
   if (starts.size() != frames || starts.front() != 0)
-    throwBadInput(where, kPixelDataTag + ": " + std::to_string(starts.size()) + " JPEG 2000 codestreams in " +
+    throwBadInput(where, kPixelDataTag + ": " + std::to_string(starts.size()) + " frame streams in " +
                              std::to_string(fragments.size()) + " fragments for " + std::to_string(frames) + " frames");
   return {starts[frame], frame + 1 < frames ? starts[frame + 1] : fragments.size()};
 }
@@ -114,6 +123,9 @@ void FrameDecoder::decodeHu(size_t frame, const InstanceHeader& header, std::spa
     case PixelCodec::Jpeg2000:
       decodeJpeg2000Frame(frame, header, out);
       return;
+    case PixelCodec::Rle:
+      decodeRle(frame, header, out);
+      return;
     case PixelCodec::Unsupported:
       break;
   }
@@ -126,17 +138,19 @@ void FrameDecoder::decodeRaw(size_t frame, uint32_t& start, const InstanceHeader
   if (!pixelData) throwBadInput(where_, kPixelDataTag + ": missing");
   const uint64_t bytes = frameByteCount(header.pixel);
   const auto needed = static_cast<size_t>(bytes + (bytes % 2));  // DCMTK wants an even buffer
-  if (bufferSize_ < needed) {
-    buffer_.reset(new uint8_t[needed]);
-    bufferSize_ = needed;
-  }
+  ensureBuffer(needed);
   OFCondition status;
+  DcmtkWarningCapture warnings;
   if (syntax_.codec == PixelCodec::Native) {
     // Straight from the element (or the file, when deferred), swapped to local byte
     // order; DCMTK's getUncompressedFrame would insist on tags ACR-NEMA files lack.
     status = pixelData->getPartialValue(buffer_.get(), static_cast<Uint32>(frame * bytes), static_cast<Uint32>(bytes),
                                         &cache_);
   } else {
+    if (!fragmentsChecked_) {
+      refuseOddFragmentsBeforeOthers(*pixelData);
+      fragmentsChecked_ = true;
+    }
     OFString colorModel;
     status = pixelData->getUncompressedFrame(&dataset, static_cast<Uint32>(frame), start, buffer_.get(),
                                              static_cast<Uint32>(needed), colorModel, &cache_);
@@ -144,6 +158,33 @@ void FrameDecoder::decodeRaw(size_t frame, uint32_t& start, const InstanceHeader
   if (status.bad())
     throwBadInput(where_, kPixelDataTag + ": frame " + std::to_string(frame) + " cannot be decoded (" +
                               transferSyntaxLabel(syntax_) + "): " + status.text());
+  // DCMTK's codecs report missing or filled pixels only as warnings: never an image.
+  if (!warnings.messages().empty()) {
+    std::string said;
+    for (const std::string& m : warnings.messages()) said += (said.empty() ? "" : "; ") + m;
+    throwBadInput(where_, kPixelDataTag + ": frame " + std::to_string(frame) + " (" + transferSyntaxLabel(syntax_) +
+                              "): the decoder warned: " + said);
+  }
+}
+
+void FrameDecoder::ensureBuffer(size_t bytes) {
+  if (bufferSize_ >= bytes) return;
+  buffer_.reset(new uint8_t[bytes]);
+  bufferSize_ = bytes;
+}
+
+// PS3.5 A.4: items have even lengths. DCMTK reads an odd item with a pad byte its JPEG
+// codecs then take for data when the stream goes on in the next item: wrong pixels, no
+// warning. So such a file is refused (our own RLE and JPEG 2000 paths join the exact bytes).
+void FrameDecoder::refuseOddFragmentsBeforeOthers(DcmPixelData& pixelData) {
+  DcmPixelSequence* sequence = encapsulatedFragments(pixelData);
+  if (!sequence) return;
+  const std::vector<Fragment> fragments = loadFragments(*sequence, where_);
+  for (size_t i = 0; i + 1 < fragments.size(); ++i)
+    if (fragments[i].length % 2 != 0)
+      throwBadInput(where_, kPixelDataTag + ": fragment " + std::to_string(i + 1) + " has an odd length (" +
+                                std::to_string(fragments[i].length) + " bytes) and more fragments follow: " +
+                                transferSyntaxLabel(syntax_) + " would decode it wrongly");
 }
 
 uint32_t FrameDecoder::startFragment(size_t frame, const InstanceHeader& header) {
@@ -166,6 +207,38 @@ void FrameDecoder::decodeNativeOrDcmtk(size_t frame, const InstanceHeader& heade
   decodeRaw(frame, start, header);
   if (syntax_.codec == PixelCodec::Dcmtk && frame + 1 < startFragments_.size() && start != 0)
     startFragments_[frame + 1] = start;
+  bufferToHu(header, out);
+}
+
+void FrameDecoder::decodeRle(size_t frame, const InstanceHeader& header, std::span<int16_t> out) {
+  const std::vector<uint8_t> stream = frameStream(frame, nullptr);
+  RleFrameLayout layout;
+  layout.pixels = out.size();
+  layout.samplesPerPixel = header.pixel.samplesPerPixel;
+  layout.bytesPerSample = header.pixel.bitsAllocated / 8;
+  if (header.pixel.bitsAllocated % 8 != 0 || layout.bytesPerSample < 1 || layout.bytesPerSample > 4 ||
+      layout.bytesPerSample == 3)
+    throwBadInput(where_, "(0028,0100) BitsAllocated " + std::to_string(header.pixel.bitsAllocated) + " in RLE");
+  const auto bytes = static_cast<size_t>(frameByteCount(header.pixel));
+  ensureBuffer(bytes);
+  decodeRleFrame(stream, layout, std::span<uint8_t>(buffer_.get(), bytes), where_, frame);
+  bufferToHu(header, out);
+}
+
+std::vector<uint8_t> FrameDecoder::frameStream(size_t frame, bool (*startsFrame)(std::span<const uint8_t>)) {
+  DcmPixelData* pixelData = findPixelData(*file_.getDataset());
+  DcmPixelSequence* sequence = pixelData ? encapsulatedFragments(*pixelData) : nullptr;
+  if (!sequence)
+    throwBadInput(where_, kPixelDataTag + ": " + transferSyntaxLabel(syntax_) + " without encapsulated pixel data");
+  const std::vector<Fragment> fragments = loadFragments(*sequence, where_);
+  const std::vector<uint32_t> table = basicOffsetTable(*sequence, where_);
+  const auto [first, last] = frameFragments(fragments, table, frame, frameCount_, startsFrame, where_);
+  std::vector<uint8_t> stream;
+  for (size_t i = first; i < last; ++i) stream.insert(stream.end(), fragments[i].data, fragments[i].data + fragments[i].length);
+  return stream;
+}
+
+void FrameDecoder::bufferToHu(const InstanceHeader& header, std::span<int16_t> out) {
   const size_t n = out.size();
   switch (header.pixel.bitsAllocated) {
     case 8:
@@ -188,19 +261,7 @@ void FrameDecoder::decodeNativeOrDcmtk(size_t frame, const InstanceHeader& heade
 }
 
 void FrameDecoder::decodeJpeg2000Frame(size_t frame, const InstanceHeader& header, std::span<int16_t> out) {
-  DcmPixelData* pixelData = findPixelData(*file_.getDataset());
-  DcmPixelSequence* sequence = pixelData ? encapsulatedFragments(*pixelData) : nullptr;
-  if (!sequence) throwBadInput(where_, kPixelDataTag + ": JPEG 2000 transfer syntax without encapsulated pixel data");
-  const std::vector<Fragment> fragments = loadFragments(*sequence, where_);
-  const std::vector<uint32_t> table = basicOffsetTable(*sequence, where_);
-  const auto [first, last] = frameFragments(fragments, table, frame, frameCount_, where_);
-  std::vector<uint8_t> codestream;
-  if (last - first == 1) {
-    codestream.assign(fragments[first].data, fragments[first].data + fragments[first].length);
-  } else {
-    for (size_t i = first; i < last; ++i)
-      codestream.insert(codestream.end(), fragments[i].data, fragments[i].data + fragments[i].length);
-  }
+  const std::vector<uint8_t> codestream = frameStream(frame, &startsJpeg2000);
   const Jpeg2000Image image = decodeJpeg2000(codestream, static_cast<uint32_t>(header.pixel.columns),
                                              static_cast<uint32_t>(header.pixel.rows), where_);
   valuesToHu(image.samples, image.isSigned, header.pixel, header.rescale, out);

@@ -1,7 +1,8 @@
 #pragma once
 // Decoding one frame of an instance to int16 HU: native pixel data read straight
-// from the (possibly deferred) element, DCMTK codecs for JPEG / JPEG-LS / RLE, and
-// OpenJPEG for JPEG 2000. Keeps what makes repeated decodes of one file cheap: an
+// from the (possibly deferred) element, DCMTK codecs for JPEG / JPEG-LS (any warning
+// they log while decoding is an error: they log, then fill, missing pixels), our own
+// RLE decoder (rle_codec.h) and OpenJPEG for JPEG 2000. Keeps what makes repeated decodes of one file cheap: an
 // open file handle and where each frame's fragments start.
 #include <cstddef>
 #include <cstdint>
@@ -12,6 +13,7 @@
 
 #include <dcmtk/dcmdata/dcfcache.h>
 #include <dcmtk/dcmdata/dcfilefo.h>
+#include <dcmtk/dcmdata/dcpixel.h>
 
 #include "core/dicom/generic_header.h"
 #include "core/dicom/transfer_syntax.h"
@@ -29,6 +31,12 @@ class FrameDecoder {
  private:
   void decodeNativeOrDcmtk(size_t frame, const InstanceHeader& header, std::span<int16_t> out);
   void decodeJpeg2000Frame(size_t frame, const InstanceHeader& header, std::span<int16_t> out);
+  void decodeRle(size_t frame, const InstanceHeader& header, std::span<int16_t> out);
+  // The frame's fragments joined (encapsulated syntaxes decoded here, not by DCMTK).
+  std::vector<uint8_t> frameStream(size_t frame, bool (*startsFrame)(std::span<const uint8_t>));
+  void bufferToHu(const InstanceHeader& header, std::span<int16_t> out);
+  void ensureBuffer(size_t bytes);
+  void refuseOddFragmentsBeforeOthers(DcmPixelData& pixelData);
   uint32_t startFragment(size_t frame, const InstanceHeader& header);
   void decodeRaw(size_t frame, uint32_t& start, const InstanceHeader& header);
 
@@ -42,6 +50,7 @@ class FrameDecoder {
   // costs address space, not memory, until the decoder (which fails early) writes to it.
   std::unique_ptr<uint8_t[]> buffer_;
   size_t bufferSize_ = 0;
+  bool fragmentsChecked_ = false;
 };
 
 }  // namespace divitor::dicom

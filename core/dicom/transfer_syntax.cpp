@@ -34,6 +34,8 @@ TransferSyntax describeTransferSyntax(const std::string& uid) {
     syntax.codec = PixelCodec::Native;
   } else if (xfer.getXfer() == EXS_JPEG2000LosslessOnly || xfer.getXfer() == EXS_JPEG2000) {
     syntax.codec = PixelCodec::Jpeg2000;
+  } else if (xfer.getXfer() == EXS_RLELossless) {
+    syntax.codec = PixelCodec::Rle;
   } else {
     registerDcmtkDecoders();
     if (DcmCodecList::canChangeCoding(xfer.getXfer(), EXS_LittleEndianExplicit)) syntax.codec = PixelCodec::Dcmtk;

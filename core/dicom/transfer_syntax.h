@@ -6,7 +6,8 @@ namespace divitor::dicom {
 
 enum class PixelCodec {
   Native,       // uncompressed (implicit/explicit VR, either byte order, deflated dataset)
-  Dcmtk,        // encapsulated, decoded by a DCMTK codec (JPEG, JPEG-LS, RLE)
+  Dcmtk,        // encapsulated, decoded by a DCMTK codec (JPEG, JPEG-LS)
+  Rle,          // encapsulated RLE Lossless, decoded by rle_codec.h
   Jpeg2000,     // encapsulated JPEG 2000 (.4.90 / .4.91), decoded with OpenJPEG
   Unsupported,  // anything else (vendor or private compression, JPEG 2000 Part 2, video, ...)
 };

@@ -107,7 +107,7 @@ TEST(TransferSyntaxPixels, DescribesSyntaxesAndTheirDecoders) {
   EXPECT_EQ(describeTransferSyntax("1.2.840.10008.1.2.1.99").codec, PixelCodec::Native);
   EXPECT_EQ(describeTransferSyntax("1.2.840.10008.1.2.4.70").codec, PixelCodec::Dcmtk);
   EXPECT_EQ(describeTransferSyntax("1.2.840.10008.1.2.4.80").codec, PixelCodec::Dcmtk);
-  EXPECT_EQ(describeTransferSyntax("1.2.840.10008.1.2.5").codec, PixelCodec::Dcmtk);
+  EXPECT_EQ(describeTransferSyntax("1.2.840.10008.1.2.5").codec, PixelCodec::Rle);
   EXPECT_EQ(describeTransferSyntax("1.2.840.10008.1.2.4.90").codec, PixelCodec::Jpeg2000);
   EXPECT_EQ(describeTransferSyntax("1.2.840.10008.1.2.4.100").codec, PixelCodec::Unsupported);  // MPEG-2
   EXPECT_EQ(describeTransferSyntax("1.2.3.4.5.6").codec, PixelCodec::Unsupported);
