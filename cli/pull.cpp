@@ -142,7 +142,7 @@ bool pullExam(HttpClient& client, const std::string& exam, const fs::path& outDi
       ok = false;
     }
   }
-  protocol::writeExamManifest(dir, protocol::ExamManifest{exam, manifest->measurements, manifest->files});
+  protocol::writeExamManifest(dir, protocol::ExamManifest{exam, manifest->measurements, manifest->files, manifest->missing});
   return ok;
 }
 

@@ -44,8 +44,13 @@ void printManifest(const protocol::ManifestResponse& m) {
   for (const protocol::SeriesSummary& s : m.series)
     std::printf("series %s  %s  %s  %lld instance(s)  %s\n", s.uid.c_str(), s.arch.empty() ? "-" : s.arch.c_str(),
                 s.state.c_str(), static_cast<long long>(s.instances), s.description.c_str());
-  for (const protocol::Measurement& x : m.measurements)
-    std::printf("measurement %s = %s %s\n", x.name.c_str(), x.value.c_str(), x.unit.c_str());
+  for (const protocol::Measurement& x : m.measurements) {
+    const std::string where = (x.arch.empty() ? "" : " " + x.arch) + (x.tooth ? " tooth " + std::to_string(x.tooth) : "");
+    if (x.absent.empty())
+      std::printf("measurement %s%s = %s %s\n", x.name.c_str(), where.c_str(), x.value.c_str(), x.unit.c_str());
+    else
+      std::printf("measurement %s%s absent: %s\n", x.name.c_str(), where.c_str(), x.absent.c_str());
+  }
   for (const protocol::Artifact& a : m.files)
     std::printf("file %s  %lld bytes  sha256 %s\n", a.name.c_str(), static_cast<long long>(a.size), a.sha256.c_str());
 }

@@ -33,7 +33,7 @@ const char* kUsage =
     "usage: divitor-renderd --config FILE [--now | --list | --retry EXAM | --check-config]\n"
     "  (no mode)      daemon: render pending jobs inside the configured window\n"
     "  --now          render every pending job (with its retries) now, then exit\n"
-    "  --list         print every render job: id, exam, state, attempts, last error\n"
+    "  --list         print every render job: id, exam, state, attempts, last error or attention\n"
     "  --retry EXAM   make the exam's failed or finished job pending again\n"
     "  --check-config validate the config file and exit\n";
 
@@ -76,10 +76,13 @@ std::string hostName() {
 }
 
 int listJobs(divitor::archive::ArchiveIndex& index) {
-  std::printf("%-6s %-24s %-9s %-8s %s\n", "job", "exam", "state", "attempts", "last error");
-  for (const auto& j : index.listRenderJobs(std::nullopt))
+  std::printf("%-6s %-24s %-9s %-8s %s\n", "job", "exam", "state", "attempts", "last error / attention");
+  for (const auto& j : index.listRenderJobs(std::nullopt)) {
+    // A finished partial exam: what it lacks, so the lab sees it beside the failures.
+    const std::string note = j.attention.empty() ? j.lastError : "attention: " + j.attention;
     std::printf("%-6lld %-24s %-9s %-8d %s\n", static_cast<long long>(j.id), j.examCode.c_str(),
-                divitor::archive::jobStateName(j.state), j.attempts, j.lastError.c_str());
+                divitor::archive::jobStateName(j.state), j.attempts, note.c_str());
+  }
   return 0;
 }
 

@@ -13,6 +13,8 @@
 #include <spdlog/spdlog.h>
 
 #include "core/error/error.h"
+#include "core/protocol/exam_manifest.h"
+#include "core/render/exam_pipeline.h"
 #include "core/render/exam_publication.h"
 #include "core/render/spool_intake.h"
 #include "renderd/local_clock.h"
@@ -69,6 +71,7 @@ struct RenderDaemon::State {
   int finished = 0, failed = 0;
   double renderSeconds = 0;
   std::vector<std::string> failures;
+  std::vector<std::string> attentions;  // finished partial exams: "exam=… missing …"
   bool windowWasOpen = false;
 
   State(const config::Config& c, archive::ArchiveIndex& i, DaemonOptions o) : config(c), index(i), options(std::move(o)) {
@@ -128,10 +131,17 @@ struct RenderDaemon::State {
   void settle(Running& r, const WorkerOutcome& outcome, Timestamp now) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - r.started).count();
     if (outcome.success) {
-      if (index.finishRenderJob(r.job.id, options.owner, now)) {
+      const std::string attention = publishedAttention(r.job.examCode);
+      if (index.finishRenderJob(r.job.id, options.owner, now, attention)) {
         ++finished;
         renderSeconds += seconds;
-        spdlog::info("job={} exam={} finished seconds={:.1f}", r.job.id, r.job.examCode, seconds);
+        if (attention.empty()) {
+          spdlog::info("job={} exam={} finished seconds={:.1f}", r.job.id, r.job.examCode, seconds);
+        } else {
+          attentions.push_back("exam=" + r.job.examCode + " " + attention);
+          spdlog::warn("job={} exam={} finished with attention seconds={:.1f}: {}", r.job.id, r.job.examCode, seconds,
+                       attention);
+        }
       } else {
         spdlog::warn("job={} exam={} rendered but its lease was lost; another daemon owns it now", r.job.id, r.job.examCode);
       }
@@ -149,6 +159,17 @@ struct RenderDaemon::State {
     } else {
       spdlog::warn("job={} exam={} attempt {} failed, will retry: {}", r.job.id, r.job.examCode, r.job.attempts,
                    outcome.reason);
+    }
+  }
+
+  // What the published exam's manifest says it lacks ("" when complete or unreadable:
+  // the worker published it, so a read failure here is logged, not the job's).
+  std::string publishedAttention(const std::string& exam) const {
+    try {
+      return render::attentionOf(protocol::readExamManifest(config.archive.examsDir() / exam).missing);
+    } catch (const Error& e) {
+      spdlog::error("exam={} published but its manifest cannot be read: {}", exam, e.what());
+      return "";
     }
   }
 
@@ -172,11 +193,13 @@ struct RenderDaemon::State {
   }
 
   void summary() {
-    spdlog::info("summary: finished {}, failed {}", finished, failed);
+    spdlog::info("summary: finished {}, failed {}, with attention {}", finished, failed, attentions.size());
     for (const auto& f : failures) spdlog::info("summary: failed {}", f);
+    for (const auto& a : attentions) spdlog::info("summary: attention {}", a);
     finished = failed = 0;
     renderSeconds = 0;
     failures.clear();
+    attentions.clear();
   }
 
   bool workLeft() {

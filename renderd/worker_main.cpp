@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <string>
@@ -26,6 +27,9 @@ namespace {
 //   crash:EXAM     the worker dies of SIGSEGV before rendering EXAM
 //   hang:EXAM      the worker sleeps forever (the job timeout must end it)
 //   delay:SECONDS  the worker sleeps before publishing (a window for kill -9 tests)
+//   stage:EXAM=NAME[,EXAM=NAME...]  stage NAME (e.g. "mandible/surface") of EXAM fails on
+//                  its input: a partial exam
+//   stage-transient:EXAM=NAME  the same with an I/O error: the attempt fails and is retried
 struct Fault {
   std::string kind, arg;
 };
@@ -37,6 +41,19 @@ Fault injectedFault() {
   const auto colon = s.find(':');
   if (colon == std::string::npos) return {};
   return {s.substr(0, colon), s.substr(colon + 1)};
+}
+
+render::StageFault stageFault(const Fault& fault, const std::string& exam) {
+  std::size_t at = 0;
+  while (at <= fault.arg.size()) {
+    const std::size_t comma = std::min(fault.arg.find(',', at), fault.arg.size());
+    const std::string item = fault.arg.substr(at, comma - at);
+    const std::size_t eq = item.find('=');
+    if (eq != std::string::npos && item.substr(0, eq) == exam)
+      return {item.substr(eq + 1), fault.kind == "stage-transient"};
+    at = comma + 1;
+  }
+  return {};
 }
 
 void report(const std::string& reason) {
@@ -56,7 +73,8 @@ int runWorker(const config::Config& config, const fs::path& batchFile, long long
     if (fault.kind == "hang" && fault.arg == b.examCode)
       for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
     staging = render::makeStagingFolder(config.archive.examsDir(), b.examCode);
-    render::PipelineOptions options{config.archive.root, threads};
+    render::PipelineOptions options{config.archive.root, threads, {}};
+    if (fault.kind == "stage" || fault.kind == "stage-transient") options.fault = stageFault(fault, b.examCode);
     const auto t0 = std::chrono::steady_clock::now();
     const auto result = render::renderExam(b, batchFile, staging, options, [&](const render::StageTime& st) {
       stage = st.stage;
@@ -65,6 +83,12 @@ int runWorker(const config::Config& config, const fs::path& batchFile, long long
     for (const auto& a : result.arches)
       spdlog::info("job={} exam={} arch={} triangles={} vertices={} components={} closed={} fallback-slabs={}", jobId,
                    b.examCode, a.role, a.triangles, a.vertices, a.components, a.closed ? "yes" : "no", a.fallbackSlabs);
+    for (const auto& o : result.outcomes)
+      if (o.status != render::StageStatus::Done)
+        spdlog::warn("job={} exam={} stage={} {}: {}", jobId, b.examCode, o.stage, render::stageStatusName(o.status),
+                     o.reason);
+    if (!result.missing.empty())
+      spdlog::warn("job={} exam={} partial exam: {}", jobId, b.examCode, render::attentionOf(result.missing));
     if (fault.kind == "delay") std::this_thread::sleep_for(std::chrono::seconds(std::atoi(fault.arg.c_str())));
     stage = "publish";
     render::publishExam(staging, config.archive.examsDir(), b.examCode);

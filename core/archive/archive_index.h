@@ -79,7 +79,8 @@ class ArchiveIndex {
   // Extends the lease; false when the job is no longer running under this owner.
   virtual bool renewLease(RowId job, const std::string& owner, Timestamp now, std::chrono::milliseconds lease) = 0;
   // Finished (exam Finished); false when the job is no longer running under this owner.
-  virtual bool finishRenderJob(RowId job, const std::string& owner, Timestamp now) = 0;
+  // attention: what a partial exam lacks ("" when complete), kept on the job and the exam.
+  virtual bool finishRenderJob(RowId job, const std::string& owner, Timestamp now, const std::string& attention = "") = 0;
   // Records the error; pending again with notBefore = now + backoff * 2^(attempts-1) while
   // attempts <= retries, else failed for good (exam Failed). Returns the new state, or
   // nullopt when the job is no longer running under this owner.

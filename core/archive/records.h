@@ -102,6 +102,7 @@ struct ExamRecord {
   Timestamp receiptAt = 0;                 // when the receipt was registered (0: none)
   std::map<std::string, std::string> supplementary;  // lab's extra fields, name → value
   Timestamp createdAt = 0, updatedAt = 0;
+  std::string attention;  // finished but partial: the missing outputs and why ("" otherwise)
   friend bool operator==(const ExamRecord&, const ExamRecord&) = default;
 };
 
@@ -138,6 +139,7 @@ struct RenderJob {
   Timestamp notBefore = 0;        // backoff: not claimable before this
   std::string lastError;
   Timestamp createdAt = 0, updatedAt = 0, startedAt = 0, finishedAt = 0;
+  std::string attention;  // finished with a partial exam: what it lacks and why
   friend bool operator==(const RenderJob&, const RenderJob&) = default;
 };
 

@@ -28,11 +28,11 @@ const char* kInstanceColumns =
 const char* kExamColumns =
     "SELECT e.id, e.code, e.accession, e.patient_id, e.patient_name, e.study_date, e.study_uid, e.state, e.clinic, "
     "e.receipt_at, e.receipt_patient_id, e.receipt_patient_name, e.receipt_received_date, e.receipt_due_date, "
-    "e.receipt_notes, e.created_at, e.updated_at FROM exams e ";
+    "e.receipt_notes, e.created_at, e.updated_at, e.attention FROM exams e ";
 
 const char* kJobColumns =
     "SELECT j.id, e.code, j.batch_path, j.state, j.attempts, j.lease_owner, j.lease_expiry, j.not_before, "
-    "j.last_error, j.created_at, j.updated_at, j.started_at, j.finished_at "
+    "j.last_error, j.created_at, j.updated_at, j.started_at, j.finished_at, j.attention "
     "FROM render_jobs j JOIN exams e ON e.id = j.exam_id ";
 
 const char* kClinicColumns = "SELECT id, name, role, revoked, created_at, revoked_at FROM clinics ";
@@ -95,6 +95,7 @@ ExamRecord readExam(const Statement& q) {
     r.receipt = Receipt{r.clinic.value_or(""), q.text(10), q.text(11), q.text(12), q.text(13), q.text(14)};
   r.createdAt = q.int64(15);
   r.updatedAt = q.int64(16);
+  r.attention = q.text(17);
   return r;
 }
 
@@ -113,6 +114,7 @@ RenderJob readJob(const Statement& q) {
   r.updatedAt = q.int64(10);
   r.startedAt = q.int64(11);
   r.finishedAt = q.int64(12);
+  r.attention = q.text(13);
   return r;
 }
 
@@ -214,11 +216,13 @@ struct SqliteIndex::Impl {
     return readJob(q);
   }
 
-  void setExamStateById(RowId id, ExamState state, Timestamp now) {
-    db.prepare("UPDATE exams SET state = ?, updated_at = ? WHERE id = ?")
+  // Any new state but a finish clears the attention of the previous render.
+  void setExamStateById(RowId id, ExamState state, Timestamp now, const std::string& attention = "") {
+    db.prepare("UPDATE exams SET state = ?, updated_at = ?, attention = ? WHERE id = ?")
         .bind(1, examStateName(state))
         .bind(2, now)
-        .bind(3, id)
+        .bind(3, attention)
+        .bind(4, id)
         .run();
   }
 
@@ -770,18 +774,18 @@ bool SqliteIndex::renewLease(RowId job, const std::string& owner, Timestamp now,
   return q.changes() == 1;
 }
 
-bool SqliteIndex::finishRenderJob(RowId job, const std::string& owner, Timestamp now) {
+bool SqliteIndex::finishRenderJob(RowId job, const std::string& owner, Timestamp now, const std::string& attention) {
   std::lock_guard lock(impl_->mutex);
   Impl& m = *impl_;
   Transaction tx(m.db);
   Statement q = m.db.prepare(
-      "UPDATE render_jobs SET state = 'finished', lease_owner = '', lease_expiry = 0, last_error = '', "
+      "UPDATE render_jobs SET state = 'finished', lease_owner = '', lease_expiry = 0, last_error = '', attention = ?4, "
       "finished_at = ?1, updated_at = ?1 WHERE id = ?2 AND state = 'running' AND lease_owner = ?3 RETURNING exam_id");
-  q.bind(1, now).bind(2, job).bind(3, owner);
+  q.bind(1, now).bind(2, job).bind(3, owner).bind(4, attention);
   if (!q.step()) return false;
   const RowId exam = q.int64(0);
   q.run();
-  m.setExamStateById(exam, ExamState::Finished, now);
+  m.setExamStateById(exam, ExamState::Finished, now, attention);
   tx.commit();
   return true;
 }

@@ -12,7 +12,7 @@
 
 namespace divitor::archive {
 
-inline constexpr int kSchemaVersion = 3;
+inline constexpr int kSchemaVersion = 4;
 
 struct SqliteOptions {
   bool fullSync = false;  // synchronous=FULL (fsync each commit) instead of NORMAL
@@ -60,7 +60,7 @@ class SqliteIndex final : public ArchiveIndex {
   std::optional<RenderJob> claimRenderJob(const std::string& owner, Timestamp now,
                                           std::chrono::milliseconds lease) override;
   bool renewLease(RowId job, const std::string& owner, Timestamp now, std::chrono::milliseconds lease) override;
-  bool finishRenderJob(RowId job, const std::string& owner, Timestamp now) override;
+  bool finishRenderJob(RowId job, const std::string& owner, Timestamp now, const std::string& attention = "") override;
   std::optional<JobState> failRenderJob(RowId job, const std::string& owner, const std::string& error, Timestamp now,
                                         const RetryPolicy& policy) override;
   int requeueExpiredJobs(Timestamp now) override;

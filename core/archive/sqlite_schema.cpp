@@ -129,8 +129,15 @@ ALTER TABLE instances RENAME COLUMN sha256 TO fingerprint;
 UPDATE instances SET fingerprint = 'sha256:' || fingerprint WHERE fingerprint != '';
 )sql";
 
+// v4: a finished exam that lacks outputs (a stage failed on its input) says what the lab
+// must look at; so does its job.
+constexpr const char* kVersion4 = R"sql(
+ALTER TABLE exams ADD COLUMN attention TEXT NOT NULL DEFAULT '';
+ALTER TABLE render_jobs ADD COLUMN attention TEXT NOT NULL DEFAULT '';
+)sql";
+
 const std::vector<const char*>& steps() {
-  static const std::vector<const char*> all = {kVersion1, kVersion2, kVersion3};
+  static const std::vector<const char*> all = {kVersion1, kVersion2, kVersion3, kVersion4};
   return all;
 }
 

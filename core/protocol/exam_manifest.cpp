@@ -46,7 +46,10 @@ bool isValidSha256Hex(std::string_view hex) {
 void appendMeasurement(pugi::xml_node parent, const Measurement& m) {
   pugi::xml_node n = parent.append_child("measurement");
   n.append_attribute("name") = m.name.c_str();
-  n.append_attribute("value") = m.value.c_str();
+  if (!m.arch.empty()) n.append_attribute("arch") = m.arch.c_str();
+  if (m.tooth) n.append_attribute("tooth") = m.tooth;
+  if (m.absent.empty()) n.append_attribute("value") = m.value.c_str();
+  else n.append_attribute("absent") = m.absent.c_str();
   if (!m.unit.empty()) n.append_attribute("unit") = m.unit.c_str();
 }
 
@@ -58,9 +61,39 @@ void appendArtifact(pugi::xml_node parent, const Artifact& a) {
 }
 
 Measurement readMeasurement(const batch::StrictXml& xml, pugi::xml_node node) {
-  xml.allowOnly(node, {"name", "value", "unit"});
-  return Measurement{xml.requiredText(node, "name"), xml.requiredText(node, "value"),
-                     xml.text(node, "unit").value_or("")};
+  xml.allowOnly(node, {"name", "arch", "tooth", "value", "absent", "unit"});
+  Measurement m;
+  m.name = xml.requiredText(node, "name");
+  m.arch = xml.text(node, "arch").value_or("");
+  if (!m.arch.empty() && m.arch != "maxillary" && m.arch != "mandible" && m.arch != "both")
+    xml.failAttribute(node, "arch", "not maxillary, mandible or both");
+  m.tooth = static_cast<int>(xml.integer(node, "tooth", 11, 48).value_or(0));
+  const auto value = xml.text(node, "value");
+  const auto absent = xml.text(node, "absent");
+  if (value.has_value() == absent.has_value()) xml.failAttribute(node, "value", "give either a value or absent=\"reason\"");
+  if (value && value->empty()) xml.failAttribute(node, "value", "empty");
+  if (absent && absent->empty()) xml.failAttribute(node, "absent", "empty reason");
+  m.value = value.value_or("");
+  m.absent = absent.value_or("");
+  m.unit = xml.text(node, "unit").value_or("");
+  return m;
+}
+
+void appendMissing(pugi::xml_node parent, const MissingOutput& m) {
+  pugi::xml_node n = parent.append_child("missing");
+  n.append_attribute("output") = m.output.c_str();
+  if (!m.arch.empty()) n.append_attribute("arch") = m.arch.c_str();
+  n.append_attribute("stage") = m.stage.c_str();
+  n.append_attribute("reason") = m.reason.c_str();
+}
+
+MissingOutput readMissing(const batch::StrictXml& xml, pugi::xml_node node) {
+  xml.allowOnly(node, {"output", "arch", "stage", "reason"});
+  MissingOutput m{xml.requiredText(node, "output"), xml.text(node, "arch").value_or(""), xml.requiredText(node, "stage"),
+                  xml.requiredText(node, "reason")};
+  if (!m.arch.empty() && m.arch != "maxillary" && m.arch != "mandible")
+    xml.failAttribute(node, "arch", "not maxillary or mandible");
+  return m;
 }
 
 Artifact readArtifact(const batch::StrictXml& xml, pugi::xml_node node) {
@@ -87,6 +120,7 @@ std::string examManifestXml(const ExamManifest& manifest) {
   root.append_attribute("exam") = manifest.exam.c_str();
   for (const Measurement& m : manifest.measurements) appendMeasurement(root, m);
   for (const Artifact& a : manifest.files) appendArtifact(root, a);
+  for (const MissingOutput& m : manifest.missing) appendMissing(root, m);
   std::ostringstream out;
   doc.save(out, "  ", pugi::format_indent | pugi::format_no_declaration);
   return out.str();
@@ -95,7 +129,7 @@ std::string examManifestXml(const ExamManifest& manifest) {
 ExamManifest parseExamManifest(std::string_view text, const std::string& where) {
   const batch::StrictXml xml(text, where, "exam-manifest", batch::XmlLimits{kMaxManifestBytes, 2});
   const pugi::xml_node root = xml.root();
-  xml.allowOnly(root, {"version", "exam"}, {"measurement", "file"});
+  xml.allowOnly(root, {"version", "exam"}, {"measurement", "file", "missing"});
   if (xml.requiredText(root, "version") != kExamManifestVersion)
     xml.failAttribute(root, "version", std::string("unsupported manifest version (expected ") + kExamManifestVersion + ")");
   ExamManifest manifest;
@@ -105,6 +139,7 @@ ExamManifest parseExamManifest(std::string_view text, const std::string& where) 
   for (pugi::xml_node c = root.first_child(); c; c = c.next_sibling()) {
     const std::string_view name = c.name();
     if (name == "measurement") manifest.measurements.push_back(readMeasurement(xml, c));
+    if (name == "missing") manifest.missing.push_back(readMissing(xml, c));
     if (name != "file") continue;
     manifest.files.push_back(readArtifact(xml, c));
     if (!names.insert(manifest.files.back().name).second) xml.failAttribute(c, "name", "listed more than once");
@@ -131,7 +166,7 @@ void writeExamManifest(const std::filesystem::path& examDir, const ExamManifest&
 
 ExamManifest scanExamFolder(const std::filesystem::path& examDir, const std::string& exam,
                             std::vector<Measurement> measurements) {
-  ExamManifest manifest{exam, std::move(measurements), {}};
+  ExamManifest manifest{exam, std::move(measurements), {}, {}};
   for (const auto& entry : std::filesystem::recursive_directory_iterator(examDir)) {
     if (!entry.is_regular_file()) continue;
     const std::string name = std::filesystem::relative(entry.path(), examDir).generic_string();

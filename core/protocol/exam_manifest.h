@@ -1,12 +1,17 @@
 #pragma once
 // archive/exams/<exam>/manifest.xml: the list of a finished exam's files with size and
-// SHA-256, and its measurements, written last by the render daemon when it publishes an
+// SHA-256, and every measurement of its measurements.xml, written last by the render daemon when it publishes an
 // exam (issue 6). The query endpoint serves only files this manifest names. Format:
 //   <exam-manifest version="1" exam="E2026-0042">
-//     <measurement name="intermolar-width-upper" value="45.20" unit="mm"/>
+//     <measurement name="inter-molar-width" arch="maxillary" value="45.200" unit="mm"/>
+//     <measurement name="mesiodistal-width" arch="mandible" tooth="46" value="11.020" unit="mm"/>
+//     <measurement name="bolton-overall" arch="both" absent="no mandible teeth" unit="%"/>
 //     <file name="maxillary.stl" size="1234567" sha256="<64 hex>"/>
 //     <file name="teeth/16.stl" size="..." sha256="..."/>
+//     <missing output="occluded-model" stage="maxillary/marks" reason="..."/>
 //   </exam-manifest>
+// A <missing> per output the batch asked for that a partial exam lacks (arch="..." for
+// an arch's own output): published with everything else, flagged for the lab.
 // File names are relative to the exam folder ('/'-separated, see isValidArtifactName);
 // manifest.xml itself is never listed.
 #include <filesystem>
@@ -29,6 +34,7 @@ struct ExamManifest {
   std::string exam;
   std::vector<Measurement> measurements;
   std::vector<Artifact> files;  // unique names
+  std::vector<MissingOutput> missing;  // outputs a partial exam lacks, with the stage and reason
   friend bool operator==(const ExamManifest&, const ExamManifest&) = default;
 };
 
@@ -55,6 +61,8 @@ const Artifact* findArtifact(const ExamManifest& manifest, std::string_view name
 // The <measurement> and <file> elements, shared with the manifest response.
 void appendMeasurement(pugi::xml_node parent, const Measurement& m);
 void appendArtifact(pugi::xml_node parent, const Artifact& a);
+void appendMissing(pugi::xml_node parent, const MissingOutput& m);
+MissingOutput readMissing(const batch::StrictXml& xml, pugi::xml_node node);
 Measurement readMeasurement(const batch::StrictXml& xml, pugi::xml_node node);
 Artifact readArtifact(const batch::StrictXml& xml, pugi::xml_node node);
 

@@ -126,6 +126,7 @@ Answer ExamService::examManifest(const Caller& caller, const ExamManifestRequest
     ExamManifest files = readExamManifest(dir);
     manifest.measurements = std::move(files.measurements);
     manifest.files = std::move(files.files);
+    manifest.missing = std::move(files.missing);
   }
   return Answer{std::move(manifest), {}};
 }

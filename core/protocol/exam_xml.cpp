@@ -70,6 +70,7 @@ void appendExam(pugi::xml_node parent, const archive::ExamRecord& exam) {
   pugi::xml_node node = parent.append_child("exam");
   node.append_attribute("code") = exam.code.c_str();
   node.append_attribute("state") = archive::examStateName(exam.state);
+  setIfNotEmpty(node, "attention", exam.attention);
   if (exam.clinic) node.append_attribute("clinic") = exam.clinic->c_str();
   setIfNotEmpty(node, "patient-id", exam.patientId);
   setIfNotEmpty(node, "patient-name", exam.patientName);
@@ -98,8 +99,8 @@ void appendExam(pugi::xml_node parent, const archive::ExamRecord& exam) {
 
 archive::ExamRecord readExam(const batch::StrictXml& xml, pugi::xml_node node) {
   xml.allowOnly(node,
-                {"code", "state", "clinic", "patient-id", "patient-name", "study-date", "study-uid", "accession",
-                 "created", "updated"},
+                {"code", "state", "attention", "clinic", "patient-id", "patient-name", "study-date", "study-uid",
+                 "accession", "created", "updated"},
                 {"receipt", "field"});
   archive::ExamRecord exam;
   exam.code = xml.requiredText(node, "code");
@@ -107,6 +108,7 @@ archive::ExamRecord readExam(const batch::StrictXml& xml, pugi::xml_node node) {
   const auto state = archive::examStateFromName(xml.requiredText(node, "state"));
   if (!state) xml.failAttribute(node, "state", "unknown exam state");
   exam.state = *state;
+  exam.attention = optionalText(xml, node, "attention");
   exam.clinic = xml.text(node, "clinic");
   exam.patientId = optionalText(xml, node, "patient-id");
   exam.patientName = optionalText(xml, node, "patient-name");

@@ -76,9 +76,24 @@ struct SeriesSummary {
   friend bool operator==(const SeriesSummary&, const SeriesSummary&) = default;
 };
 
+// One value of the exam's measurements.xml (README "Measurements"): either a value as the
+// render daemon wrote it, or absent with the reason (value empty, absent non-empty).
 struct Measurement {
-  std::string name, value, unit;  // value as the render daemon wrote it
+  std::string name, value, unit;
+  int tooth = 0;       // FDI number of a per-tooth value; 0 for arch and exam values
+  std::string arch;    // maxillary | mandible | both (Bolton); "" in manifests written before it was recorded
+  std::string absent;  // why there is no value
   friend bool operator==(const Measurement&, const Measurement&) = default;
+};
+
+// An output the batch asked for that a partial exam lacks: the stage that failed (or was
+// skipped because a stage it needs failed) and why.
+struct MissingOutput {
+  std::string output;  // a batch output name: arch-stl, occluded-model, measurements, ...
+  std::string arch;    // maxillary | mandible; "" for an exam-wide output
+  std::string stage;   // the stage that failed, e.g. "maxillary/marks"
+  std::string reason;
+  friend bool operator==(const MissingOutput&, const MissingOutput&) = default;
 };
 
 struct Artifact {
@@ -93,6 +108,7 @@ struct ManifestResponse {
   std::vector<SeriesSummary> series;
   std::vector<Measurement> measurements;
   std::vector<Artifact> files;  // empty until the exam is finished and published
+  std::vector<MissingOutput> missing;  // a partial exam's missing outputs
   friend bool operator==(const ManifestResponse&, const ManifestResponse&) = default;
 };
 

@@ -61,6 +61,7 @@ struct ResponseWriter {
     for (const SeriesSummary& s : r.series) appendSeries(n, s);
     for (const Measurement& m : r.measurements) appendMeasurement(n, m);
     for (const Artifact& a : r.files) appendArtifact(n, a);
+    for (const MissingOutput& m : r.missing) appendMissing(n, m);
   }
   void operator()(const ExamUpdatedResponse& r) const {
     pugi::xml_node n =
@@ -126,7 +127,7 @@ ExamListResponse readExams(const batch::StrictXml& xml, pugi::xml_node n) {
 }
 
 ManifestResponse readManifest(const batch::StrictXml& xml, pugi::xml_node n) {
-  xml.allowOnly(n, {}, {"exam", "series", "measurement", "file"});
+  xml.allowOnly(n, {}, {"exam", "series", "measurement", "file", "missing"});
   ManifestResponse r;
   const pugi::xml_node exam = xml.optionalChild(n, "exam");
   if (!exam) xml.fail(n, "no <exam>");
@@ -136,6 +137,7 @@ ManifestResponse readManifest(const batch::StrictXml& xml, pugi::xml_node n) {
     if (name == "series") r.series.push_back(readSeries(xml, c));
     if (name == "measurement") r.measurements.push_back(readMeasurement(xml, c));
     if (name == "file") r.files.push_back(readArtifact(xml, c));
+    if (name == "missing") r.missing.push_back(readMissing(xml, c));
   }
   return r;
 }

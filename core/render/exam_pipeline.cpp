@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <new>
 #include <optional>
 
 #include <pugixml.hpp>
@@ -22,6 +24,8 @@
 #include "core/ortho/measurements_xml.h"
 #include "core/ortho/occlusion.h"
 #include "core/render/arch_volumes.h"
+#include "core/render/exam_folder.h"
+#include "core/render/manifest_measurements.h"
 #include "core/render/model_views.h"
 #include "core/render/occlusion_stage.h"
 #include "core/render/teeth_stage.h"
@@ -34,30 +38,6 @@ namespace fs = std::filesystem;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-class StageTimer {
- public:
-  StageTimer(PipelineResult& result, const StageObserver& observer) : result_(result), observer_(observer) {}
-  template <class F>
-  auto run(const std::string& stage, F&& f) {
-    const auto t0 = Clock::now();
-    struct Report {
-      StageTimer& timer;
-      const std::string& stage;
-      Clock::time_point t0;
-      ~Report() { timer.record(stage, std::chrono::duration<double>(Clock::now() - t0).count()); }
-    } report{*this, stage, t0};
-    return f();
-  }
-
- private:
-  void record(const std::string& stage, double seconds) {
-    result_.stages.push_back({stage, seconds});
-    if (observer_) observer_(result_.stages.back());
-  }
-  PipelineResult& result_;
-  const StageObserver& observer_;
-};
 
 bool wants(const batch::RenderBatch& b, batch::Output o) {
   return std::find(b.outputs.begin(), b.outputs.end(), o) != b.outputs.end();
@@ -112,116 +92,281 @@ struct ArchModel {
   ArchTeeth teeth;
 };
 
+// Runs the stages: times and logs each, skips one whose needs did not finish, and turns a
+// failure on the input into the stage's outcome (undoing its files) while any other
+// failure ends the render.
+class StageRunner {
+ public:
+  StageRunner(PipelineResult& result, const StageObserver& observer, const StageFault& fault, const ExamFolder& folder)
+      : result_(result), observer_(observer), fault_(fault), folder_(folder) {}
+
+  template <class F>
+  bool run(const std::string& stage, const std::vector<std::string>& needs, F&& f) {
+    for (const std::string& need : needs) {
+      const StageOutcome* o = outcome(need);
+      if (o && o->status == StageStatus::Done) continue;
+      const std::string cause = o ? o->cause : need;
+      result_.outcomes.push_back({stage, StageStatus::Skipped, "needs " + need, cause});
+      return false;
+    }
+    const ExamFolder::Mark mark = folder_.mark(result_.files);
+    const auto t0 = Clock::now();
+    try {
+      if (fault_.stage == stage) {
+        if (fault_.transient) throwIo("DIVITOR_RENDER_FAULT", "injected transient failure of stage " + stage);
+        throwBadInput("DIVITOR_RENDER_FAULT", "injected failure of stage " + stage);
+      }
+      f();
+    } catch (const Error& e) {
+      record(stage, t0);
+      if (e.kind() != ErrorKind::BadInput && e.kind() != ErrorKind::Unsupported) throw;
+      folder_.rollback(mark, result_.files);
+      result_.outcomes.push_back({stage, StageStatus::Failed, e.what(), stage});
+      return false;
+    } catch (...) {
+      record(stage, t0);
+      throw;
+    }
+    record(stage, t0);
+    result_.outcomes.push_back({stage, StageStatus::Done, "", ""});
+    return true;
+  }
+
+  const StageOutcome* outcome(const std::string& stage) const {
+    for (const StageOutcome& o : result_.outcomes)
+      if (o.stage == stage) return &o;
+    return nullptr;
+  }
+  bool done(const std::string& stage) const {
+    const StageOutcome* o = outcome(stage);
+    return o && o->status == StageStatus::Done;
+  }
+
+ private:
+  void record(const std::string& stage, Clock::time_point t0) {
+    result_.stages.push_back({stage, std::chrono::duration<double>(Clock::now() - t0).count()});
+    if (observer_) observer_(result_.stages.back());
+  }
+  PipelineResult& result_;
+  const StageObserver& observer_;
+  const StageFault& fault_;
+  const ExamFolder& folder_;
+};
+
+// A <cuts> document of its own per stage: a failed stage's cut never reaches cuts.xml.
+struct CutRecords {
+  pugi::xml_document doc;
+  pugi::xml_node cuts = doc.append_child("cuts");
+  void appendTo(pugi::xml_node all) const {
+    for (pugi::xml_node c : cuts.children()) all.append_copy(c);
+  }
+};
+
+// Which stage makes each output the batch asked for ("" arch: exam-wide).
+struct OutputSource {
+  batch::Output output;
+  std::string arch;
+  std::string stage;
+};
+
+std::vector<protocol::MissingOutput> missingOutputs(const std::vector<OutputSource>& sources, const StageRunner& runner) {
+  std::vector<protocol::MissingOutput> missing;
+  for (const OutputSource& src : sources) {
+    const StageOutcome* o = runner.outcome(src.stage);
+    if (!o || o->status == StageStatus::Done) continue;
+    const StageOutcome* cause = runner.outcome(o->cause);
+    missing.push_back({batch::outputName(src.output), src.arch, o->cause, cause ? cause->reason : o->reason});
+  }
+  return missing;
+}
+
 }  // namespace
+
+const char* stageStatusName(StageStatus status) {
+  switch (status) {
+    case StageStatus::Done: return "done";
+    case StageStatus::Skipped: return "skipped";
+    case StageStatus::Failed: return "failed";
+  }
+  return "?";
+}
+
+std::string attentionOf(const std::vector<protocol::MissingOutput>& missing) {
+  // One clause per failed stage: what it took away, then why.
+  std::vector<std::string> stages;
+  for (const auto& m : missing)
+    if (std::find(stages.begin(), stages.end(), m.stage) == stages.end()) stages.push_back(m.stage);
+  std::string text;
+  for (const std::string& stage : stages) {
+    std::string outputs, reason;
+    for (const auto& m : missing) {
+      if (m.stage != stage) continue;
+      outputs += (outputs.empty() ? "" : ", ") + m.output + (m.arch.empty() ? "" : " (" + m.arch + ")");
+      reason = m.reason;
+    }
+    text += (text.empty() ? "" : "; ") + std::string("missing ") + outputs + " (" + stage + " failed: " + reason + ")";
+  }
+  return text;
+}
 
 PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile, const fs::path& outDir,
                           const PipelineOptions& options, const StageObserver& observer) {
   PipelineResult result;
-  StageTimer timer(result, observer);
+  const ExamFolder folder(outDir);
+  StageRunner runner(result, observer, options.fault, folder);
   for (const char* sub : {"cuts", "snapshots", "volume", "previews"}) fs::create_directories(outDir / sub);
 
-  auto arches = timer.run("volumes", [&] { return loadArchVolumes(b, options.archiveRoot, options.threads); });
+  // Without its volumes an exam has nothing to show: that failure is the job's.
+  std::vector<ArchVolume> arches;
+  {
+    const auto t0 = Clock::now();
+    struct Log {
+      PipelineResult& r;
+      const StageObserver& obs;
+      Clock::time_point t0;
+      ~Log() {
+        r.stages.push_back({"volumes", std::chrono::duration<double>(Clock::now() - t0).count()});
+        if (obs) obs(r.stages.back());
+      }
+    } log{result, observer, t0};
+    if (options.fault.stage == "volumes") throwBadInput("DIVITOR_RENDER_FAULT", "injected failure of stage volumes");
+    arches = loadArchVolumes(b, options.archiveRoot, options.threads);
+  }
+  result.outcomes.push_back({"volumes", StageStatus::Done, "", ""});
   const bool occlusion = needsOcclusion(b, arches);
+  const bool teethWanted = wants(b, batch::Output::ToothMeshes) || wants(b, batch::Output::Measurements);
   pugi::xml_document cutsDoc;
   auto cuts = cutsDoc.append_child("cuts");
   cuts.append_attribute("exam") = b.examCode.c_str();
+  std::vector<OutputSource> sources;
 
   std::vector<ArchModel> models;
   for (auto& av : arches) {
     ArchModel model;
     model.role = batch::archName(av.arch);
     const std::string& role = model.role;
-    if (occlusion) model.mark = timer.run(role + "/marks", [&] { return archReferenceMark(av, b.referenceMarks); });
-    auto s = timer.run(role + "/surface", [&] {
-      return surface::surfaceFromVolume(av.volume, surfaceOptions(b, av.volume, options.threads));
+    const std::string surfaceStage = role + "/surface", validateStage = role + "/validate";
+    auto source = [&](batch::Output o, const std::string& stage) {
+      if (wants(b, o)) sources.push_back({o, role, stage});
+    };
+    if (occlusion) runner.run(role + "/marks", {"volumes"}, [&] { model.mark = archReferenceMark(av, b.referenceMarks); });
+    std::optional<surface::VolumeSurface> s;
+    runner.run(surfaceStage, {"volumes"}, [&] {
+      s = surface::surfaceFromVolume(av.volume, surfaceOptions(b, av.volume, options.threads));
+      if (s->mesh.triangles.empty()) throwBadInput(av.seriesDirectory.string(), "no plaster surface found in the " + role + " series");
     });
-    const double isoValue = s.isoValue;
-    if (s.mesh.triangles.empty()) throwBadInput(av.seriesDirectory.string(), "no plaster surface found in the " + role + " series");
-    const MeshReport report = timer.run(role + "/validate", [&] {
+    runner.run(validateStage, {surfaceStage}, [&] {
       ValidationOptions vo;
       vo.checkSelfIntersections = false;  // checked by the tests; too slow for every night's exam
-      return validateMesh(s.mesh, vo);
+      const MeshReport report = validateMesh(s->mesh, vo);
+      model.closed = report.closed();
+      result.arches.push_back({role, report.faces, report.vertices, report.components, report.closed(),
+                               static_cast<int>(s->stats.fallbacks + s->stats.unresolved)});
     });
-    model.closed = report.closed();
-    result.arches.push_back({role, report.faces, report.vertices, report.components, report.closed(),
-                             static_cast<int>(s.stats.fallbacks + s.stats.unresolved)});
-    if (wants(b, batch::Output::ToothMeshes) || wants(b, batch::Output::Measurements)) {
-      model.teeth = timer.run(role + "/teeth", [&] { return segmentArchTeeth(av, b, options.threads); });
-      if (wants(b, batch::Output::ToothMeshes)) writeArchTeeth(model.teeth, outDir, result.files);
+    if (teethWanted) {
+      runner.run(role + "/teeth", {"volumes"}, [&] {
+        model.teeth = segmentArchTeeth(av, b, options.threads);
+        if (wants(b, batch::Output::ToothMeshes)) writeArchTeeth(model.teeth, outDir, result.files);
+      });
+      source(batch::Output::ToothMeshes, role + "/teeth");
     }
-    timer.run(role + "/meshes", [&] {
-      if (wants(b, batch::Output::ArchStl)) {
-        writeStl(s.mesh, outDir / (role + ".stl"));
-        result.files.push_back(role + ".stl");
-      }
-      if (wants(b, batch::Output::ArchPly)) {
-        writePly(s.mesh, outDir / (role + ".ply"));
-        result.files.push_back(role + ".ply");
-      }
-      return 0;
-    });
-    if (wants(b, batch::Output::Cuts))
-      timer.run(role + "/cuts", [&] {
-        return writeCut(s.mesh, midSagittalPlane(s.mesh), model.closed, role + "-midsagittal", outDir, cuts, result.files);
+    if (wants(b, batch::Output::ArchStl) || wants(b, batch::Output::ArchPly)) {
+      runner.run(role + "/meshes", {surfaceStage}, [&] {
+        if (wants(b, batch::Output::ArchStl)) {
+          writeStl(s->mesh, outDir / (role + ".stl"));
+          result.files.push_back(role + ".stl");
+        }
+        if (wants(b, batch::Output::ArchPly)) {
+          writePly(s->mesh, outDir / (role + ".ply"));
+          result.files.push_back(role + ".ply");
+        }
       });
-    if (wants(b, batch::Output::Snapshots))
-      timer.run(role + "/snapshots", [&] {
-        writeSnapshots(s.mesh, kArchViews, role, b.examCode, outDir, result.files);
-        return 0;
-      });
-    timer.run(role + "/volume-files", [&] {
-      if (wants(b, batch::Output::Volume)) {
-        writeLightVolume(av.volume, isoValue, outDir / ("volume/" + role + ".nrrd"), options.threads);
+      source(batch::Output::ArchStl, role + "/meshes");
+      source(batch::Output::ArchPly, role + "/meshes");
+    }
+    if (wants(b, batch::Output::Cuts)) {
+      CutRecords own;
+      if (runner.run(role + "/cuts", {validateStage}, [&] {
+            writeCut(s->mesh, midSagittalPlane(s->mesh), model.closed, role + "-midsagittal", outDir, own.cuts, result.files);
+          }))
+        own.appendTo(cuts);
+      source(batch::Output::Cuts, role + "/cuts");
+    }
+    if (wants(b, batch::Output::Snapshots)) {
+      runner.run(role + "/snapshots", {surfaceStage},
+                 [&] { writeSnapshots(s->mesh, kArchViews, role, b.examCode, outDir, result.files); });
+      source(batch::Output::Snapshots, role + "/snapshots");
+    }
+    if (wants(b, batch::Output::Volume)) {
+      runner.run(role + "/volume-files", {surfaceStage}, [&] {
+        writeLightVolume(av.volume, s->isoValue, outDir / ("volume/" + role + ".nrrd"), options.threads);
         result.files.push_back("volume/" + role + ".nrrd");
-      }
-      if (wants(b, batch::Output::Previews)) {
+      });
+      source(batch::Output::Volume, role + "/volume-files");
+    }
+    if (wants(b, batch::Output::Previews)) {
+      runner.run(role + "/preview", {"volumes"}, [&] {
         writePngPreview(av.volume, outDir / ("previews/" + role + ".png"));
         result.files.push_back("previews/" + role + ".png");
-      }
-      return 0;
-    });
+      });
+      source(batch::Output::Previews, role + "/preview");
+    }
     av.volume = Volume{};  // free it before the next arch
-    model.mesh = std::move(s.mesh);
+    if (s) model.mesh = std::move(s->mesh);
     models.push_back(std::move(model));
   }
 
-  if (occlusion)
-    timer.run("occlusion", [&] {
-      const ArchModel &upper = models[0], &lower = models[1];
-      const auto correction = ortho::computeOcclusion(*upper.mark, *lower.mark, b.examCode);
-      writeOcclusionXml(*upper.mark, *lower.mark, correction, b.examCode, outDir / "occlusion.xml");
+  // The occlusion correction, computed once: the occluded model and the measurements' axis.
+  std::optional<ortho::OcclusionCorrection> correction;
+  if (occlusion) {
+    const ArchModel &upper = models[0], &lower = models[1];
+    runner.run("occlusion", {"maxillary/marks", "mandible/marks"}, [&] {
+      correction = ortho::computeOcclusion(*upper.mark, *lower.mark, b.examCode);
+      writeOcclusionXml(*upper.mark, *lower.mark, *correction, b.examCode, outDir / "occlusion.xml");
       result.files.push_back("occlusion.xml");
-      Mesh upperInOcclusion = upper.mesh, lowerInOcclusion = lower.mesh;
-      transformMesh(upperInOcclusion, correction.maxillary);
-      transformMesh(lowerInOcclusion, correction.mandible);
-      const Mesh occluded = ortho::occludedModel(upper.mesh, lower.mesh, correction);
-      writeStl(occluded, outDir / "occluded.stl");
-      writePly(occluded, outDir / "occluded.ply");
-      result.files.push_back("occluded.stl");
-      result.files.push_back("occluded.ply");
-      // The occluded model's mid-sagittal section shows where the incisors meet.
-      const bool closed = upper.closed && lower.closed;
-      if (wants(b, batch::Output::Cuts)) {
-        const Plane plane = midSagittalPlane(occluded);
-        const Mesh kept = writeCut(occluded, plane, closed, "occluded-midsagittal", outDir, cuts, result.files);
-        appendSectionContacts(cuts.last_child(), upperInOcclusion, lowerInOcclusion, plane, kContactToleranceMm);
-        if (wants(b, batch::Output::Snapshots)) {
-          SnapshotOptions so;
-          so.label = b.examCode + " occluded mid-sagittal cut";
-          writePng(renderSnapshot(kept, viewOfCut(plane), so).image, outDir / "snapshots/occluded-midsagittal-cut.png");
-          result.files.push_back("snapshots/occluded-midsagittal-cut.png");
-        }
-      }
-      if (wants(b, batch::Output::Snapshots)) writeSnapshots(occluded, kOccludedViews, "occluded", b.examCode, outDir, result.files);
-      return 0;
     });
+    CutRecords own;
+    if (runner.run("occluded-model", {"occlusion", "maxillary/validate", "mandible/validate"}, [&] {
+          Mesh upperInOcclusion = upper.mesh, lowerInOcclusion = lower.mesh;
+          transformMesh(upperInOcclusion, correction->maxillary);
+          transformMesh(lowerInOcclusion, correction->mandible);
+          const Mesh occluded = ortho::occludedModel(upper.mesh, lower.mesh, *correction);
+          writeStl(occluded, outDir / "occluded.stl");
+          writePly(occluded, outDir / "occluded.ply");
+          result.files.push_back("occluded.stl");
+          result.files.push_back("occluded.ply");
+          // The occluded model's mid-sagittal section shows where the incisors meet.
+          const bool closed = upper.closed && lower.closed;
+          if (wants(b, batch::Output::Cuts)) {
+            const Plane plane = midSagittalPlane(occluded);
+            const Mesh kept = writeCut(occluded, plane, closed, "occluded-midsagittal", outDir, own.cuts, result.files);
+            appendSectionContacts(own.cuts.last_child(), upperInOcclusion, lowerInOcclusion, plane, kContactToleranceMm);
+            if (wants(b, batch::Output::Snapshots)) {
+              SnapshotOptions so;
+              so.label = b.examCode + " occluded mid-sagittal cut";
+              writePng(renderSnapshot(kept, viewOfCut(plane), so).image, outDir / "snapshots/occluded-midsagittal-cut.png");
+              result.files.push_back("snapshots/occluded-midsagittal-cut.png");
+            }
+          }
+          if (wants(b, batch::Output::Snapshots))
+            writeSnapshots(occluded, kOccludedViews, "occluded", b.examCode, outDir, result.files);
+        }))
+      own.appendTo(cuts);
+    sources.push_back({batch::Output::OccludedModel, "", "occluded-model"});
+  }
 
-  if (wants(b, batch::Output::Measurements))
-    timer.run("measurements", [&] {
+  if (wants(b, batch::Output::Measurements)) {
+    std::vector<std::string> teethStages;
+    for (const auto& m : models)
+      if (runner.done(m.role + "/teeth")) teethStages.push_back(m.role + "/teeth");
+    // Needs the teeth of one arch at least; an arch whose teeth failed is left out.
+    const std::vector<std::string> needs = teethStages.empty() ? std::vector<std::string>{models.front().role + "/teeth"}
+                                                               : teethStages;
+    runner.run("measurements", needs, [&] {
       // The occlusal axis of scanned casts is the box's axis the marks give; without marks
       // it is fitted to the teeth.
       ortho::MeasureOptions mo;
-      if (occlusion) mo.occlusalAxis = ortho::computeOcclusion(*models[0].mark, *models[1].mark, b.examCode).errorVector;
+      if (correction) mo.occlusalAxis = correction->errorVector;
       std::optional<ortho::ArchMeasurements> upper, lower;
       for (const auto& m : models) {
         if (m.teeth.result.teeth.empty()) continue;
@@ -234,28 +379,36 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
       ortho::writeMeasurementsCsv(exam, outDir / "measurements.csv");
       result.files.push_back("measurements.xml");
       result.files.push_back("measurements.csv");
-      return 0;
     });
-  if (std::any_of(models.begin(), models.end(), [](const ArchModel& m) { return m.teeth.attempted; }))
-    timer.run("teeth-records", [&] {
+    sources.push_back({batch::Output::Measurements, "", "measurements"});
+  }
+  if (std::any_of(models.begin(), models.end(), [](const ArchModel& m) { return m.teeth.attempted; })) {
+    runner.run("teeth-records", {}, [&] {
       std::vector<ArchTeeth> teeth;
       for (auto& m : models) teeth.push_back(std::move(m.teeth));  // last use
       writeTeethRecords(teeth, arches, b, outDir, result.files);
-      return 0;
     });
+    if (wants(b, batch::Output::ToothMeshes)) sources.push_back({batch::Output::ToothMeshes, "", "teeth-records"});
+  }
 
-  timer.run("manifest", [&] {
+  runner.run("records", {}, [&] {
     if (cuts.first_child()) {
       cutsDoc.save_file((outDir / "cuts/cuts.xml").c_str(), "  ");
       result.files.push_back("cuts/cuts.xml");
     }
     fs::copy_file(batchFile, outDir / "render.xml");
     result.files.push_back("render.xml");
-    for (const char* sub : {"cuts", "snapshots", "volume", "previews"})
-      if (fs::is_empty(outDir / sub)) fs::remove(outDir / sub);
-    protocol::writeExamManifest(outDir, protocol::scanExamFolder(outDir, b.examCode));
-    return 0;
   });
+  if (wants(b, batch::Output::Cuts)) sources.push_back({batch::Output::Cuts, "", "records"});
+  result.missing = missingOutputs(sources, runner);
+  // The manifest cannot fail on the input: any failure here is the render's.
+  const auto t0 = Clock::now();
+  std::vector<protocol::Measurement> measured;
+  if (fs::exists(outDir / "measurements.xml")) measured = readManifestMeasurements(outDir / "measurements.xml");
+  folder.seal(b.examCode, std::move(measured), result.missing);
+  result.stages.push_back({"manifest", std::chrono::duration<double>(Clock::now() - t0).count()});
+  if (observer) observer(result.stages.back());
+  result.outcomes.push_back({"manifest", StageStatus::Done, "", ""});
   return result;
 }
 

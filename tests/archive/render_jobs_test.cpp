@@ -20,6 +20,27 @@ class JobsTest : public IndexTest {
   }
 };
 
+TEST_F(JobsTest, APartialExamFinishesWithAttentionOnJobAndExamUntilItIsRenderedAgain) {
+  const RowId id = index->addRenderJob("E1", "spool/taken/E1.render.xml", 100);
+  ASSERT_TRUE(index->claimRenderJob("host:1", 200, milliseconds(5000)));
+  const std::string why = "missing occluded-model (maxillary/marks failed: found 0 marks)";
+  ASSERT_TRUE(index->finishRenderJob(id, "host:1", 300, why));
+  EXPECT_EQ(index->findRenderJob(id)->attention, why);
+  EXPECT_EQ(index->findExam("E1")->state, ExamState::Finished);
+  EXPECT_EQ(index->findExam("E1")->attention, why);
+  ExamQuery finished;
+  finished.state = ExamState::Finished;
+  ASSERT_EQ(index->queryExams(finished).exams.size(), 1u);
+  EXPECT_EQ(index->queryExams(finished).exams[0].attention, why);
+  // Queued again (a corrected batch): the old attention no longer holds.
+  const RowId again = index->addRenderJob("E1", "spool/taken/E1.2.render.xml", 400);
+  EXPECT_EQ(index->findExam("E1")->attention, "");
+  ASSERT_TRUE(index->claimRenderJob("host:1", 500, milliseconds(5000)));
+  ASSERT_TRUE(index->finishRenderJob(again, "host:1", 600));
+  EXPECT_EQ(index->findExam("E1")->attention, "");
+  EXPECT_EQ(index->findRenderJob(id)->attention, why) << "the first job keeps what its exam lacked";
+}
+
 TEST_F(JobsTest, AddClaimFinish) {
   const RowId id = index->addRenderJob("E1", "spool/pending/E1.render.xml", 100);
   EXPECT_EQ(index->findExam("E1")->state, ExamState::Queued);

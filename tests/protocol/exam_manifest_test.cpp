@@ -23,7 +23,7 @@ TEST(ExamManifest, ScanWriteReadRoundTrip) {
   testing::TempDir tmp;
   const ExamManifest written = testing::writeExamFolder(
       tmp.path(), "E1", {{"maxillary.stl", "solid"}, {"teeth/16.stl", "tooth"}, {"empty.bin", ""}},
-      {{"overjet", "3.1", "mm"}});
+      {{"overjet", "3.1", "mm", 0, "", ""}});
   ASSERT_EQ(written.files.size(), 3u);
   EXPECT_EQ(written.files[0].name, "empty.bin");
   EXPECT_EQ(written.files[2].name, "teeth/16.stl");
@@ -32,6 +32,21 @@ TEST(ExamManifest, ScanWriteReadRoundTrip) {
   EXPECT_EQ(readExamManifest(tmp.path() / "E1"), written);
   EXPECT_NE(findArtifact(written, "teeth/16.stl"), nullptr);
   EXPECT_EQ(findArtifact(written, "manifest.xml"), nullptr);
+}
+
+TEST(ExamManifest, MeasurementsKeepTheirArchToothValueOrAbsentReason) {
+  testing::TempDir tmp;
+  const std::vector<Measurement> measured{{"mesiodistal-width", "10.136", "mm", 16, "maxillary", ""},
+                                          {"inter-canine-width", "", "mm", 0, "mandible", "tooth 33 missing"},
+                                          {"bolton-overall", "91.43", "%", 0, "both", ""},
+                                          {"overjet", "3.1", "mm", 0, "", ""}};
+  const ExamManifest written = testing::writeExamFolder(tmp.path(), "E1", {{"a.stl", "x"}}, measured);
+  const ExamManifest read = readExamManifest(tmp.path() / "E1");
+  EXPECT_EQ(read.measurements, measured);
+  const std::string xml = examManifestXml(read);
+  EXPECT_NE(xml.find("<measurement name=\"mesiodistal-width\" arch=\"maxillary\" tooth=\"16\" value=\"10.136\" unit=\"mm\""),
+            std::string::npos) << xml;
+  EXPECT_NE(xml.find("absent=\"tooth 33 missing\""), std::string::npos) << xml;
 }
 
 TEST(ExamManifest, HostileManifestsAreBadInput) {
@@ -48,6 +63,12 @@ TEST(ExamManifest, HostileManifestsAreBadInput) {
            doc("<file name=\"a\" size=\"1\" sha256=\"" + hash + "\"/><file name=\"a\" size=\"1\" sha256=\"" + hash + "\"/>"),
            doc("<file name=\"a\" sha256=\"" + hash + "\"/>"),
            doc("<file name=\"a\" size=\"1\" sha256=\"" + hash + "\"><file/></file>"),
+           doc("<measurement name=\"w\" value=\"1\" absent=\"why\"/>"),
+           doc("<measurement name=\"w\" unit=\"mm\"/>"),
+           doc("<measurement name=\"w\" value=\"\"/>"),
+           doc("<measurement name=\"w\" absent=\"\"/>"),
+           doc("<measurement name=\"w\" tooth=\"99\" value=\"1\"/>"),
+           doc("<measurement name=\"w\" arch=\"upper\" value=\"1\"/>"),
            std::string("<exam-manifest version=\"2\" exam=\"E1\"/>"),
            std::string("<exam-manifest version=\"1\" exam=\"..\"/>"),
            std::string("<!DOCTYPE x [<!ENTITY e \"e\">]><exam-manifest version=\"1\" exam=\"E1\"/>"),

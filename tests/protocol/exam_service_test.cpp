@@ -28,7 +28,7 @@ class ExamServiceTest : public ::testing::Test {
     testing::indexExam(index, "B1", "clinic-b", "PB1", "20261201");
     testing::indexExam(index, "N1", std::nullopt, "PN1", "20261201", archive::ExamState::Receiving);
     testing::writeExamFolder(tmp / "exams", "A1", {{"maxillary.stl", "upper"}, {"teeth/16.stl", "tooth"}},
-                             {{"overjet", "3.1", "mm"}});
+                             {{"overjet", "3.1", "mm", 0, "", ""}});
     testing::writeExamFolder(tmp / "exams", "B1", {{"maxillary.stl", "secret of b"}});
   }
 

@@ -54,8 +54,12 @@ TEST(ProtocolMessages, EveryResponseRoundTrips) {
                    HeaderSummary{"ACME", "Scan 3", "ST1", 512, 512, 320, std::array<double, 3>{0.1, 0.1, 0.125}}};
   SeriesSummary s2{"1.2.4", "CT", "", "", "receiving", std::nullopt, 7, std::nullopt};
   manifest.series = {s1, s2};
-  manifest.measurements = {{"intermolar-width-upper", "45.20", "mm"}, {"overjet", "3.1", ""}};
+  manifest.measurements = {{"intermolar-width-upper", "45.20", "mm", 0, "", ""},
+                           {"overjet", "3.1", "", 0, "", ""},
+                           {"crown-height", "", "mm", 36, "mandible", "no cervical cut"}};
   manifest.files = {{"maxillary.stl", 1234, std::string(64, 'a')}, {"teeth/16.stl", 0, std::string(64, '0')}};
+  manifest.missing = {{"occluded-model", "", "maxillary/marks", "found 0 marks"}};
+  manifest.exam.attention = "missing occluded-model (maxillary/marks failed: found 0 marks)";
   for (const Response& response :
        {Response{list}, Response{ExamListResponse{}}, Response{manifest},
         Response{ExamUpdatedResponse{ExamUpdatedResponse::ReceiptRegistered, sampleExam()}},

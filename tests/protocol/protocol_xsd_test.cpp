@@ -49,12 +49,17 @@ TEST(ProtocolXsd, WrittenDocumentsAreValid) {
   m.exam = exam();
   m.series = {SeriesSummary{"1.2.3", "CT", "upper", "maxillary", "complete", 2, 300,
                             HeaderSummary{"ACME", "X", "S", 512, 512, 300, std::array<double, 3>{0.1, 0.1, 0.2}}}};
-  m.measurements = {{"overjet", "3.1", "mm"}};
+  m.measurements = {{"overjet", "3.1", "mm", 0, "", ""},
+                    {"mesiodistal-width", "10.136", "mm", 16, "maxillary", ""},
+                    {"bolton-overall", "", "%", 0, "both", "no mandible teeth"}};
   m.files = {{"teeth/16.stl", 10, std::string(64, 'b')}};
+  m.missing = {{"occluded-model", "", "maxillary/marks", "expected one reference mark, found 0"},
+               {"arch-stl", "mandible", "mandible/surface", "no plaster surface"}};
+  m.exam.attention = "missing occluded-model (maxillary/marks failed: expected one reference mark, found 0)";
   expectValid(responseXml(m), "manifest");
   expectValid(responseXml(ExamUpdatedResponse{ExamUpdatedResponse::FieldsSet, exam()}), "fields-set");
   expectValid(responseXml(ErrorResponse{ErrorCode::NotFound, "no exam E1"}), "error");
-  expectValid(examManifestXml(ExamManifest{"E1", {{"overjet", "3.1", "mm"}}, {{"a.stl", 1, std::string(64, 'c')}}}),
+  expectValid(examManifestXml(ExamManifest{"E1", {{"overjet", "3.1", "mm", 0, "", ""}}, {{"a.stl", 1, std::string(64, 'c')}}, {{"occluded-model", "", "maxillary/marks", "no mark"}}}),
               "exam-manifest file");
 }
 

@@ -100,7 +100,7 @@ TEST(DivitorQuery, ListsTheClinicsExamsAndAManifest) {
   const std::string key = live.addKey("clinic-a");
   indexExam(live.index(), "A1", "clinic-a", "PA1", "20261201");
   indexExam(live.index(), "A2", "clinic-a", "PA2", "20261205");
-  writeExamFolder(live.examsDir(), "A1", {{"maxillary.stl", "m"}}, {{"overjet", "3.1", "mm"}});
+  writeExamFolder(live.examsDir(), "A1", {{"maxillary.stl", "m"}}, {{"overjet", "3.1", "mm", 0, "", ""}});
   live.start();
   const RunResult list = run(divitor({"query", "--server", live.url(), "--key", key}));
   ASSERT_EQ(list.exitCode, 0) << list.err;

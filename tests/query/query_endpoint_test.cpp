@@ -40,7 +40,7 @@ class QueryEndpoint : public ::testing::Test {
     indexExam(live.index(), "B1", "clinic-b", "PB1", "20261203");
     indexExam(live.index(), "N1", std::nullopt, "PN1", "20261204", archive::ExamState::Receiving);
     writeExamFolder(live.examsDir(), "A1", {{"maxillary.stl", std::string(100000, 'u')}, {"teeth/16.stl", "tooth 16"}},
-                    {{"overjet", "3.1", "mm"}});
+                    {{"overjet", "3.1", "mm", 0, "", ""}});
     writeExamFolder(live.examsDir(), "B1", {{"maxillary.stl", "clinic b's model"}});
     live.start();
   }

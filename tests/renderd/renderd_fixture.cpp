@@ -25,10 +25,50 @@ const fs::path& phantomPair() {
 
 RenderdArchive::RenderdArchive(const RenderdOptions& o) {
   fs::create_directories(pending());
+  std::string query;
+  if (o.query) {
+    queryPort_ = freeLoopbackPort();
+    query = "  <scp aet=\"DIVITOR\" bind=\"127.0.0.1\" port=\"" + std::to_string(freeLoopbackPort()) +
+            "\"/>\n  <query bind=\"127.0.0.1\" port=\"" + std::to_string(queryPort_) + "\"/>\n";
+  }
   writeFile(config(), "<divitor>\n  <archive root=\"archive\"/>\n  <renderd workers=\"" + std::to_string(o.workers) +
                           "\" window=\"" + o.window + "\" job-timeout=\"" + o.jobTimeout + "\" retries=\"" +
                           std::to_string(o.retries) + "\" retry-backoff=\"0s\" lease=\"" + o.lease +
-                          "\" poll=\"1s\"/>\n  <log level=\"info\"/>\n</divitor>\n");
+                          "\" poll=\"1s\"/>\n" + query + "  <log level=\"info\"/>\n</divitor>\n");
+}
+
+std::string RenderdArchive::addClinicKey(const std::string& clinic) const {
+  const RunResult r = run({binaryPath("divitor").string(), "clinic", "add", clinic, "--config", config().string()},
+                          std::chrono::seconds(30));
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  std::string key = r.out;
+  while (!key.empty() && (key.back() == '\n' || key.back() == '\r')) key.pop_back();
+  return key;
+}
+
+std::unique_ptr<QueryServer> RenderdArchive::startQuery() const {
+  EXPECT_NE(queryPort_, 0) << "RenderdOptions.query was not set";
+  return std::make_unique<QueryServer>(config(), queryPort_, root() / "scp.log");
+}
+
+QueryServer::QueryServer(const fs::path& config, int port, const fs::path& log) : port_(port), dir_(log.parent_path()) {
+  process_ = std::make_unique<Process>(
+      std::vector<std::string>{binaryPath("divitor-scp").string(), "--config", config.string()}, std::vector<std::string>{},
+      log);
+  EXPECT_TRUE(waitForPort(port_)) << readFile(log);
+}
+
+std::string QueryServer::post(const std::string& key, const std::string& requestXml) const {
+  const fs::path request = dir_ / "query-request.xml", body = dir_ / "query-response.xml";
+  writeFile(request, requestXml);
+  std::error_code ec;
+  fs::remove(body, ec);
+  const RunResult r = run({"curl", "-sS", "--max-time", "20", "-o", body.string(), "-X", "POST", "-H",
+                           "Content-Type: application/xml", "-H", "Authorization: Bearer " + key, "--data-binary",
+                           "@" + request.string(), "http://127.0.0.1:" + std::to_string(port_) + "/v1/xml"},
+                          std::chrono::seconds(30));
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  return fs::exists(body) ? readFile(body) : std::string();
 }
 
 batch::RenderBatch RenderdArchive::phantomBatch(const std::string& exam) const {

@@ -23,6 +23,20 @@ struct RenderdOptions {
   int retries = 1;
   std::string jobTimeout = "120s";
   std::string lease = "5s";
+  bool query = false;  // also configure divitor-scp's query endpoint (startQuery)
+};
+
+// divitor-scp serving the archive's query endpoint on a free loopback port, stopped when destroyed.
+class QueryServer {
+ public:
+  QueryServer(const std::filesystem::path& config, int port, const std::filesystem::path& log);
+  // POSTs one request to /v1/xml with curl; returns the response body (empty when curl failed).
+  std::string post(const std::string& key, const std::string& requestXml) const;
+
+ private:
+  int port_;
+  std::filesystem::path dir_;
+  std::unique_ptr<Process> process_;
 };
 
 class RenderdArchive {
@@ -42,9 +56,13 @@ class RenderdArchive {
   RunResult renderNow(const std::vector<std::string>& env = {}) const;
   std::vector<std::string> daemonArgv(const std::vector<std::string>& extra = {}) const;
   std::unique_ptr<archive::SqliteIndex> index() const;
+  // With options.query: a clinic key made by `divitor clinic add`, and the endpoint.
+  std::string addClinicKey(const std::string& clinic) const;
+  std::unique_ptr<QueryServer> startQuery() const;
 
  private:
   TempDir dir_{"divitor-renderd"};
+  int queryPort_ = 0;
 };
 
 // Every artifact of the manifest exists with its size and SHA-256; returns their names.

@@ -12,6 +12,10 @@
 #include "core/archive/sqlite_index.h"
 #include "core/image/nrrd.h"
 #include "core/mesh/stl.h"
+#include "core/protocol/exam_manifest.h"
+#include "core/protocol/request_xml.h"
+#include "core/protocol/response_xml.h"
+#include "core/render/manifest_measurements.h"
 #include "tests/renderd/renderd_fixture.h"
 
 namespace divitor::testing {
@@ -149,6 +153,37 @@ TEST(Renderd, RendersAPendingExamWithEveryOutputAndAVerifiedManifest) {
   const auto list = run(a.daemonArgv({"--list"}));
   EXPECT_NE(list.out.find("E100"), std::string::npos);
   EXPECT_NE(list.out.find("finished"), std::string::npos);
+}
+
+TEST(Renderd, ManifestCarriesEveryMeasurementOfMeasurementsXmlThroughTheLiveQuery) {
+  RenderdArchive a({.query = true});
+  a.drop(a.phantomBatch("E101"));
+  const auto r = a.renderNow();
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto expected = render::readManifestMeasurements(a.examDir("E101") / "measurements.xml");
+  // Both casts' 14 teeth, three values each, three arch values each, and two Bolton ratios.
+  EXPECT_EQ(expected.size(), 2u * (14 * 3 + 3) + 2);
+  EXPECT_EQ(protocol::readExamManifest(a.examDir("E101")).measurements, expected);
+  const std::string key = a.addClinicKey("North");
+  const auto query = a.startQuery();
+  const std::string body = query->post(key, protocol::requestXml(protocol::ExamManifestRequest{"E101"}));
+  const auto response = protocol::parseResponse(body, "exam-manifest response");
+  ASSERT_TRUE(std::holds_alternative<protocol::ManifestResponse>(response)) << body;
+  const auto& manifest = std::get<protocol::ManifestResponse>(response);
+  EXPECT_EQ(manifest.measurements, expected);
+  // measurements.xml itself, as a clinic sees it: the same names, teeth, values.
+  pugi::xml_document doc;
+  ASSERT_TRUE(doc.load_file((a.examDir("E101") / "measurements.xml").c_str()));
+  const auto all = doc.select_nodes("//measurement");
+  ASSERT_EQ(all.size(), manifest.measurements.size());
+  size_t i = 0;
+  for (const auto& n : all) {
+    const auto& m = manifest.measurements[i++];
+    EXPECT_EQ(m.name, n.node().attribute("name").value());
+    EXPECT_EQ(m.tooth, n.node().attribute("tooth").as_int(0));
+    EXPECT_EQ(m.value, n.node().attribute("value").value());
+    EXPECT_EQ(m.absent, n.node().attribute("absent").value());
+  }
 }
 
 TEST(Renderd, MalformedBatchAndCorruptSeriesFailOnlyTheirOwnJobs) {
@@ -292,6 +327,156 @@ TEST(Renderd, BadCommandLineAndConfigAreUsageOrInputErrors) {
   EXPECT_NE(r.err.find("bad.xml:1"), std::string::npos) << r.err;
   EXPECT_EQ(run(a.daemonArgv({"--check-config"})).exitCode, 0);
   EXPECT_EQ(run(a.daemonArgv({"--retry", "NOPE"})).exitCode, 1);
+}
+
+}  // namespace divitor::testing
+
+namespace divitor::testing {
+
+namespace {
+
+std::set<std::string> manifestNames(const RenderdArchive& a, const std::string& exam) {
+  const auto names = verifyManifest(a.examDir(exam));
+  return {names.begin(), names.end()};
+}
+
+bool startsWithAny(const std::string& name, const std::vector<std::string>& prefixes) {
+  return std::any_of(prefixes.begin(), prefixes.end(), [&](const std::string& p) { return name.rfind(p, 0) == 0; });
+}
+
+}  // namespace
+
+// Each stage fails in turn (one exam per stage, one daemon run): the exam is published
+// with exactly the files that do not depend on that stage, its manifest names the stage
+// for each missing output, and the job and exam are finished with attention.
+TEST(RenderdStages, AFailureInEachStageGivesAPartialExamWithExactlyTheIndependentOutputs) {
+  RenderdArchive a({.workers = 2});
+  const std::vector<std::string> occluded{"occlusion.xml", "occluded.", "cuts/occluded-", "snapshots/occluded-"};
+  const std::vector<std::string> occludedModel{"occluded.", "cuts/occluded-", "snapshots/occluded-"};
+  struct Case {
+    std::string stage;
+    std::vector<std::string> lost;  // prefixes of the files that depend on it
+  };
+  std::vector<Case> cases;
+  for (const std::string arch : {"maxillary", "mandible"}) {
+    std::vector<std::string> surface{arch + ".stl", arch + ".ply", "cuts/" + arch + "-", "snapshots/" + arch + "-",
+                                     "volume/" + arch + ".nrrd"};
+    surface.insert(surface.end(), occludedModel.begin(), occludedModel.end());
+    std::vector<std::string> validate{"cuts/" + arch + "-"};
+    validate.insert(validate.end(), occludedModel.begin(), occludedModel.end());
+    cases.push_back({arch + "/marks", occluded});
+    cases.push_back({arch + "/surface", surface});
+    cases.push_back({arch + "/validate", validate});
+    cases.push_back({arch + "/teeth", {"teeth/" + arch + "/", "teeth/" + arch + "-teeth.ply"}});
+    cases.push_back({arch + "/meshes", {arch + ".stl", arch + ".ply"}});
+    cases.push_back({arch + "/cuts", {"cuts/" + arch + "-"}});
+    cases.push_back({arch + "/snapshots", {"snapshots/" + arch + "-"}});
+    cases.push_back({arch + "/volume-files", {"volume/" + arch + ".nrrd"}});
+    cases.push_back({arch + "/preview", {"previews/" + arch + ".png"}});
+  }
+  cases.push_back({"occlusion", occluded});
+  cases.push_back({"occluded-model", occludedModel});
+  cases.push_back({"measurements", {"measurements."}});
+  cases.push_back({"teeth-records", {"teeth/teeth.xml", "teeth/tooth-grid.render.xml"}});
+  a.drop(a.phantomBatch("FULL"));
+  std::string faults;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const std::string exam = "F" + std::to_string(i);
+    a.drop(a.phantomBatch(exam));
+    faults += (faults.empty() ? "" : ",") + exam + "=" + cases[i].stage;
+  }
+  const auto r = a.renderNow({"DIVITOR_RENDER_FAULT=stage:" + faults});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::set<std::string> full = manifestNames(a, "FULL");
+  ASSERT_GT(full.size(), 50u);
+  EXPECT_TRUE(protocol::readExamManifest(a.examDir("FULL")).missing.empty());
+  EXPECT_EQ(a.index()->findExam("FULL")->attention, "");
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const std::string exam = "F" + std::to_string(i);
+    SCOPED_TRACE(exam + " fails at " + cases[i].stage);
+    std::set<std::string> expected;
+    for (const std::string& name : full)
+      if (!startsWithAny(name, cases[i].lost)) expected.insert(name);
+    EXPECT_EQ(manifestNames(a, exam), expected);
+    const auto manifest = protocol::readExamManifest(a.examDir(exam));
+    ASSERT_FALSE(manifest.missing.empty());
+    for (const auto& m : manifest.missing) {
+      EXPECT_EQ(m.stage, cases[i].stage) << m.output;
+      EXPECT_NE(m.reason.find("injected failure of stage " + cases[i].stage), std::string::npos) << m.reason;
+    }
+    const auto job = jobOf(a, exam);
+    ASSERT_TRUE(job);
+    EXPECT_EQ(job->state, JobState::Finished);
+    EXPECT_EQ(job->attempts, 1) << "a failure on the input is not retried";
+    EXPECT_NE(job->attention.find(cases[i].stage + " failed"), std::string::npos) << job->attention;
+    const auto record = a.index()->findExam(exam);
+    EXPECT_EQ(record->state, archive::ExamState::Finished);
+    EXPECT_EQ(record->attention, job->attention);
+  }
+  EXPECT_NE(r.err.find("summary: finished " + std::to_string(cases.size() + 1) + ", failed 0, with attention " +
+                       std::to_string(cases.size())),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("summary: attention exam=F0 missing occluded-model"), std::string::npos) << r.err;
+}
+
+TEST(RenderdStages, ATransientStageFailureIsRetriedAndNothingIsPublished) {
+  RenderdArchive a({.retries = 1});
+  a.drop(a.phantomBatch("T1"));
+  const auto r = a.renderNow({"DIVITOR_RENDER_FAULT=stage-transient:T1=maxillary/surface"});
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  const auto job = jobOf(a, "T1");
+  ASSERT_TRUE(job);
+  EXPECT_EQ(job->state, JobState::Failed);
+  EXPECT_EQ(job->attempts, 2) << "one attempt and one retry";
+  EXPECT_NE(job->lastError.find("injected transient failure of stage maxillary/surface"), std::string::npos)
+      << job->lastError;
+  EXPECT_FALSE(fs::exists(a.examDir("T1")));
+}
+
+// The reference marks cannot be found (detection off, none placed by hand): the exam is
+// published with everything but the occluded model, and the manifest, the query and
+// --list say why.
+TEST(RenderdStages, MarksNotFoundPublishesEverythingButTheOccludedModelAndSaysWhy) {
+  RenderdArchive a({.query = true});
+  auto b = a.phantomBatch("M1");
+  b.referenceMarks.detect = false;
+  a.drop(b);
+  const auto r = a.renderNow();
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::set<std::string> got = manifestNames(a, "M1");
+  for (const char* present : {"maxillary.stl", "mandible.ply", "cuts/maxillary-midsagittal.stl", "snapshots/mandible-left.png",
+                              "volume/maxillary.nrrd", "previews/mandible.png", "teeth/maxillary/tooth-11.stl",
+                              "teeth/teeth.xml", "measurements.xml", "measurements.csv", "render.xml", "cuts/cuts.xml"})
+    EXPECT_TRUE(got.count(present)) << "missing " << present;
+  for (const std::string& name : got)
+    EXPECT_TRUE(name.find("occluded") == std::string::npos && name != "occlusion.xml")
+        << "an occlusion output without marks: " << name;
+  const auto manifest = protocol::readExamManifest(a.examDir("M1"));
+  ASSERT_EQ(manifest.missing.size(), 1u);
+  EXPECT_EQ(manifest.missing[0].output, "occluded-model");
+  EXPECT_EQ(manifest.missing[0].stage, "maxillary/marks");
+  EXPECT_NE(manifest.missing[0].reason.find("reference mark missing"), std::string::npos) << manifest.missing[0].reason;
+  EXPECT_NE(manifest.missing[0].reason.find("maxillary"), std::string::npos) << manifest.missing[0].reason;
+  // Measurements are still made, about the teeth's own fitted axis.
+  EXPECT_EQ(manifest.measurements, render::readManifestMeasurements(a.examDir("M1") / "measurements.xml"));
+  EXPECT_FALSE(manifest.measurements.empty());
+
+  const std::string key = a.addClinicKey("North");
+  const auto query = a.startQuery();
+  const std::string body = query->post(key, protocol::requestXml(protocol::ExamManifestRequest{"M1"}));
+  const auto response = protocol::parseResponse(body, "exam-manifest response");
+  ASSERT_TRUE(std::holds_alternative<protocol::ManifestResponse>(response)) << body;
+  const auto& answer = std::get<protocol::ManifestResponse>(response);
+  EXPECT_EQ(answer.missing, manifest.missing);
+  EXPECT_EQ(answer.exam.state, archive::ExamState::Finished);
+  EXPECT_NE(answer.exam.attention.find("missing occluded-model (maxillary/marks failed:"), std::string::npos)
+      << answer.exam.attention;
+  EXPECT_NE(body.find("attention=\""), std::string::npos) << body;
+  const auto list = run(a.daemonArgv({"--list"}));
+  EXPECT_NE(list.out.find("attention: missing occluded-model"), std::string::npos) << list.out;
+  EXPECT_NE(r.err.find("summary: attention exam=M1 missing occluded-model"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("stage=maxillary/marks failed"), std::string::npos) << r.err;
 }
 
 }  // namespace divitor::testing
