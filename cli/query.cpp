@@ -30,10 +30,12 @@ const std::string kUsage = std::string(
     "  --clinic NAME        (lab keys) one clinic --offset N --limit N paging\n") + kClientOptionsUsage;
 
 void printExams(const protocol::ExamListResponse& list) {
-  for (const archive::ExamRecord& e : list.exams)
+  for (const archive::ExamRecord& e : list.exams) {
     std::printf("%-20s %-10s %-8s %-16s %s\n", e.code.c_str(), archive::examStateName(e.state),
                 e.studyDate.empty() ? "-" : e.studyDate.c_str(), e.clinic ? e.clinic->c_str() : "-",
                 e.patientId.empty() ? "-" : e.patientId.c_str());
+    if (!e.attention.empty()) std::printf("  attention: %s\n", e.attention.c_str());
+  }
   std::printf("%zu of %lld exam(s) from offset %d\n", list.exams.size(), static_cast<long long>(list.total),
               list.offset);
 }
@@ -53,6 +55,10 @@ void printManifest(const protocol::ManifestResponse& m) {
   }
   for (const protocol::Artifact& a : m.files)
     std::printf("file %s  %lld bytes  sha256 %s\n", a.name.c_str(), static_cast<long long>(a.size), a.sha256.c_str());
+  if (!m.exam.attention.empty()) std::printf("attention %s\n", m.exam.attention.c_str());
+  for (const protocol::MissingOutput& x : m.missing)
+    std::printf("missing %s%s  stage %s: %s\n", x.output.c_str(), x.arch.empty() ? "" : (" " + x.arch).c_str(),
+                x.stage.c_str(), x.reason.c_str());
 }
 
 int runQuery(const std::vector<std::string>& argv) {
