@@ -71,7 +71,9 @@ class ArchiveIndex {
   // --- render jobs (renderd) ---
   // Adds a pending job for the exam; when the exam already has a pending job, that job's
   // batch path is updated instead and its id returned. The exam becomes Queued.
-  virtual RowId addRenderJob(const std::string& examCode, const std::string& batchPath, Timestamp now) = 0;
+  // reason: why (a re-render's "marks placed by hand"); replaces a pending job's reason.
+  virtual RowId addRenderJob(const std::string& examCode, const std::string& batchPath, Timestamp now,
+                             const std::string& reason = "") = 0;
   // Atomically takes the oldest pending job with notBefore <= now: running, owner, lease
   // until now + lease, attempts + 1; the exam becomes Rendering. Two callers never get the same job.
   virtual std::optional<RenderJob> claimRenderJob(const std::string& owner, Timestamp now,
@@ -80,7 +82,10 @@ class ArchiveIndex {
   virtual bool renewLease(RowId job, const std::string& owner, Timestamp now, std::chrono::milliseconds lease) = 0;
   // Finished (exam Finished); false when the job is no longer running under this owner.
   // attention: what a partial exam lacks ("" when complete), kept on the job and the exam.
+  // Records the exam's next version (listExamVersions) with the job's reason.
   virtual bool finishRenderJob(RowId job, const std::string& owner, Timestamp now, const std::string& attention = "") = 0;
+  // Every published version of the exam, oldest first.
+  virtual std::vector<ExamVersion> listExamVersions(const std::string& examCode) = 0;
   // Records the error; pending again with notBefore = now + backoff * 2^(attempts-1) while
   // attempts <= retries, else failed for good (exam Failed). Returns the new state, or
   // nullopt when the job is no longer running under this owner.

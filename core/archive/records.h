@@ -140,7 +140,17 @@ struct RenderJob {
   std::string lastError;
   Timestamp createdAt = 0, updatedAt = 0, startedAt = 0, finishedAt = 0;
   std::string attention;  // finished with a partial exam: what it lacks and why
+  std::string reason;     // why it was queued ("" for the exam's own batch; a re-render's reason)
   friend bool operator==(const RenderJob&, const RenderJob&) = default;
+};
+
+// One published version of an exam (each finished job publishes the next).
+struct ExamVersion {
+  int version = 0;  // 1, 2, ...
+  RowId job = 0;
+  std::string reason, attention;
+  Timestamp publishedAt = 0;
+  friend bool operator==(const ExamVersion&, const ExamVersion&) = default;
 };
 
 struct RetryPolicy {

@@ -32,7 +32,7 @@ const char* kExamColumns =
 
 const char* kJobColumns =
     "SELECT j.id, e.code, j.batch_path, j.state, j.attempts, j.lease_owner, j.lease_expiry, j.not_before, "
-    "j.last_error, j.created_at, j.updated_at, j.started_at, j.finished_at, j.attention "
+    "j.last_error, j.created_at, j.updated_at, j.started_at, j.finished_at, j.attention, j.reason "
     "FROM render_jobs j JOIN exams e ON e.id = j.exam_id ";
 
 const char* kClinicColumns = "SELECT id, name, role, revoked, created_at, revoked_at FROM clinics ";
@@ -115,6 +115,7 @@ RenderJob readJob(const Statement& q) {
   r.startedAt = q.int64(11);
   r.finishedAt = q.int64(12);
   r.attention = q.text(13);
+  r.reason = q.text(14);
   return r;
 }
 
@@ -700,7 +701,8 @@ ExamPage SqliteIndex::queryExams(const ExamQuery& query) {
 
 // ---------------------------------------------------------------- render jobs
 
-RowId SqliteIndex::addRenderJob(const std::string& examCode, const std::string& batchPath, Timestamp now) {
+RowId SqliteIndex::addRenderJob(const std::string& examCode, const std::string& batchPath, Timestamp now,
+                                const std::string& reason) {
   std::lock_guard lock(impl_->mutex);
   Impl& m = *impl_;
   Transaction tx(m.db);
@@ -712,18 +714,21 @@ RowId SqliteIndex::addRenderJob(const std::string& examCode, const std::string& 
     if (q.step()) job = q.int64(0);
   }
   if (job != 0) {
-    m.db.prepare("UPDATE render_jobs SET batch_path = ?, updated_at = ? WHERE id = ?")
+    m.db.prepare("UPDATE render_jobs SET batch_path = ?, updated_at = ?, reason = ? WHERE id = ?")
         .bind(1, batchPath)
         .bind(2, now)
-        .bind(3, job)
+        .bind(3, reason)
+        .bind(4, job)
         .run();
   } else {
     m.db.prepare(
-          "INSERT INTO render_jobs (exam_id, batch_path, state, created_at, updated_at) VALUES (?, ?, 'pending', ?, ?)")
+          "INSERT INTO render_jobs (exam_id, batch_path, state, created_at, updated_at, reason) "
+          "VALUES (?, ?, 'pending', ?, ?, ?)")
         .bind(1, exam)
         .bind(2, batchPath)
         .bind(3, now)
         .bind(4, now)
+        .bind(5, reason)
         .run();
     job = m.db.lastInsertRowId();
   }
@@ -786,8 +791,28 @@ bool SqliteIndex::finishRenderJob(RowId job, const std::string& owner, Timestamp
   const RowId exam = q.int64(0);
   q.run();
   m.setExamStateById(exam, ExamState::Finished, now, attention);
+  m.db.prepare(
+        "INSERT INTO exam_versions (exam_id, version, job_id, reason, attention, published_at) "
+        "SELECT ?1, coalesce(max(version), 0) + 1, ?2, (SELECT reason FROM render_jobs WHERE id = ?2), ?3, ?4 "
+        "FROM exam_versions WHERE exam_id = ?1")
+      .bind(1, exam)
+      .bind(2, job)
+      .bind(3, attention)
+      .bind(4, now)
+      .run();
   tx.commit();
   return true;
+}
+
+std::vector<ExamVersion> SqliteIndex::listExamVersions(const std::string& examCode) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare(
+      "SELECT v.version, v.job_id, v.reason, v.attention, v.published_at FROM exam_versions v "
+      "JOIN exams e ON e.id = v.exam_id WHERE e.code = ? ORDER BY v.version");
+  q.bind(1, examCode);
+  std::vector<ExamVersion> out;
+  while (q.step()) out.push_back({q.int32(0), q.int64(1), q.text(2), q.text(3), q.int64(4)});
+  return out;
 }
 
 std::optional<JobState> SqliteIndex::failRenderJob(RowId job, const std::string& owner, const std::string& error,

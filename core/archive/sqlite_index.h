@@ -56,11 +56,13 @@ class SqliteIndex final : public ArchiveIndex {
                      Timestamp now) override;
   ExamPage queryExams(const ExamQuery& query) override;
 
-  RowId addRenderJob(const std::string& examCode, const std::string& batchPath, Timestamp now) override;
+  RowId addRenderJob(const std::string& examCode, const std::string& batchPath, Timestamp now,
+                     const std::string& reason = "") override;
   std::optional<RenderJob> claimRenderJob(const std::string& owner, Timestamp now,
                                           std::chrono::milliseconds lease) override;
   bool renewLease(RowId job, const std::string& owner, Timestamp now, std::chrono::milliseconds lease) override;
   bool finishRenderJob(RowId job, const std::string& owner, Timestamp now, const std::string& attention = "") override;
+  std::vector<ExamVersion> listExamVersions(const std::string& examCode) override;
   std::optional<JobState> failRenderJob(RowId job, const std::string& owner, const std::string& error, Timestamp now,
                                         const RetryPolicy& policy) override;
   int requeueExpiredJobs(Timestamp now) override;

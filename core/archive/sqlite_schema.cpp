@@ -130,10 +130,21 @@ UPDATE instances SET fingerprint = 'sha256:' || fingerprint WHERE fingerprint !=
 )sql";
 
 // v4: a finished exam that lacks outputs (a stage failed on its input) says what the lab
-// must look at; so does its job.
+// must look at; so does its job. A job says why it was queued (a re-render's reason), and
+// every published version of an exam is kept: when, by which job, why, and what it lacked.
 constexpr const char* kVersion4 = R"sql(
 ALTER TABLE exams ADD COLUMN attention TEXT NOT NULL DEFAULT '';
 ALTER TABLE render_jobs ADD COLUMN attention TEXT NOT NULL DEFAULT '';
+ALTER TABLE render_jobs ADD COLUMN reason TEXT NOT NULL DEFAULT '';
+CREATE TABLE exam_versions (
+  id INTEGER PRIMARY KEY,
+  exam_id INTEGER NOT NULL REFERENCES exams(id),
+  version INTEGER NOT NULL,
+  job_id INTEGER NOT NULL REFERENCES render_jobs(id),
+  reason TEXT NOT NULL DEFAULT '',
+  attention TEXT NOT NULL DEFAULT '',
+  published_at INTEGER NOT NULL,
+  UNIQUE (exam_id, version));
 )sql";
 
 const std::vector<const char*>& steps() {

@@ -6,7 +6,10 @@
 #include <cstdio>
 
 #include <algorithm>
+#include <fstream>
+#include <iterator>
 
+#include "core/batch/atomic_file.h"
 #include "core/batch/exam_code.h"
 #include "core/batch/render_batch.h"
 #include "core/error/error.h"
@@ -98,6 +101,21 @@ IntakeResult takeSpoolFiles(const SpoolFolders& spool, archive::ArchiveIndex& in
     result.added.push_back(exam);
   }
   return result;
+}
+
+archive::RowId queueRerender(const SpoolFolders& spool, archive::ArchiveIndex& index, const std::string& exam,
+                             const fs::path& batchFile, const std::string& reason, archive::Timestamp now) {
+  const batch::RenderBatch b = batch::readRenderBatchFile(batchFile);
+  if (b.examCode != exam)
+    throwBadInput(batchFile.string(), "the batch renders exam " + b.examCode + ", not " + exam);
+  if (!index.findExam(exam)) throwBadInput("exam " + exam, "not in the index");
+  std::ifstream in(batchFile, std::ios::binary);
+  const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (!in.good() && !in.eof()) throwIo(batchFile.string(), "cannot read");
+  fs::create_directories(spool.taken);
+  const fs::path taken = takenName(spool.taken, exam, now);
+  batch::writeFileAtomically(taken, bytes);
+  return index.addRenderJob(exam, taken.string(), now, reason);
 }
 
 }  // namespace divitor::render

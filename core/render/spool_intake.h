@@ -31,6 +31,15 @@ SpoolFolders spoolFolders(const std::filesystem::path& pendingDir);
 IntakeResult takeSpoolFiles(const SpoolFolders& spool, archive::ArchiveIndex& index, archive::Timestamp now,
                             archive::Timestamp minAgeMs);
 
+// Re-rendering an exam (`divitor rerender`): the batch (an edited copy of the exam's
+// render.xml or teeth/tooth-grid.render.xml, or the one last rendered) is written into
+// spool/taken/ atomically and gets a pending job with the reason, which the exam's next
+// version keeps (ArchiveIndex::listExamVersions). The published version stays served until
+// the new one is complete (exam_publication.h). Returns the job id.
+// @throws BadInput naming the file when it is not a render batch of `exam`.
+archive::RowId queueRerender(const SpoolFolders& spool, archive::ArchiveIndex& index, const std::string& exam,
+                             const std::filesystem::path& batchFile, const std::string& reason, archive::Timestamp now);
+
 // "<exam>.render.xml" → "<exam>", or "" when the name does not have that form.
 std::string examCodeOfBatchFile(const std::filesystem::path& file);
 

@@ -33,12 +33,19 @@ TEST_F(JobsTest, APartialExamFinishesWithAttentionOnJobAndExamUntilItIsRenderedA
   ASSERT_EQ(index->queryExams(finished).exams.size(), 1u);
   EXPECT_EQ(index->queryExams(finished).exams[0].attention, why);
   // Queued again (a corrected batch): the old attention no longer holds.
-  const RowId again = index->addRenderJob("E1", "spool/taken/E1.2.render.xml", 400);
+  const RowId again = index->addRenderJob("E1", "spool/taken/E1.2.render.xml", 400, "marks placed by hand");
+  EXPECT_EQ(index->findRenderJob(again)->reason, "marks placed by hand");
   EXPECT_EQ(index->findExam("E1")->attention, "");
   ASSERT_TRUE(index->claimRenderJob("host:1", 500, milliseconds(5000)));
   ASSERT_TRUE(index->finishRenderJob(again, "host:1", 600));
   EXPECT_EQ(index->findExam("E1")->attention, "");
   EXPECT_EQ(index->findRenderJob(id)->attention, why) << "the first job keeps what its exam lacked";
+  // Each finish published a version: when, by which job, why, and what it lacked.
+  const auto versions = index->listExamVersions("E1");
+  ASSERT_EQ(versions.size(), 2u);
+  EXPECT_EQ(versions[0], (ExamVersion{1, id, "", why, 300}));
+  EXPECT_EQ(versions[1], (ExamVersion{2, again, "marks placed by hand", "", 600}));
+  EXPECT_TRUE(index->listExamVersions("E2").empty());
 }
 
 TEST_F(JobsTest, AddClaimFinish) {

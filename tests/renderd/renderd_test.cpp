@@ -480,3 +480,80 @@ TEST(RenderdStages, MarksNotFoundPublishesEverythingButTheOccludedModelAndSaysWh
 }
 
 }  // namespace divitor::testing
+
+namespace divitor::testing {
+
+// The marks were not found: the lab places them by hand and renders the exam again. The
+// partial version stays served while the new one renders, also when the daemon is killed
+// mid-way (the job is re-queued); the new version has the occluded model; both versions
+// are in the index with when and why.
+TEST(RenderdRerender, CorrectedMarksGiveANewVersionWhileTheOldOneStaysServedThroughKillNine) {
+  RenderdArchive a;
+  a.drop(a.phantomBatch("REF"));
+  auto b = a.phantomBatch("R1");
+  b.referenceMarks.detect = false;
+  a.drop(b);
+  ASSERT_EQ(a.renderNow().exitCode, 0);
+  const auto v1 = protocol::readExamManifest(a.examDir("R1"));
+  ASSERT_EQ(v1.missing.size(), 1u);
+  ASSERT_FALSE(fs::exists(a.examDir("R1") / "occluded.stl"));
+
+  // By hand, where the needles are (here: where detection found them on the same casts).
+  pugi::xml_document occlusion;
+  ASSERT_TRUE(occlusion.load_file((a.examDir("REF") / "occlusion.xml").c_str()));
+  for (auto mark : occlusion.child("occlusion").children("mark")) {
+    batch::ReferenceMark m;
+    m.role = std::string(mark.attribute("role").value()) == "maxillary" ? batch::Arch::Maxillary : batch::Arch::Mandible;
+    m.slice = mark.attribute("slice").as_int();
+    m.column = mark.attribute("column").as_double();
+    m.row = mark.attribute("row").as_double();
+    b.referenceMarks.manual.push_back(m);
+  }
+  ASSERT_EQ(b.referenceMarks.manual.size(), 2u);
+  const fs::path corrected = a.root() / "R1.corrected.render.xml";
+  writeFile(corrected, batch::renderBatchToXml(b));
+  const auto queued = run({binaryPath("divitor").string(), "rerender", "R1", "--batch", corrected.string(), "--reason",
+                           "marks placed by hand", "--config", a.config().string()});
+  ASSERT_EQ(queued.exitCode, 0) << queued.err;
+
+  {
+    Process daemon(a.daemonArgv(), {"DIVITOR_RENDER_FAULT=delay:60"}, a.root() / "rerender.log");
+    ASSERT_TRUE(waitFor([&] { return hasStagingFolder(a); }, std::chrono::seconds(120)))
+        << readFile(a.root() / "rerender.log");
+    EXPECT_EQ(protocol::readExamManifest(a.examDir("R1")), v1) << "the old version is served while the new one renders";
+    daemon.kill(SIGKILL);
+    daemon.stop();
+  }
+  EXPECT_EQ(protocol::readExamManifest(a.examDir("R1")), v1) << "kill -9 leaves the old version served";
+  verifyManifest(a.examDir("R1"));
+  const auto r = a.renderNow();
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("re-queued 1 job"), std::string::npos) << r.err;
+  const auto v2 = protocol::readExamManifest(a.examDir("R1"));
+  EXPECT_TRUE(v2.missing.empty());
+  const auto names = verifyManifest(a.examDir("R1"));
+  EXPECT_NE(std::find(names.begin(), names.end(), "occluded.stl"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "occlusion.xml"), names.end());
+  pugi::xml_document marks;
+  ASSERT_TRUE(marks.load_file((a.examDir("R1") / "occlusion.xml").c_str()));
+  EXPECT_STREQ(marks.child("occlusion").child("mark").attribute("source").value(), "manual");
+  EXPECT_EQ(a.index()->findExam("R1")->attention, "");
+  EXPECT_FALSE(hasStagingFolder(a));
+
+  const auto versions = a.index()->listExamVersions("R1");
+  ASSERT_EQ(versions.size(), 2u);
+  EXPECT_EQ(versions[0].reason, "");
+  EXPECT_NE(versions[0].attention.find("missing occluded-model"), std::string::npos);
+  EXPECT_EQ(versions[1].reason, "marks placed by hand");
+  EXPECT_EQ(versions[1].attention, "");
+  EXPECT_LE(versions[0].publishedAt, versions[1].publishedAt);
+  const auto listed = run({binaryPath("divitor").string(), "rerender", "R1", "--versions", "--config", a.config().string()});
+  EXPECT_NE(listed.out.find("version 2"), std::string::npos) << listed.out;
+  EXPECT_NE(listed.out.find("marks placed by hand"), std::string::npos) << listed.out;
+  // A batch of another exam is refused.
+  const auto wrong = run({binaryPath("divitor").string(), "rerender", "REF", "--batch", corrected.string(), "--config",
+                          a.config().string()});
+  EXPECT_EQ(wrong.exitCode, 1) << wrong.err;
+}
+
+}  // namespace divitor::testing
