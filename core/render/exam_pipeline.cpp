@@ -3,12 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
-#include <map>
-#include <new>
 #include <optional>
-
-#include <pugixml.hpp>
 
 #include "core/batch/atomic_file.h"
 #include "core/error/error.h"
@@ -122,6 +119,7 @@ class StageRunner {
       if (e.kind() != ErrorKind::BadInput && e.kind() != ErrorKind::Unsupported) throw;
       folder_.rollback(mark, result_.files);
       result_.outcomes.push_back({stage, StageStatus::Failed, e.what(), stage});
+      lastFailure_ = std::current_exception();
       return false;
     } catch (...) {
       record(stage, t0);
@@ -141,6 +139,8 @@ class StageRunner {
     const StageOutcome* o = outcome(stage);
     return o && o->status == StageStatus::Done;
   }
+  // The error of the last stage that failed on its input.
+  std::exception_ptr lastFailure() const { return lastFailure_; }
 
  private:
   void record(const std::string& stage, Clock::time_point t0) {
@@ -151,15 +151,7 @@ class StageRunner {
   const StageObserver& observer_;
   const StageFault& fault_;
   const ExamFolder& folder_;
-};
-
-// A <cuts> document of its own per stage: a failed stage's cut never reaches cuts.xml.
-struct CutRecords {
-  pugi::xml_document doc;
-  pugi::xml_node cuts = doc.append_child("cuts");
-  void appendTo(pugi::xml_node all) const {
-    for (pugi::xml_node c : cuts.children()) all.append_copy(c);
-  }
+  std::exception_ptr lastFailure_;
 };
 
 // Which stage makes each output the batch asked for ("" arch: exam-wide).
@@ -218,26 +210,11 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
 
   // Without its volumes an exam has nothing to show: that failure is the job's.
   std::vector<ArchVolume> arches;
-  {
-    const auto t0 = Clock::now();
-    struct Log {
-      PipelineResult& r;
-      const StageObserver& obs;
-      Clock::time_point t0;
-      ~Log() {
-        r.stages.push_back({"volumes", std::chrono::duration<double>(Clock::now() - t0).count()});
-        if (obs) obs(r.stages.back());
-      }
-    } log{result, observer, t0};
-    if (options.fault.stage == "volumes") throwBadInput("DIVITOR_RENDER_FAULT", "injected failure of stage volumes");
-    arches = loadArchVolumes(b, options.archiveRoot, options.threads);
-  }
-  result.outcomes.push_back({"volumes", StageStatus::Done, "", ""});
+  if (!runner.run("volumes", {}, [&] { arches = loadArchVolumes(b, options.archiveRoot, options.threads); }))
+    std::rethrow_exception(runner.lastFailure());
   const bool occlusion = needsOcclusion(b, arches);
   const bool teethWanted = wants(b, batch::Output::ToothMeshes) || wants(b, batch::Output::Measurements);
-  pugi::xml_document cutsDoc;
-  auto cuts = cutsDoc.append_child("cuts");
-  cuts.append_attribute("exam") = b.examCode.c_str();
+  std::vector<CutRecord> cuts;  // each done cut stage's record, for cuts.xml
   std::vector<OutputSource> sources;
 
   std::vector<ArchModel> models;
@@ -285,11 +262,12 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
       source(batch::Output::ArchPly, role + "/meshes");
     }
     if (wants(b, batch::Output::Cuts)) {
-      CutRecords own;
+      std::optional<CutRecord> cut;
       if (runner.run(role + "/cuts", {validateStage}, [&] {
-            writeCut(s->mesh, midSagittalPlane(s->mesh), model.closed, role + "-midsagittal", outDir, own.cuts, result.files);
+            cut = writeCut(s->mesh, midSagittalPlane(s->mesh), model.closed, role + "-midsagittal", outDir, result.files)
+                      .record;
           }))
-        own.appendTo(cuts);
+        cuts.push_back(std::move(*cut));
       source(batch::Output::Cuts, role + "/cuts");
     }
     if (wants(b, batch::Output::Snapshots)) {
@@ -325,7 +303,7 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
       writeOcclusionXml(*upper.mark, *lower.mark, *correction, b.examCode, outDir / "occlusion.xml");
       result.files.push_back("occlusion.xml");
     });
-    CutRecords own;
+    std::optional<CutRecord> cut;
     if (runner.run("occluded-model", {"occlusion", "maxillary/validate", "mandible/validate"}, [&] {
           Mesh upperInOcclusion = upper.mesh, lowerInOcclusion = lower.mesh;
           transformMesh(upperInOcclusion, correction->maxillary);
@@ -339,19 +317,22 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
           const bool closed = upper.closed && lower.closed;
           if (wants(b, batch::Output::Cuts)) {
             const Plane plane = midSagittalPlane(occluded);
-            const Mesh kept = writeCut(occluded, plane, closed, "occluded-midsagittal", outDir, own.cuts, result.files);
-            appendSectionContacts(own.cuts.last_child(), upperInOcclusion, lowerInOcclusion, plane, kContactToleranceMm);
+            WrittenCut written = writeCut(occluded, plane, closed, "occluded-midsagittal", outDir, result.files);
+            addSectionContacts(written.record, upperInOcclusion, lowerInOcclusion, kContactToleranceMm);
+            cut = std::move(written.record);
             if (wants(b, batch::Output::Snapshots)) {
               SnapshotOptions so;
               so.label = b.examCode + " occluded mid-sagittal cut";
-              writePng(renderSnapshot(kept, viewOfCut(plane), so).image, outDir / "snapshots/occluded-midsagittal-cut.png");
+              writePng(renderSnapshot(written.kept, viewOfCut(plane), so).image,
+                       outDir / "snapshots/occluded-midsagittal-cut.png");
               result.files.push_back("snapshots/occluded-midsagittal-cut.png");
             }
           }
           if (wants(b, batch::Output::Snapshots))
             writeSnapshots(occluded, kOccludedViews, "occluded", b.examCode, outDir, result.files);
-        }))
-      own.appendTo(cuts);
+        }) &&
+        cut)
+      cuts.push_back(std::move(*cut));
     sources.push_back({batch::Output::OccludedModel, "", "occluded-model"});
   }
 
@@ -392,8 +373,8 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
   }
 
   runner.run("records", {}, [&] {
-    if (cuts.first_child()) {
-      cutsDoc.save_file((outDir / "cuts/cuts.xml").c_str(), "  ");
+    if (!cuts.empty()) {
+      writeCutsXml(cuts, b.examCode, outDir / "cuts/cuts.xml");
       result.files.push_back("cuts/cuts.xml");
     }
     fs::copy_file(batchFile, outDir / "render.xml");
