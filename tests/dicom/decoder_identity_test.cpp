@@ -6,6 +6,8 @@
 // stream is short is an error naming the file and frame, never filled pixels.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <iostream>
 #include <optional>
@@ -76,12 +78,13 @@ void putItem(std::vector<uint8_t>& v, uint16_t element, const std::vector<uint8_
 }
 
 Encapsulated splitEncapsulated(const std::vector<uint8_t>& bytes) {
-  const uint8_t tag[] = {0xE0, 0x7F, 0x10, 0x00, 'O', 'B', 0, 0, 0xFF, 0xFF, 0xFF, 0xFF};
+  // (7FE0,0010) OB (or OW, as some writers put it), undefined length.
+  uint8_t tag[] = {0xE0, 0x7F, 0x10, 0x00, 'O', 'B', 0, 0, 0xFF, 0xFF, 0xFF, 0xFF};
   size_t at = std::string::npos;
-  for (size_t i = bytes.size() - sizeof tag; i-- > 0;)
-    if (std::memcmp(&bytes[i], tag, sizeof tag) == 0) {
-      at = i;
-      break;
+  for (size_t i = bytes.size() - sizeof tag; i-- > 0 && at == std::string::npos;)
+    for (const uint8_t vr : {uint8_t{'B'}, uint8_t{'W'}}) {
+      tag[5] = vr;
+      if (std::memcmp(&bytes[i], tag, sizeof tag) == 0) at = i;
     }
   if (at == std::string::npos) throw std::runtime_error("no encapsulated pixel data");
   Encapsulated e;
@@ -141,6 +144,42 @@ bool compareToDcmtk(const fs::path& file, const fs::path& dir) {
   if (tool.empty()) return false;
   expectIdentical(decodeAll(ours), referenceFrames(file, tool, dir), file.string());
   return true;
+}
+
+// OpenJPEG's own tool on the frame's codestream (its fragments joined), the samples
+// rescaled as the header says: what a JPEG 2000 frame must decode to.
+std::vector<int16_t> opjReference(const fs::path& file, const fs::path& dir) {
+  const Encapsulated e = splitEncapsulated(fileBytes(file));
+  std::vector<uint8_t> codestream;
+  for (size_t i = 1; i < e.items.size(); ++i) codestream.insert(codestream.end(), e.items[i].begin(), e.items[i].end());
+  const fs::path j2k = dir / (file.filename().string() + ".j2k"), raw = dir / (file.filename().string() + ".rawl");
+  testing::writeFile(j2k, std::string(codestream.begin(), codestream.end()));
+  const testing::RunResult r = testing::run({"opj_decompress", "-i", j2k.string(), "-o", raw.string()});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  // SIZ: Ssiz of the first component at byte 42 (bit 7: signed).
+  const bool codestreamSigned = (codestream.at(42) & 0x80) != 0;
+  const InstanceFile dicom = InstanceFile::open(file);
+  const auto& h = dicom.header().instances.at(0);
+  const std::vector<uint8_t> bytes = fileBytes(raw);
+  std::vector<int16_t> hu(bytes.size() / 2);
+  for (size_t i = 0; i < hu.size(); ++i) {
+    const auto bits = static_cast<uint16_t>(bytes[2 * i] | (bytes[2 * i + 1] << 8));
+    const double stored = codestreamSigned ? static_cast<int16_t>(bits) : bits;
+    hu[i] = static_cast<int16_t>(std::floor(std::clamp(stored * h.rescale.slope + h.rescale.intercept, -32768.0, 32767.0) + 0.5));
+  }
+  return hu;
+}
+
+TEST(DecoderIdentity, Jpeg2000DecodesAsOpenJpegsTool) {
+  if (testing::run({"sh", "-c", "command -v opj_decompress"}).exitCode != 0)
+    GTEST_SKIP() << "opj_decompress (libopenjp2-tools, scripts/setup) is not installed";
+  testing::TempDir tmp;
+  for (const char* name : {"CTImage.dcm_JPEG2000LosslessOnlyTransferSyntax_1.2.840.10008.1.2.4.90.dcm",
+                           "CTImage.dcm_JPEG2000TransferSyntax_1.2.840.10008.1.2.4.91.dcm"}) {
+    const fs::path file = kShared / "ct-one-slice-all-syntaxes" / name;
+    SCOPED_TRACE(name);
+    expectIdentical(decodeAll(InstanceFile::open(file)), {opjReference(file, tmp.path())}, name);
+  }
 }
 
 TEST(DecoderIdentity, EveryCompressedSharedFileDecodesAsDcmtksTools) {
