@@ -30,10 +30,12 @@ const std::string kUsage = std::string(
     "  --clinic NAME        (lab keys) one clinic --offset N --limit N paging\n") + kClientOptionsUsage;
 
 void printExams(const protocol::ExamListResponse& list) {
-  for (const archive::ExamRecord& e : list.exams)
+  for (const archive::ExamRecord& e : list.exams) {
     std::printf("%-20s %-10s %-8s %-16s %s\n", e.code.c_str(), archive::examStateName(e.state),
                 e.studyDate.empty() ? "-" : e.studyDate.c_str(), e.clinic ? e.clinic->c_str() : "-",
                 e.patientId.empty() ? "-" : e.patientId.c_str());
+    if (!e.attention.empty()) std::printf("  attention: %s\n", e.attention.c_str());
+  }
   std::printf("%zu of %lld exam(s) from offset %d\n", list.exams.size(), static_cast<long long>(list.total),
               list.offset);
 }
@@ -44,10 +46,19 @@ void printManifest(const protocol::ManifestResponse& m) {
   for (const protocol::SeriesSummary& s : m.series)
     std::printf("series %s  %s  %s  %lld instance(s)  %s\n", s.uid.c_str(), s.arch.empty() ? "-" : s.arch.c_str(),
                 s.state.c_str(), static_cast<long long>(s.instances), s.description.c_str());
-  for (const protocol::Measurement& x : m.measurements)
-    std::printf("measurement %s = %s %s\n", x.name.c_str(), x.value.c_str(), x.unit.c_str());
+  for (const protocol::Measurement& x : m.measurements) {
+    const std::string where = (x.arch.empty() ? "" : " " + x.arch) + (x.tooth ? " tooth " + std::to_string(x.tooth) : "");
+    if (x.absent.empty())
+      std::printf("measurement %s%s = %s %s\n", x.name.c_str(), where.c_str(), x.value.c_str(), x.unit.c_str());
+    else
+      std::printf("measurement %s%s absent: %s\n", x.name.c_str(), where.c_str(), x.absent.c_str());
+  }
   for (const protocol::Artifact& a : m.files)
     std::printf("file %s  %lld bytes  sha256 %s\n", a.name.c_str(), static_cast<long long>(a.size), a.sha256.c_str());
+  if (!m.exam.attention.empty()) std::printf("attention %s\n", m.exam.attention.c_str());
+  for (const protocol::MissingOutput& x : m.missing)
+    std::printf("missing %s%s  stage %s: %s\n", x.output.c_str(), x.arch.empty() ? "" : (" " + x.arch).c_str(),
+                x.stage.c_str(), x.reason.c_str());
 }
 
 int runQuery(const std::vector<std::string>& argv) {
