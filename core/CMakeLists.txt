@@ -12,7 +12,7 @@ divitor_module(mesh DEPS divitor_geometry opencv_core opencv_imgcodecs)
 divitor_module(surface DEPS divitor_contour divitor_mesh)
 divitor_module(ortho DEPS divitor_surface divitor_dicom divitor_batch)
 divitor_module(protocol DEPS divitor_archive pugixml::pugixml)
-divitor_module(ingest DEPS divitor_archive divitor_dicom divitor_config divitor_batch PkgConfig::XXHASH)
+divitor_module(ingest DEPS divitor_archive divitor_dicom divitor_config divitor_batch PkgConfig::XXHASH ZLIB::ZLIB)
 divitor_module(render DEPS divitor_ingest divitor_surface divitor_mesh divitor_ortho divitor_protocol divitor_image)
 divitor_module(logging DEPS divitor_config spdlog::spdlog DCMTK::debian)
 

@@ -1,18 +1,33 @@
 #include "scp/storage_server.h"
 
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <dcmtk/dcmdata/dcuid.h>
 #include <dcmtk/dcmnet/diutil.h>
 #include <dcmtk/dcmnet/dul.h>
+#include <dcmtk/dcmnet/dulstruc.h>
 #include <spdlog/spdlog.h>
 
 #include "core/error/error.h"
 #include "scp/acceptor_network.h"
+#include "scp/associate_request_wait.h"
+#include "scp/association_teardown.h"
 
 namespace divitor::scp {
 
 namespace {
 constexpr const char* kProfile = "DIVITOR";
-constexpr int kWorkerHeadroom = 4;  // threads beyond max-associations, so refusals are ours and logged
+// Connection threads beyond max-associations (requests being read, refusals, teardowns),
+// so that refusals are ours and logged; beyond these a connection is closed unanswered.
+constexpr int kConnectionHeadroom = 32;
+// An A-ASSOCIATE-RQ is a few hundred bytes per presentation context: 64 KiB is ~200 of them.
+constexpr std::uint32_t kMaxAssociateRequest = 1 << 16;
 }  // namespace
 
 std::vector<std::string> acceptedTransferSyntaxes() {
@@ -31,10 +46,10 @@ StorageServer::StorageServer(StorageService& service) : service_(service) {
   config_.setAETitle(scp.aet.c_str());
   config_.setPort(static_cast<Uint16>(scp.port));
   config_.setMaxReceivePDULength(scp.maxPdu);
-  const auto timeout = static_cast<Uint32>(scp.networkTimeout.count());
-  config_.setACSETimeout(timeout);
+  config_.setACSETimeout(static_cast<Uint32>(scp.networkTimeout.count()));
   config_.setDIMSEBlockingMode(DIMSE_NONBLOCKING);
-  config_.setDIMSETimeout(timeout);
+  // DcmSCP waits this long for the next command: an idle association ends after idle-timeout.
+  config_.setDIMSETimeout(static_cast<Uint32>(scp.idleTimeout.count()));
   config_.setHostLookupEnabled(OFFalse);  // numeric peer addresses: no DNS per association
   config_.setRespondWithCalledAETitle(OFFalse);
 
@@ -52,7 +67,7 @@ StorageServer::StorageServer(StorageService& service) : service_(service) {
   if (cond.good()) cond = config_.setAndCheckAssociationProfile(kProfile);
   if (cond.bad()) throw Error(ErrorKind::Internal, "divitor-scp", std::string("presentation contexts: ") + cond.text());
   shared_ = DcmSharedSCPConfig(config_);
-  maxWorkers_ = scp.maxAssociations + kWorkerHeadroom;
+  maxConnections_ = scp.maxAssociations + kConnectionHeadroom;
 }
 
 StorageServer::~StorageServer() {
@@ -65,65 +80,129 @@ void StorageServer::start() {
   dcmDisableGethostbyaddr.set(OFTrue);
   network_ = openAcceptorNetwork(service_.scp().bind, service_.scp().port,
                                  static_cast<int>(service_.scp().networkTimeout.count()));
+  listenFd_ = static_cast<PRIVATE_NETWORKKEY*>(network_->network)->networkSpecific.TCP.listenSocket;
   listener_ = std::thread([this] { listen(); });
-  spdlog::info("listening as AE '{}' on {}:{} (max-associations {})", service_.scp().aet, service_.scp().bind,
-               service_.scp().port,
-               service_.scp().maxAssociations);
+  spdlog::info("listening as AE '{}' on {}:{} (max-associations {}, max-connections-per-host {}, artim-timeout {} s, idle-timeout {} s)",
+               service_.scp().aet, service_.scp().bind, service_.scp().port, service_.scp().maxAssociations,
+               service_.scp().maxConnectionsPerHost, service_.scp().artimTimeout.count(),
+               service_.scp().idleTimeout.count());
 }
 
 void StorageServer::listen() {
   while (!stopping_.load()) {
-    T_ASC_Association* assoc = nullptr;
-    const OFCondition cond = ASC_receiveAssociation(network_, &assoc, static_cast<long>(service_.scp().maxPdu), nullptr,
-                                                    nullptr, OFFalse, DUL_NOBLOCK, 1);
-    if (cond.good()) {
-      dispatch(assoc);
-    } else {
-      if (cond != DUL_NOASSOCIATIONREQUEST) {
-        // Garbage, a malformed A-ASSOCIATE-RQ, a peer that connected and said nothing.
-        spdlog::warn("connection dropped before any association: {}", cond.text());
-        ASC_dropAssociation(assoc);
-      }
-      ASC_destroyAssociation(&assoc);
-    }
     reapFinished();
+    pollfd p{listenFd_, POLLIN, 0};
+    if (::poll(&p, 1, 200) <= 0) continue;  // 200 ms: a stop is seen promptly
+    sockaddr_in from{};
+    socklen_t fromLength = sizeof from;
+    const int fd = ::accept4(listenFd_, reinterpret_cast<sockaddr*>(&from), &fromLength, SOCK_CLOEXEC);
+    if (fd < 0) continue;
+    char text[INET_ADDRSTRLEN] = "?";
+    ::inet_ntop(AF_INET, &from.sin_addr, text, sizeof text);
+    const std::string peer = text;
+    if (static_cast<int>(connections_.size()) >= maxConnections_) {
+      spdlog::warn("connection from {} closed unanswered: {} connections open (max-associations + {})", peer,
+                   connections_.size(), kConnectionHeadroom);
+      ::close(fd);
+      continue;
+    }
+    const int one = 1;
+    ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    bool overHostLimit = false;
+    {
+      std::lock_guard lock(hostsMutex_);
+      overHostLimit = ++perHost_[peer] > service_.scp().maxConnectionsPerHost;
+    }
+    Connection& connection = connections_.emplace_back();
+    running_.fetch_add(1);
+    connection.thread = std::thread([this, &connection, fd, peer, overHostLimit] {
+      try {
+        serve(fd, peer, overHostLimit);
+      } catch (const std::exception& e) {
+        spdlog::error("connection from {}: {}", peer, e.what());
+      }
+      {
+        std::lock_guard lock(hostsMutex_);
+        if (--perHost_[peer] <= 0) perHost_.erase(peer);
+      }
+      connection.done.store(true);
+      running_.fetch_sub(1);
+    });
   }
 }
 
-void StorageServer::dispatch(T_ASC_Association* assoc) {
-  if (static_cast<int>(workers_.size()) >= maxWorkers_) {
-    spdlog::warn("association from {} refused (transient, local limit exceeded): {} associations in progress",
-                 assoc->params->DULparams.callingPresentationAddress, workers_.size());
-    T_ASC_RejectParameters rej{ASC_RESULT_REJECTEDTRANSIENT, ASC_SOURCE_SERVICEPROVIDER_PRESENTATION_RELATED,
-                               ASC_REASON_SP_PRES_LOCALLIMITEXCEEDED};
-    ASC_rejectAssociation(assoc, &rej);
-    ASC_dropAssociation(assoc);
-    ASC_destroyAssociation(&assoc);
+void StorageServer::serve(int fd, const std::string& peer, bool overHostLimit) {
+  const auto deadline = std::chrono::steady_clock::now() + service_.scp().artimTimeout;
+  const RequestArrival arrival = waitForAssociateRequest(fd, deadline, kMaxAssociateRequest, stopping_);
+  if (arrival != RequestArrival::Complete) {
+    spdlog::warn("connection from {} closed before any association: {}", peer, requestArrivalName(arrival));
+    ::close(fd);
     return;
   }
-  Worker& worker = workers_.emplace_back();
-  worker.scp = std::make_unique<StorageWorker>();
-  worker.scp->setSharedConfig(shared_);
-  running_.fetch_add(1);
-  worker.thread = std::thread([this, &worker, assoc] {
-    worker.scp->run(assoc);  // the association is dropped when the worker is destroyed
-    worker.done.store(true);
-    running_.fetch_sub(1);
-  });
+  T_ASC_Association* assoc = receiveRequest(fd, peer);
+  if (assoc == nullptr) return;
+  if (overHostLimit) {
+    reject(assoc, fd, peer,
+           "more than " + std::to_string(service_.scp().maxConnectionsPerHost) +
+               " connections from this address (max-connections-per-host)");
+    return;
+  }
+  if (stopping_.load()) {
+    reject(assoc, fd, peer, "stopping");
+    return;
+  }
+  auto worker = std::make_unique<StorageWorker>();
+  worker->setSharedConfig(shared_);
+  worker->setSocket(fd);
+  worker->run(assoc);
+  worker.reset();  // here, not on the listener: a drop that waits waits on this thread
+}
+
+T_ASC_Association* StorageServer::receiveRequest(int fd, const std::string& peer) {
+  T_ASC_Association* assoc = nullptr;
+  OFCondition cond = EC_Normal;
+  {
+    // DCMTK takes an accepted socket through this global; the request is already buffered,
+    // so the lock is held for microseconds.
+    std::lock_guard lock(receiveMutex_);
+    dcmExternalSocketHandle.set(fd);
+    cond = ASC_receiveAssociation(network_, &assoc, static_cast<long>(service_.scp().maxPdu), nullptr, nullptr, OFFalse,
+                                  DUL_NOBLOCK, 1);
+    dcmExternalSocketHandle.set(-1);
+  }
+  if (cond.good()) return assoc;
+  spdlog::warn("connection from {} dropped before any association: {}", peer, cond.text());
+  if (assoc != nullptr) {
+    ASC_dropAssociation(assoc);
+    ASC_destroyAssociation(&assoc);
+  } else {
+    ::close(fd);
+  }
+  return nullptr;
+}
+
+void StorageServer::reject(T_ASC_Association* assoc, int fd, const std::string& peer, const std::string& why) {
+  spdlog::warn("association from {} refused (transient, local limit exceeded): {}", peer, why);
+  T_ASC_RejectParameters rej{ASC_RESULT_REJECTEDTRANSIENT, ASC_SOURCE_SERVICEPROVIDER_PRESENTATION_RELATED,
+                             ASC_REASON_SP_PRES_LOCALLIMITEXCEEDED};
+  ASC_rejectAssociation(assoc, &rej);
+  closeAfterGrace(fd);
+  ASC_dropAssociation(assoc);
+  ASC_destroyAssociation(&assoc);
 }
 
 void StorageServer::reapFinished() {
-  for (auto it = workers_.begin(); it != workers_.end();) {
+  for (auto it = connections_.begin(); it != connections_.end();) {
     if (!it->done.load()) {
       ++it;
       continue;
     }
     it->thread.join();
-    it = workers_.erase(it);
+    it = connections_.erase(it);
   }
 }
 
-bool StorageServer::waitForWorkers(std::chrono::steady_clock::time_point deadline) {
+bool StorageServer::waitForConnections(std::chrono::steady_clock::time_point deadline) {
   while (running_.load() > 0 && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
@@ -133,22 +212,22 @@ bool StorageServer::waitForWorkers(std::chrono::steady_clock::time_point deadlin
 bool StorageServer::stop(std::chrono::milliseconds stopTimeout, std::chrono::milliseconds graceAfterAbort) {
   if (!listener_.joinable()) return true;
   stopping_.store(true);
-  listener_.join();  // within the 1 s accept poll (or one ACSE timeout for a request being read)
-  bool finished = waitForWorkers(std::chrono::steady_clock::now() + stopTimeout);
+  listener_.join();  // within the 200 ms accept poll
+  bool finished = waitForConnections(std::chrono::steady_clock::now() + stopTimeout);
   if (!finished) {
-    spdlog::warn("stop: {} association(s) still running after stop-timeout; aborting them at their next command",
+    spdlog::warn("stop: {} connection(s) still running after stop-timeout; aborting them at their next command",
                  running_.load());
     service_.requestAbortInFlight();
-    finished = waitForWorkers(std::chrono::steady_clock::now() + graceAfterAbort);
+    finished = waitForConnections(std::chrono::steady_clock::now() + graceAfterAbort);
   }
   if (!finished) {
     // Stuck mid-PDU: the caller exits without them. Their objects are left alive (never
     // freed) because their threads may still touch them.
-    auto* abandoned = new std::list<Worker>;
-    abandoned->splice(abandoned->end(), workers_);
-    for (Worker& w : *abandoned) {
-      if (w.done.load()) w.thread.join();
-      else w.thread.detach();
+    auto* abandoned = new std::list<Connection>;
+    abandoned->splice(abandoned->end(), connections_);
+    for (Connection& c : *abandoned) {
+      if (c.done.load()) c.thread.join();
+      else c.thread.detach();
     }
     return false;
   }

@@ -1,11 +1,13 @@
 #pragma once
-// The DICOM listener: one thread accepts associations (DCMTK ASC_receiveAssociation,
-// 1 s poll so that a stop is seen promptly) and runs each on its own worker thread
-// (a DcmThreadSCP, StorageWorker). This is DcmSCPPool's design, written here because
-// DCMTK 3.6.7's DcmBaseSCPPool frees a worker that finishes fast (a refused association)
-// while OFThread::start() still writes into it (a use-after-free found with valgrind).
-// Up to max-associations are admitted by the workers; beyond max-associations + a few
-// threads of headroom the listener itself refuses (transient, local limit exceeded).
+// The DICOM listener. One thread only accepts TCP connections (poll on the listening
+// socket) and never talks to a peer: each connection gets its own thread, which waits for
+// the A-ASSOCIATE-RQ under the ARTIM timeout (artim-timeout), hands the buffered request
+// to DCMTK, runs the association (a DcmThreadSCP, StorageWorker) and tears it down with a
+// short grace (association_teardown.h), all on that thread. Connections are counted per
+// peer address (max-connections-per-host: beyond, a transient rejection) and in total
+// (max-associations plus headroom: beyond, the connection is closed at once and logged).
+// This replaces DcmSCPPool, whose DCMTK 3.6.7 base frees a worker that finishes fast (a
+// refused association) while OFThread::start() still writes into it (found with valgrind).
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/dcmnet/assoc.h>
 #include <dcmtk/dcmnet/scpcfg.h>
@@ -13,7 +15,10 @@
 #include <atomic>
 #include <chrono>
 #include <list>
+#include <map>
 #include <memory>
+#include <mutex>
+#include <string>
 #include <thread>
 
 #include "core/config/config.h"
@@ -36,30 +41,37 @@ class StorageServer {
   void start();
   // Stops accepting; waits for associations in progress up to stopTimeout, then makes
   // them abort at their next command and waits up to graceAfterAbort more. Returns true
-  // when every worker finished (false: some are left running; the caller must exit).
+  // when every connection finished (false: some are left running; the caller must exit).
   bool stop(std::chrono::milliseconds stopTimeout, std::chrono::milliseconds graceAfterAbort);
 
  private:
-  struct Worker {
-    std::unique_ptr<StorageWorker> scp;
+  struct Connection {
     std::thread thread;
     std::atomic<bool> done{false};
   };
   void listen();
-  void dispatch(T_ASC_Association* assoc);
-  // Joins and destroys finished workers (on the listener thread, where they were made).
-  void reapFinished();
-  bool waitForWorkers(std::chrono::steady_clock::time_point deadline);
+  // On the connection's thread: ARTIM wait, association request, association, teardown.
+  // overHostLimit: refused (transient) once its request is read.
+  void serve(int fd, const std::string& peer, bool overHostLimit);
+  // DCMTK reads an already buffered A-ASSOCIATE-RQ from fd (it owns fd afterwards).
+  T_ASC_Association* receiveRequest(int fd, const std::string& peer);
+  void reject(T_ASC_Association* assoc, int fd, const std::string& peer, const std::string& why);
+  void reapFinished();  // joins finished connection threads (instant: they are done)
+  bool waitForConnections(std::chrono::steady_clock::time_point deadline);
 
   StorageService& service_;
   DcmSCPConfig config_;
   DcmSharedSCPConfig shared_;
   T_ASC_Network* network_ = nullptr;
+  int listenFd_ = -1;
   std::thread listener_;
   std::atomic<bool> stopping_{false};
-  std::atomic<int> running_{0};  // worker threads not yet finished
-  std::list<Worker> workers_;    // touched by the listener thread only
-  int maxWorkers_ = 0;
+  std::atomic<int> running_{0};       // connection threads not yet finished
+  std::list<Connection> connections_;  // touched by the listener thread only
+  std::mutex hostsMutex_;
+  std::map<std::string, int> perHost_;  // open connections per peer address
+  std::mutex receiveMutex_;             // dcmExternalSocketHandle is one global
+  int maxConnections_ = 0;
 };
 
 }  // namespace divitor::scp

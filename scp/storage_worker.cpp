@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "core/ingest/association_policy.h"
+#include "scp/association_teardown.h"
 #include "scp/dataset_output_stream.h"
 #include "scp/storage_service.h"
 
@@ -69,10 +70,18 @@ void StorageWorker::notifyReleaseRequest() {
 void StorageWorker::notifyAbortRequest() { spdlog::warn("{}: aborted by the peer", tag()); }
 
 void StorageWorker::notifyDIMSEError(const OFCondition& cond) {
+  if (cond == DIMSE_NODATAAVAILABLE) {
+    spdlog::warn("{}: no command for {} s (idle-timeout): aborting the association", tag(),
+                 StorageService::current().scp().idleTimeout.count());
+    return;
+  }
   spdlog::warn("{}: association ended on an error: {}", tag(), cond.text());
 }
 
 void StorageWorker::notifyAssociationTermination() {
+  // DcmSCP calls this just before its drop, which waits up to 180 s for the peer to close:
+  // the peer gets a short grace, then our side is shut down and the drop returns at once.
+  if (isConnected()) closeAfterGrace(socket_);
   dropPreparedFile();  // aborts and errors end here too
   if (!admitted_) return;
   admitted_ = false;
@@ -155,7 +164,8 @@ OFCondition StorageWorker::receiveIntoFile(T_DIMSE_C_StoreRQ& request, T_ASC_Pre
     return DIMSE_BADMESSAGE;
   }
   const T_DIMSE_BlockingMode blocking = getDIMSEBlockingMode();
-  const int timeout = static_cast<int>(getDIMSETimeout());
+  // The dataset's PDUs: network-timeout (DcmSCP's DIMSE timeout is the idle-timeout between commands).
+  const int timeout = static_cast<int>(StorageService::current().scp().networkTimeout.count());
   DcmOutputFileStream* fileStream = nullptr;
   if (DIMSE_createFilestream(file.c_str(), &request, assoc_, presId, OFTrue, &fileStream).bad()) {
     delete fileStream;

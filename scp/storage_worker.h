@@ -18,6 +18,8 @@ class StorageWorker : public DcmThreadSCP {
  public:
   StorageWorker() = default;
   OFCondition run(T_ASC_Association* incomingAssoc) override;  // keeps the association for receiving
+  // The association's socket (DCMTK keeps its own private), for the teardown grace.
+  void setSocket(int fd) { socket_ = fd; }
 
  protected:
   OFCondition processAssociationRQ() override;
@@ -39,6 +41,7 @@ class StorageWorker : public DcmThreadSCP {
   std::string tag() const;  // "assoc 12 CT01@127.0.0.1" for every log line
 
   T_ASC_Association* assoc_ = nullptr;  // DcmSCP's own is private
+  int socket_ = -1;
   std::uint64_t id_ = 0;
   std::string callingAe_, peer_;
   bool admitted_ = false;

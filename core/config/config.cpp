@@ -119,7 +119,8 @@ void readScp(const Reader& r, pugi::xml_node n, ScpConfig& s) {
   const StrictXml& x = r.xml();
   x.allowOnly(n,
               {"aet", "bind", "port", "max-associations", "stable-seconds", "duplicate-policy", "network-timeout",
-               "stop-timeout", "max-pdu"},
+               "stop-timeout", "max-pdu", "max-dataset-depth", "max-dataset-elements", "max-element-length", "artim-timeout",
+               "idle-timeout", "max-connections-per-host"},
               {"allow", "sop-classes"});
   r.text(n, "aet", s.aet);
   if (!isAeTitle(s.aet)) x.failAttribute(n, "aet", "an AE title is 1..16 printable characters without backslash");
@@ -135,6 +136,12 @@ void readScp(const Reader& r, pugi::xml_node n, ScpConfig& s) {
   r.duration(n, "network-timeout", s.networkTimeout, seconds(1), seconds(3600));
   r.duration(n, "stop-timeout", s.stopTimeout, seconds(0), seconds(3600));
   r.size(n, "max-pdu", s.maxPdu, 4096, 131072);
+  r.duration(n, "artim-timeout", s.artimTimeout, seconds(1), seconds(3600));
+  r.duration(n, "idle-timeout", s.idleTimeout, seconds(1), seconds(3600));
+  r.integer(n, "max-connections-per-host", s.maxConnectionsPerHost, 1, 256);
+  r.integer(n, "max-dataset-depth", s.maxDatasetDepth, 1, 10000);
+  if (auto v = x.integer(n, "max-dataset-elements", 100, 100000000)) s.maxDatasetElements = static_cast<std::uint64_t>(*v);
+  r.size(n, "max-element-length", s.maxElementLength, 1024, 0xFFFFFFFEull);
   for (pugi::xml_node allow : n.children("allow")) {
     x.allowOnly(allow, {"calling-aet", "host"});
     AllowEntry entry;

@@ -45,7 +45,14 @@ struct ScpConfig {
   DuplicatePolicy duplicatePolicy = DuplicatePolicy::Reject;
   std::chrono::seconds networkTimeout{30};       // network-timeout: ACSE/DIMSE timeout, 1s..1h
   std::chrono::seconds stopTimeout{10};          // stop-timeout: in-flight associations' bound at SIGTERM
+  std::chrono::seconds artimTimeout{10};         // artim-timeout: a connection's wait for its A-ASSOCIATE-RQ, 1s..1h
+  std::chrono::seconds idleTimeout{30};          // idle-timeout: an association's wait for its next command, 1s..1h
+  int maxConnectionsPerHost = 8;                 // max-connections-per-host: 1..256; beyond, a transient rejection
   std::uint32_t maxPdu = 116794;                 // max-pdu: 4096..131072 (DCMTK's range)
+  // A received dataset's bounds, checked before it is parsed (ingest::DatasetLimits).
+  int maxDatasetDepth = 64;                      // max-dataset-depth: sequence nesting, 1..10000
+  std::uint64_t maxDatasetElements = 500000;     // max-dataset-elements: 100..100000000
+  std::uint64_t maxElementLength = 1ull << 30;   // max-element-length bytes: 1 KiB..4294967294
   std::vector<AllowEntry> allow;
   // <sop-classes><sop-class uid="..."/></sop-classes>; defaults: defaultSopClasses().
   std::vector<std::string> sopClasses;

@@ -128,7 +128,7 @@ StoreResult DurableStore::commit(const StoreRequest& request) {
   PendingCall fileSynced = resent ? PendingCall() : pool_.run([this, file] { syncReceived(file); });
   ReceivedInstance instance;
   try {
-    instance = readReceivedInstance(file);
+    instance = readReceivedInstance(file, limits_);
   } catch (const Error& e) {
     if (e.kind() == ErrorKind::Io) throw;
     return result(StoreOutcome::CannotUnderstand, e.what());
@@ -233,7 +233,7 @@ bool DurableStore::sameDataset(const archive::InstanceRecord& existing, const st
   const fs::path stored = archive_.root / existing.path;
   std::uint64_t storedOffset = 0;
   try {
-    storedOffset = readReceivedInstance(stored).datasetOffset;
+    storedOffset = readReceivedInstance(stored, limits_).datasetOffset;
   } catch (const Error& e) {
     if (e.kind() == ErrorKind::Io) throw;
     return false;  // the stored file no longer parses: not the dataset that just came
@@ -295,7 +295,7 @@ void DurableStore::indexOrphanFile(const fs::path& file, RecoveryReport& report)
     if (row && fs::path(row->path) == relative) return;
   }
   try {
-    const ReceivedInstance instance = readReceivedInstance(file);
+    const ReceivedInstance instance = readReceivedInstance(file, limits_);
     if (relativeInstancePath(instance) != relative || !isValidUid(instance.studyUid) || !isValidUid(instance.seriesUid)) {
       warn("recovery: " + relative.string() + ": its UIDs do not match its path; left in place, not indexed");
       ++report.filesRefused;

@@ -70,6 +70,9 @@ class DurableStore {
   // Log lines from recover() and store() that the daemon should print (warnings).
   using Logger = std::function<void(const std::string&)>;
   void setWarningLogger(Logger logger) { warn_ = std::move(logger); }
+  // The bounds every received or recovered dataset is checked against before it is parsed.
+  // Precondition: set before the first store or recover.
+  void setDatasetLimits(const DatasetLimits& limits) { limits_ = limits; }
 
  private:
   StoreResult commit(const StoreRequest& request);
@@ -95,6 +98,7 @@ class DurableStore {
   config::DuplicatePolicy policy_;
   FaultInjector faults_;
   Logger warn_;
+  DatasetLimits limits_;
   std::atomic<std::uint64_t> incomingCounter_{0};
   std::array<std::mutex, 64> sopLocks_;  // one SOP UID is committed by one thread at a time
   DirectoryGroupSync directorySync_;

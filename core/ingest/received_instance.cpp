@@ -6,11 +6,13 @@
 #include <dcmtk/dcmdata/dcxfer.h>
 
 #include <array>
+#include <cstdio>
 #include <fstream>
 #include <vector>
 
 #include "core/dicom/character_set.h"
 #include "core/error/error.h"
+#include "core/ingest/deep_stack_call.h"
 
 namespace divitor::ingest {
 
@@ -36,9 +38,23 @@ std::uint64_t metaHeaderEnd(DcmMetaInfo& meta, const fs::path& file) {
   return 132 + 12 + std::uint64_t{groupLength};  // the group length element itself: explicit VR UL, 12 bytes
 }
 
-}  // namespace
+// A UID as its element holds it: a NUL inside (which DCMTK's strings stop at) is refused,
+// so that "1.2.3.4\0/../y" is not taken for 1.2.3.4 while the element keeps the rest.
+std::string uid(DcmItem& item, const DcmTagKey& tag, const fs::path& file, const char* name) {
+  const char* value = nullptr;
+  Uint32 length = 0;
+  if (item.findAndGetString(tag, value, length).bad() || value == nullptr) return {};
+  std::string s(value, length);
+  while (!s.empty() && (s.back() == '\0' || s.back() == ' ')) s.pop_back();  // the padding PS3.5 allows
+  if (s.find('\0') != std::string::npos) {
+    char where[16];
+    std::snprintf(where, sizeof where, "(%04X,%04X)", tag.getGroup(), tag.getElement());
+    throwBadInput(file.string(), std::string(where) + " " + name + ": holds a NUL byte");
+  }
+  return s;
+}
 
-ReceivedInstance readReceivedInstance(const fs::path& file) {
+ReceivedInstance parse(const fs::path& file) {
   DcmFileFormat format;
   // Values longer than 4 KiB (the pixel data) stay on disk: the parse still walks the
   // whole file, so a truncated dataset is refused, but reads only the header values.
@@ -48,10 +64,10 @@ ReceivedInstance readReceivedInstance(const fs::path& file) {
   DcmMetaInfo& meta = *format.getMetaInfo();
 
   ReceivedInstance r;
-  r.sopClassUid = text(ds, DCM_SOPClassUID);
-  r.sopInstanceUid = text(ds, DCM_SOPInstanceUID);
-  r.studyUid = text(ds, DCM_StudyInstanceUID);
-  r.seriesUid = text(ds, DCM_SeriesInstanceUID);
+  r.sopClassUid = uid(ds, DCM_SOPClassUID, file, "SOPClassUID");
+  r.sopInstanceUid = uid(ds, DCM_SOPInstanceUID, file, "SOPInstanceUID");
+  r.studyUid = uid(ds, DCM_StudyInstanceUID, file, "StudyInstanceUID");
+  r.seriesUid = uid(ds, DCM_SeriesInstanceUID, file, "SeriesInstanceUID");
   r.transferSyntaxUid = text(meta, DCM_TransferSyntaxUID);
   if (r.transferSyntaxUid.empty()) r.transferSyntaxUid = DcmXfer(ds.getOriginalXfer()).getXferID();
   if (r.sopInstanceUid.empty()) throwBadInput(file.string(), "(0008,0018) SOPInstanceUID: missing");
@@ -75,6 +91,15 @@ ReceivedInstance readReceivedInstance(const fs::path& file) {
   Sint32 number = 0;
   if (ds.findAndGetSint32(DCM_SeriesNumber, number).good()) r.seriesNumber = static_cast<int>(number);
   r.datasetOffset = metaHeaderEnd(meta, file);
+  return r;
+}
+
+}  // namespace
+
+ReceivedInstance readReceivedInstance(const fs::path& file, const DatasetLimits& limits) {
+  checkDatasetBounds(file, limits);
+  ReceivedInstance r;
+  callOnStack(parserStackBytes(limits), [&] { r = parse(file); });
   return r;
 }
 

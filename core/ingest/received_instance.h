@@ -7,6 +7,8 @@
 #include <optional>
 #include <string>
 
+#include "core/ingest/dataset_bounds.h"
+
 namespace divitor::ingest {
 
 struct ReceivedInstance {
@@ -20,8 +22,11 @@ struct ReceivedInstance {
   std::uint64_t datasetOffset = 0;
 };
 
-// Throws BadInput "FILE: ..." when the file is not a parsable DICOM dataset or lacks
-// SOP Instance, Study or Series Instance UID; the UIDs are not validated here.
-ReceivedInstance readReceivedInstance(const std::filesystem::path& file);
+// The dataset's shape is checked against limits first (checkDatasetBounds), then DCMTK
+// parses it on a thread whose stack is sized for limits.maxDepth (parserStackBytes).
+// Throws BadInput "FILE: ..." when the file exceeds a limit, is not a parsable DICOM
+// dataset, or lacks SOP Instance, Study or Series Instance UID, or when one of those holds
+// a NUL (DCMTK's string would end there); the UIDs' alphabet is not validated here.
+ReceivedInstance readReceivedInstance(const std::filesystem::path& file, const DatasetLimits& limits = {});
 
 }  // namespace divitor::ingest

@@ -1,0 +1,54 @@
+#include "scp/associate_request_wait.h"
+
+#include <poll.h>
+#include <sys/socket.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <vector>
+
+namespace divitor::scp {
+
+const char* requestArrivalName(RequestArrival arrival) {
+  switch (arrival) {
+    case RequestArrival::Complete: return "complete";
+    case RequestArrival::TimedOut: return "no whole A-ASSOCIATE-RQ before the ARTIM timeout";
+    case RequestArrival::Closed: return "closed by the peer before an A-ASSOCIATE-RQ";
+    case RequestArrival::NotAssociateRq: return "not an A-ASSOCIATE-RQ";
+    case RequestArrival::TooLong: return "an A-ASSOCIATE-RQ longer than accepted";
+    case RequestArrival::Stopping: return "the server is stopping";
+  }
+  return "?";
+}
+
+RequestArrival waitForAssociateRequest(int fd, std::chrono::steady_clock::time_point deadline, std::uint32_t maxBytes,
+                                       const std::atomic<bool>& stopping) {
+  std::vector<unsigned char> buf(6);
+  std::size_t want = 6;  // the PDU header first (type, reserved, 4-byte big endian length), then all of it
+  bool header = false;
+  for (;;) {
+    const ssize_t got = ::recv(fd, buf.data(), want, MSG_PEEK | MSG_DONTWAIT);
+    if (got == 0) return RequestArrival::Closed;
+    if (got < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) return RequestArrival::Closed;
+    if (!header && got >= 6) {
+      if (buf[0] != 0x01) return RequestArrival::NotAssociateRq;
+      const std::uint64_t length = (std::uint64_t{buf[2]} << 24) | (std::uint64_t{buf[3]} << 16) |
+                                   (std::uint64_t{buf[4]} << 8) | std::uint64_t{buf[5]};
+      if (length + 6 > maxBytes) return RequestArrival::TooLong;
+      want = static_cast<std::size_t>(length) + 6;
+      buf.resize(want);
+      header = true;
+      continue;
+    }
+    if (header && got > 0 && static_cast<std::size_t>(got) == want) return RequestArrival::Complete;
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) return RequestArrival::TimedOut;
+    if (stopping.load()) return RequestArrival::Stopping;
+    // Readable wakes on new bytes; more bytes already peeked do not, so a partial PDU is re-polled every 50 ms.
+    pollfd p{fd, POLLIN, 0};
+    const int timeout = static_cast<int>(std::min<long long>(left.count(), got > 0 ? 50 : 200));
+    if (::poll(&p, 1, timeout) < 0 && errno != EINTR) return RequestArrival::Closed;
+  }
+}
+
+}  // namespace divitor::scp

@@ -1,0 +1,28 @@
+#pragma once
+// The ARTIM timer of an accepted connection (PS3.8 9.1.5): the peer has until a deadline to
+// send a whole A-ASSOCIATE-RQ PDU. Waited for by peeking at the socket on the connection's
+// own thread, so that DCMTK, which reads the request blocking, is only handed a request
+// that is already buffered and never waits on a silent or trickling peer.
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+
+namespace divitor::scp {
+
+enum class RequestArrival {
+  Complete,          // a whole A-ASSOCIATE-RQ PDU is buffered, unread
+  TimedOut,          // nothing or only part of it before the deadline
+  Closed,            // the peer closed or reset the connection first
+  NotAssociateRq,    // the first PDU is of another type
+  TooLong,           // it announces more than maxBytes
+  Stopping,          // the server is stopping
+};
+
+const char* requestArrivalName(RequestArrival arrival);
+
+// Precondition: fd is a connected stream socket. maxBytes bounds the PDU (header included);
+// stopping is looked at every 200 ms at most.
+RequestArrival waitForAssociateRequest(int fd, std::chrono::steady_clock::time_point deadline, std::uint32_t maxBytes,
+                                       const std::atomic<bool>& stopping);
+
+}  // namespace divitor::scp

@@ -1,0 +1,88 @@
+#pragma once
+// A DICOM peer on a raw socket, for what no DCMTK tool does on purpose: connect and say
+// nothing, ask for an association and keep the socket after the rejection or the release.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+namespace divitor::scp::testing {
+
+class RawPeer {
+ public:
+  explicit RawPeer(int port) {
+    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(static_cast<uint16_t>(port));
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    connected_ = ::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
+    timeval tv{10, 0};
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  }
+  ~RawPeer() { ::close(fd_); }
+  RawPeer(const RawPeer&) = delete;
+  RawPeer& operator=(const RawPeer&) = delete;
+
+  bool connected() const { return connected_; }
+  bool send(const std::string& bytes) {
+    return ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(bytes.size());
+  }
+  // The type of the next PDU (its body read and dropped); 0 when the connection closed or timed out.
+  int receivePduType() {
+    unsigned char head[6];
+    if (!readExactly(head, 6)) return 0;
+    std::uint32_t length = (std::uint32_t{head[2]} << 24) | (std::uint32_t{head[3]} << 16) | (std::uint32_t{head[4]} << 8) | head[5];
+    std::string body(length, '\0');
+    if (!readExactly(reinterpret_cast<unsigned char*>(body.data()), length)) return 0;
+    return head[0];
+  }
+  // True when the server closed the connection (reads EOF) within the timeout.
+  bool closedByServerWithin(std::chrono::seconds timeout) {
+    timeval tv{static_cast<long>(timeout.count()), 0};
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    char c;
+    const ssize_t got = ::recv(fd_, &c, 1, 0);
+    return got == 0 || (got < 0 && errno != EAGAIN && errno != EWOULDBLOCK);
+  }
+
+  // An A-ASSOCIATE-RQ proposing Verification in implicit VR little endian.
+  static std::string associateRequest(const std::string& calling, const std::string& called) {
+    const auto ae = [](std::string s) { s.resize(16, ' '); return s; };
+    const auto item = [](unsigned char type, const std::string& value) {
+      return std::string{static_cast<char>(type), '\0', static_cast<char>(value.size() >> 8),
+                         static_cast<char>(value.size() & 0xFF)} + value;
+    };
+    std::string body = std::string("\x00\x01\x00\x00", 4) + ae(called) + ae(calling) + std::string(32, '\0');
+    body += item(0x10, "1.2.840.10008.3.1.1.1");
+    body += item(0x20, std::string("\x01\x00\x00\x00", 4) + item(0x30, "1.2.840.10008.1.1") + item(0x40, "1.2.840.10008.1.2"));
+    body += item(0x50, item(0x51, std::string("\x00\x00\x40\x00", 4)) + item(0x52, "1.2.826.0.1.3680043.10.99"));
+    return pdu(0x01, body);
+  }
+  static std::string releaseRequest() { return pdu(0x05, std::string(4, '\0')); }
+
+ private:
+  static std::string pdu(unsigned char type, const std::string& body) {
+    const auto n = static_cast<std::uint32_t>(body.size());
+    return std::string{static_cast<char>(type), '\0', static_cast<char>(n >> 24), static_cast<char>((n >> 16) & 0xFF),
+                       static_cast<char>((n >> 8) & 0xFF), static_cast<char>(n & 0xFF)} + body;
+  }
+  bool readExactly(unsigned char* out, std::size_t n) {
+    std::size_t got = 0;
+    while (got < n) {
+      const ssize_t r = ::recv(fd_, out + got, n - got, 0);
+      if (r <= 0) return false;
+      got += static_cast<std::size_t>(r);
+    }
+    return true;
+  }
+
+  int fd_ = -1;
+  bool connected_ = false;
+};
+
+}  // namespace divitor::scp::testing
