@@ -29,6 +29,9 @@
        artim-timeout="10s" idle-timeout="30s" max-connections-per-host="8">
     <!-- <allow calling-aet="CT01" host="192.0.2.10"/>: an association must match one entry
          (every attribute given); with no entry any calling AE from any host is accepted. -->
+    <!-- <trusted-resender calling-aet="PACS1"/>: a sender whose series may join an exam of
+         another study (re-sends); anyone else's such series is stored, reported as an
+         exam conflict and left out of the exam and its render batch. -->
     <!-- The storage SOP classes accepted (this list is the default). -->
     <sop-classes>
       <sop-class uid="1.2.840.10008.5.1.4.1.1.2"/>      <!-- CT Image Storage -->

@@ -98,6 +98,7 @@ int run(const Arguments& args) {
   trackerOptions.stable = cfg.scp.stable;
   trackerOptions.archive = cfg.archive;
   trackerOptions.archRules = cfg.archRules;
+  trackerOptions.trustedResenders = cfg.scp.trustedResenders;
   ingest::SeriesTracker tracker(index, trackerOptions);
   scp::SeriesTrackerLoop trackerLoop(tracker, scp::trackerInterval(cfg.scp.stable));
   trackerLoop.start();

@@ -42,6 +42,7 @@ OFCondition StorageWorker::processAssociationRQ() {
   callingAe_ = getPeerAETitle().c_str();
   peer_ = getPeerIP().c_str();
   admitted_ = false;
+  commandFailed_ = false;
   stored_ = duplicates_ = failed_ = 0;
   lastSeries_.clear();
 
@@ -70,7 +71,7 @@ void StorageWorker::notifyReleaseRequest() {
 void StorageWorker::notifyAbortRequest() { spdlog::warn("{}: aborted by the peer", tag()); }
 
 void StorageWorker::notifyDIMSEError(const OFCondition& cond) {
-  if (cond == DIMSE_NODATAAVAILABLE) {
+  if (cond == DIMSE_NODATAAVAILABLE && !commandFailed_) {
     spdlog::warn("{}: no command for {} s (idle-timeout): aborting the association", tag(),
                  StorageService::current().scp().idleTimeout.count());
     return;
@@ -95,8 +96,11 @@ OFCondition StorageWorker::handleIncomingCommand(T_DIMSE_Message* message, const
     spdlog::warn("{}: stopping: stop-timeout passed, aborting the association", tag());
     return DIMSE_ILLEGALASSOCIATION;
   }
-  if (message->CommandField == DIMSE_C_STORE_RQ) return handleStore(message->msg.CStoreRQ, info.presentationContextID);
-  return DcmThreadSCP::handleIncomingCommand(message, info);
+  const OFCondition cond = message->CommandField == DIMSE_C_STORE_RQ
+                              ? handleStore(message->msg.CStoreRQ, info.presentationContextID)
+                              : DcmThreadSCP::handleIncomingCommand(message, info);
+  commandFailed_ = cond.bad();  // a timeout then is a dataset's (network-timeout), not an idle one
+  return cond;
 }
 
 OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId) {

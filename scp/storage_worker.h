@@ -45,6 +45,7 @@ class StorageWorker : public DcmThreadSCP {
   std::uint64_t id_ = 0;
   std::string callingAe_, peer_;
   bool admitted_ = false;
+  bool commandFailed_ = false;  // the association ends on a command's error, not between commands
   std::uint64_t stored_ = 0, duplicates_ = 0, failed_ = 0;
   std::string lastSeries_;
   ingest::PreparedIncoming nextIncoming_;  // for the next C-STORE, made after each response

@@ -121,7 +121,7 @@ void readScp(const Reader& r, pugi::xml_node n, ScpConfig& s) {
               {"aet", "bind", "port", "max-associations", "stable-seconds", "duplicate-policy", "network-timeout",
                "stop-timeout", "max-pdu", "max-dataset-depth", "max-dataset-elements", "max-element-length", "artim-timeout",
                "idle-timeout", "max-connections-per-host"},
-              {"allow", "sop-classes"});
+              {"allow", "trusted-resender", "sop-classes"});
   r.text(n, "aet", s.aet);
   if (!isAeTitle(s.aet)) x.failAttribute(n, "aet", "an AE title is 1..16 printable characters without backslash");
   r.address(n, "bind", s.bind, /*ipv4Only=*/true);
@@ -151,6 +151,12 @@ void readScp(const Reader& r, pugi::xml_node n, ScpConfig& s) {
     if (allow.attribute("calling-aet") && !isAeTitle(entry.callingAet))
       x.failAttribute(allow, "calling-aet", "an AE title is 1..16 printable characters without backslash");
     s.allow.push_back(entry);
+  }
+  for (pugi::xml_node trusted : n.children("trusted-resender")) {
+    x.allowOnly(trusted, {"calling-aet"});
+    const std::string aet = x.requiredText(trusted, "calling-aet");
+    if (!isAeTitle(aet)) x.failAttribute(trusted, "calling-aet", "an AE title is 1..16 printable characters without backslash");
+    s.trustedResenders.push_back(aet);
   }
   if (pugi::xml_node classes = x.optionalChild(n, "sop-classes")) {
     x.allowOnly(classes, {}, {"sop-class"});

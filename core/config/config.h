@@ -54,6 +54,8 @@ struct ScpConfig {
   std::uint64_t maxDatasetElements = 500000;     // max-dataset-elements: 100..100000000
   std::uint64_t maxElementLength = 1ull << 30;   // max-element-length bytes: 1 KiB..4294967294
   std::vector<AllowEntry> allow;
+  // <trusted-resender calling-aet="..."/>: senders whose series may join an exam of another study.
+  std::vector<std::string> trustedResenders;
   // <sop-classes><sop-class uid="..."/></sop-classes>; defaults: defaultSopClasses().
   std::vector<std::string> sopClasses;
   friend bool operator==(const ScpConfig&, const ScpConfig&) = default;

@@ -1,5 +1,6 @@
 #include "core/ingest/series_tracker.h"
 
+#include <algorithm>
 #include <ctime>
 
 #include "core/batch/render_batch.h"
@@ -73,9 +74,12 @@ SeriesCompletion SeriesTracker::complete(const archive::SeriesRecord& series, ar
   try {
     std::vector<fs::path> files;
     std::string callingAe;
+    bool trustedSenders = true;  // every instance came from a trusted re-sender
     for (const archive::InstanceRecord& row : index_.listSeriesInstances(series.seriesUid)) {
       files.push_back(options_.archive.root / row.path);
       if (callingAe.empty()) callingAe = row.callingAe;
+      const auto& trusted = options_.trustedResenders;
+      trustedSenders = trustedSenders && std::find(trusted.begin(), trusted.end(), row.callingAe) != trusted.end();
     }
     dicom::AssembleOptions assemble;
     assemble.seriesInstanceUid = series.seriesUid;
@@ -91,6 +95,13 @@ SeriesCompletion SeriesTracker::complete(const archive::SeriesRecord& series, ar
     const archive::ExamRecord exam =
         index_.upsertExamForStudy(examMatchFor(series, *study, patient.value_or(archive::PatientRecord{})), now);
     out.examCode = exam.code;
+    // Who may change an exam: a series of the exam's study, or a trusted re-sender's. A
+    // matching accession number and description are not enough (anyone can send those).
+    if (!exam.studyUid.empty() && exam.studyUid != series.studyUid && !trustedSenders) {
+      throwBadInput(series.directory, "exam-conflict: exam " + exam.code + " is study " + exam.studyUid +
+                                          ", this series is study " + series.studyUid + " from calling AE '" + callingAe +
+                                          "' (not a trusted-resender): stored, not added to the exam");
+    }
 
     dicom::GenericHeader& header = assembled.header;
     header.management.examCode = exam.code;

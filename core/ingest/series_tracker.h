@@ -23,6 +23,9 @@ struct SeriesTrackerOptions {
   std::vector<config::ArchRule> archRules = config::defaultArchRules();
   AirGapOptions airGap;
   int loadThreads = 2;
+  // Calling AEs whose series may join an exam whose study is another (re-sends); others'
+  // are exam conflicts: the series is marked failed, the exam and its batch file untouched.
+  std::vector<std::string> trustedResenders;
 };
 
 struct SeriesCompletion {

@@ -50,8 +50,11 @@ class RawPeer {
     return got == 0 || (got < 0 && errno != EAGAIN && errno != EWOULDBLOCK);
   }
 
-  // An A-ASSOCIATE-RQ proposing Verification in implicit VR little endian.
-  static std::string associateRequest(const std::string& calling, const std::string& called) {
+  // An A-ASSOCIATE-RQ proposing one abstract syntax (Verification by default) in one
+  // transfer syntax (implicit VR little endian by default), as presentation context 1.
+  static std::string associateRequest(const std::string& calling, const std::string& called,
+                                      const std::string& abstractSyntax = "1.2.840.10008.1.1",
+                                      const std::string& transferSyntax = "1.2.840.10008.1.2") {
     const auto ae = [](std::string s) { s.resize(16, ' '); return s; };
     const auto item = [](unsigned char type, const std::string& value) {
       return std::string{static_cast<char>(type), '\0', static_cast<char>(value.size() >> 8),
@@ -59,17 +62,62 @@ class RawPeer {
     };
     std::string body = std::string("\x00\x01\x00\x00", 4) + ae(called) + ae(calling) + std::string(32, '\0');
     body += item(0x10, "1.2.840.10008.3.1.1.1");
-    body += item(0x20, std::string("\x01\x00\x00\x00", 4) + item(0x30, "1.2.840.10008.1.1") + item(0x40, "1.2.840.10008.1.2"));
+    body += item(0x20, std::string("\x01\x00\x00\x00", 4) + item(0x30, abstractSyntax) + item(0x40, transferSyntax));
     body += item(0x50, item(0x51, std::string("\x00\x00\x40\x00", 4)) + item(0x52, "1.2.826.0.1.3680043.10.99"));
     return pdu(0x01, body);
   }
   static std::string releaseRequest() { return pdu(0x05, std::string(4, '\0')); }
+
+  // On an accepted association (context 1): a C-STORE-RQ and its dataset (encoded in the
+  // context's transfer syntax), sent as the peer wants, without parsing it. Returns the
+  // response's status, or -1 when none came.
+  int cStore(const std::string& sopClass, const std::string& sopInstance, const std::string& dataset) {
+    std::string command;
+    const auto element = [&](std::uint16_t e, const std::string& value) {
+      command += std::string{'\0', '\0', static_cast<char>(e & 0xFF), static_cast<char>(e >> 8)};
+      const auto n = static_cast<std::uint32_t>(value.size());
+      command += std::string{static_cast<char>(n & 0xFF), static_cast<char>((n >> 8) & 0xFF), '\0', '\0'} + value;
+    };
+    const auto us = [](std::uint16_t v) { return std::string{static_cast<char>(v & 0xFF), static_cast<char>(v >> 8)}; };
+    const auto ui = [](std::string v) { if (v.size() % 2) v += '\0'; return v; };
+    element(0x0002, ui(sopClass));
+    element(0x0100, us(0x0001));  // C-STORE-RQ
+    element(0x0110, us(1));       // message ID
+    element(0x0700, us(0));       // priority
+    element(0x0800, us(0));       // a dataset follows
+    element(0x1000, ui(sopInstance));
+    const auto n = static_cast<std::uint32_t>(command.size());
+    // (0000,0000) CommandGroupLength first: tag, length 4, the value.
+    command = std::string{'\0', '\0', '\0', '\0', 4, 0, 0, 0, static_cast<char>(n & 0xFF), static_cast<char>((n >> 8) & 0xFF),
+                          static_cast<char>((n >> 16) & 0xFF), static_cast<char>(n >> 24)} + command;
+    if (!send(pdv(0x03, command))) return -1;
+    constexpr std::size_t kFragment = 16000;
+    for (std::size_t at = 0; at < dataset.size(); at += kFragment) {
+      const bool last = at + kFragment >= dataset.size();
+      if (!send(pdv(last ? 0x02 : 0x00, dataset.substr(at, kFragment)))) return -1;
+    }
+    unsigned char head[6];
+    if (!readExactly(head, 6) || head[0] != 0x04) return -1;
+    std::uint32_t length = (std::uint32_t{head[2]} << 24) | (std::uint32_t{head[3]} << 16) | (std::uint32_t{head[4]} << 8) | head[5];
+    std::string body(length, '\0');
+    if (!readExactly(reinterpret_cast<unsigned char*>(body.data()), length)) return -1;
+    const std::size_t at = body.find(std::string("\0\0\0\x09\x02\0\0\0", 8));  // (0000,0900) Status, 2 bytes
+    if (at == std::string::npos || at + 10 > body.size()) return -1;
+    return static_cast<unsigned char>(body[at + 8]) | (static_cast<unsigned char>(body[at + 9]) << 8);
+  }
 
  private:
   static std::string pdu(unsigned char type, const std::string& body) {
     const auto n = static_cast<std::uint32_t>(body.size());
     return std::string{static_cast<char>(type), '\0', static_cast<char>(n >> 24), static_cast<char>((n >> 16) & 0xFF),
                        static_cast<char>((n >> 8) & 0xFF), static_cast<char>(n & 0xFF)} + body;
+  }
+  // One P-DATA-TF with one PDV on context 1; control: bit 0 command, bit 1 last fragment.
+  static std::string pdv(unsigned char control, const std::string& value) {
+    const auto n = static_cast<std::uint32_t>(value.size() + 2);
+    return pdu(0x04, std::string{static_cast<char>(n >> 24), static_cast<char>((n >> 16) & 0xFF),
+                                 static_cast<char>((n >> 8) & 0xFF), static_cast<char>(n & 0xFF), 1,
+                                 static_cast<char>(control)} + value);
   }
   bool readExactly(unsigned char* out, std::size_t n) {
     std::size_t got = 0;

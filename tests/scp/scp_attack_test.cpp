@@ -20,13 +20,14 @@ using ingest::testing::NestedSpec;
 using ingest::testing::SyntheticSeries;
 using Clock = std::chrono::steady_clock;
 
-// storescu parses the file it sends with DCMTK's recursive reader too: it gets a stack
-// that does not end (the attack needs a sender that survives its own file).
-RunResult storescuUnlimitedStack(const ScpUnderTest& scp, const fs::path& file) {
-  return divitor::testing::run({"sh", "-c",
-                                "ulimit -s unlimited && exec storescu -v -aet CT01 -aec DIVITOR 127.0.0.1 " +
-                                    std::to_string(scp.port()) + " '" + file.string() + "'"},
-                               std::chrono::seconds(120), {"TCP_NODELAY=1"});
+// The attack as an attacker sends it: a raw C-STORE of the dataset's bytes (storescu would
+// parse and re-encode the file first, itself recursively and slowly). Returns the status.
+int rawStore(const ScpUnderTest& scp, const NestedSpec& spec) {
+  RawPeer peer(scp.port());
+  if (!peer.send(RawPeer::associateRequest("CT01", "DIVITOR", spec.sopClassUid, spec.transferSyntax())) ||
+      peer.receivePduType() != 0x02)
+    return -1;
+  return peer.cStore(spec.sopClassUid, spec.sopInstanceUid, ingest::testing::nestedDatasetBytes(spec));
 }
 
 size_t successCount(const RunResult& r) {
@@ -59,12 +60,8 @@ TEST(ScpAttack, AnEightThousandDeepDatasetIsRefusedAndTheServerKeepsServing) {
   scp.start();
   NestedSpec attack;
   attack.depth = 8000;
-  const fs::path file = ingest::testing::writeNestedDataset(attack, scp.dir() / "deep.dcm");
-  ASSERT_GT(fs::file_size(file), 400000u);
-  const RunResult sent = storescuUnlimitedStack(scp, file);
-  const auto statuses = storeResponses(sent.out + sent.err);
-  ASSERT_EQ(statuses.size(), 1u) << sent.out << sent.err;
-  EXPECT_NE(statuses[0].find("Error: CannotUnderstand"), std::string::npos) << statuses[0];
+  ASSERT_GT(ingest::testing::nestedDatasetBytes(attack).size(), 400000u);
+  EXPECT_EQ(rawStore(scp, attack), 0xC000);  // before: the server died of a stack overflow
   EXPECT_EQ(countFiles(scp.archive() / "dicom", ".dcm"), 0u);
   const std::string log = scp.log();
   EXPECT_NE(log.find("sequences nested deeper than max-dataset-depth 64"), std::string::npos) << log;
@@ -80,13 +77,11 @@ TEST(ScpAttack, DeepNestingUnderARaisedLimitIsStoredOnTheSizedParserStack) {
   scp.start();
   NestedSpec legit;
   legit.depth = 5000;
-  const RunResult stored = storescuUnlimitedStack(scp, ingest::testing::writeNestedDataset(legit, scp.dir() / "5000.dcm"));
-  EXPECT_EQ(successCount(stored), 1u) << stored.out << stored.err;
+  EXPECT_EQ(rawStore(scp, legit), 0x0000) << scp.log();
   NestedSpec attack;
   attack.depth = 8000;
   attack.sopInstanceUid += ".8";
-  const RunResult refused = storescuUnlimitedStack(scp, ingest::testing::writeNestedDataset(attack, scp.dir() / "8000.dcm"));
-  EXPECT_EQ(successCount(refused), 0u);
+  EXPECT_EQ(rawStore(scp, attack), 0xC000);
   EXPECT_NE(scp.log().find("max-dataset-depth 6000"), std::string::npos);
   EXPECT_EQ(countFiles(scp.archive() / "dicom", ".dcm"), 1u);
   expectServing(scp, 2);
@@ -161,6 +156,57 @@ TEST(ScpAttack, OneAddressBeyondItsConnectionLimitIsRefusedAndIdleAssociationsEn
   for (auto& peer : idle) EXPECT_EQ(peer->receivePduType(), 0x07);  // A-ABORT
   EXPECT_TRUE(eventually([&] { return scp.echoscu().exitCode == 0; }, std::chrono::seconds(10)));
   EXPECT_NE(scp.log().find("(idle-timeout): aborting the association"), std::string::npos) << scp.log();
+}
+
+}  // namespace divitor::scp::testing
+
+namespace divitor::scp::testing {
+
+namespace {
+
+SyntheticSeries castSeries(const std::string& studyUid, const std::string& seriesUid, const std::string& description) {
+  SyntheticSeries s;
+  s.studyUid = studyUid;
+  s.seriesUid = seriesUid;
+  s.accession = "ACC1901";
+  s.slices = 12;
+  s.description = description;
+  s.blocks = {{1, 11}};
+  return s;
+}
+
+}  // namespace
+
+TEST(ScpAttack, ASeriesOfAnotherStudyDoesNotChangeTheExamUnlessItsSenderIsTrusted) {
+  ScpUnderTest scp({"stable-seconds=\"1\"", "<trusted-resender calling-aet=\"PACS1\"/>"});
+  scp.start();
+  const std::string study = "1.2.826.0.1.3680043.10.1901";
+  const SyntheticSeries upper = castSeries(study, study + ".1", "Maxillary cast");
+  const SyntheticSeries lower = castSeries(study, study + ".2", "Mandible cast");
+  EXPECT_EQ(successCount(scp.storescu(ingest::testing::writeSyntheticSeries(upper, scp.dir() / "u"))), 12u);
+  EXPECT_EQ(successCount(scp.storescu(ingest::testing::writeSyntheticSeries(lower, scp.dir() / "l"))), 12u);
+  const fs::path batchFile = scp.archive() / "spool" / "pending" / "ACC1901.render.xml";
+  ASSERT_TRUE(eventually([&] { return fs::exists(batchFile); }, std::chrono::seconds(15))) << scp.log();
+  const std::string before = divitor::testing::readFile(batchFile);
+
+  // Same accession number and description, another study, an untrusted sender.
+  const std::string otherStudy = "1.2.826.0.1.3680043.10.1902";
+  const SyntheticSeries foreign = castSeries(otherStudy, otherStudy + ".1", "Maxillary cast");
+  EXPECT_EQ(successCount(scp.storescu(ingest::testing::writeSyntheticSeries(foreign, scp.dir() / "f"))), 12u);
+  ASSERT_TRUE(eventually([&] { return scp.log().find("exam-conflict: exam ACC1901 is study " + study) != std::string::npos; },
+                         std::chrono::seconds(15))) << scp.log();
+  EXPECT_NE(scp.log().find("series " + foreign.seriesUid + ": failed: "), std::string::npos);
+  EXPECT_EQ(divitor::testing::readFile(batchFile), before);  // the batch file is not changed
+  EXPECT_EQ(countFiles(scp.archive() / "dicom" / otherStudy, ".dcm"), 12u);  // stored all the same
+  auto index = scp.openIndex();
+  EXPECT_EQ(index->listExamSeries("ACC1901").size(), 2u);
+
+  // A trusted re-sender's series of another study joins (and, the latest maxillary, is rendered).
+  const std::string resentStudy = "1.2.826.0.1.3680043.10.1903";
+  const SyntheticSeries resent = castSeries(resentStudy, resentStudy + ".1", "Maxillary cast");
+  EXPECT_EQ(successCount(scp.storescu(ingest::testing::writeSyntheticSeries(resent, scp.dir() / "r"), {}, "PACS1")), 12u);
+  EXPECT_TRUE(eventually([&] { return divitor::testing::readFile(batchFile).find(resent.seriesUid) != std::string::npos; },
+                         std::chrono::seconds(15))) << scp.log();
 }
 
 }  // namespace divitor::scp::testing
