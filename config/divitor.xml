@@ -69,10 +69,13 @@
        enabled: false turns it off; tls-cert + tls-key (PEM files, both or neither) turn on HTTPS,
        e.g. tls-cert="tls/cert.pem" tls-key="tls/key.pem";
        threads: I/O threads; max-body, max-headers, max-header-bytes, request-timeout: limits
-       against hostile clients; max-connections: at once; page-size: default page of a query,
+       against hostile clients; max-connections: at once (beyond: 503); max-connections-per-host:
+       from one address (beyond: 503); max-pending-headers: connections still sending their
+       request header (beyond: 503); page-size: default page of a query,
        max-page-size: the largest a client may ask for. -->
   <query enabled="true" bind="127.0.0.1" port="8080" threads="2" max-body="1MiB" max-headers="64"
-         max-header-bytes="16KiB" request-timeout="10s" max-connections="256" page-size="100"
+         max-header-bytes="16KiB" request-timeout="10s" max-connections="256"
+         max-connections-per-host="32" max-pending-headers="64" page-size="100"
          max-page-size="1000"/>
 
   <!-- The render daemon.

@@ -207,7 +207,8 @@ void readArchRules(const StrictXml& x, pugi::xml_node n, std::vector<ArchRule>& 
 void readQuery(const Reader& r, pugi::xml_node n, QueryConfig& q) {
   const StrictXml& x = r.xml();
   x.allowOnly(n, {"enabled", "bind", "port", "tls-cert", "tls-key", "threads", "max-body", "max-headers",
-                  "max-header-bytes", "request-timeout", "max-connections", "page-size", "max-page-size"});
+                  "max-header-bytes", "request-timeout", "max-connections", "max-connections-per-host",
+                  "max-pending-headers", "page-size", "max-page-size"});
   r.flag(n, "enabled", q.enabled);
   r.address(n, "bind", q.bind);
   r.integer(n, "port", q.port, 1, 65535);
@@ -220,6 +221,8 @@ void readQuery(const Reader& r, pugi::xml_node n, QueryConfig& q) {
   r.size(n, "max-header-bytes", q.maxHeaderBytes, 1024, 1u << 20);
   r.duration(n, "request-timeout", q.requestTimeout, seconds(1), seconds(600));
   r.integer(n, "max-connections", q.maxConnections, 1, 100000);
+  r.integer(n, "max-connections-per-host", q.maxConnectionsPerHost, 1, 100000);
+  r.integer(n, "max-pending-headers", q.maxPendingHeaders, 1, 100000);
   r.integer(n, "max-page-size", q.maxPageSize, 1, 100000);
   r.integer(n, "page-size", q.pageSize, 1, 100000);
   if (q.pageSize > q.maxPageSize) x.failAttribute(n, "page-size", "larger than max-page-size");

@@ -76,7 +76,9 @@ struct QueryConfig {
   int maxHeaders = 64;                    // 1..1000
   std::uint32_t maxHeaderBytes = 16384;   // max-header-bytes (all header lines together), 1 KiB..1 MiB
   std::chrono::seconds requestTimeout{10};  // request-timeout: whole request read, 1s..10m
-  int maxConnections = 256;               // 1..100000
+  int maxConnections = 256;               // 1..100000; beyond, 503 (then, 64 more on, dropped)
+  int maxConnectionsPerHost = 32;         // max-connections-per-host: 1..100000; beyond, 503
+  int maxPendingHeaders = 64;             // max-pending-headers: connections still sending a header, 1..100000
   int pageSize = 100;                     // page-size: default page size, 1..maxPageSize
   int maxPageSize = 1000;                 // max-page-size: 1..100000
   bool tls() const { return !tlsCert.empty(); }

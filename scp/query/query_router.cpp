@@ -74,11 +74,11 @@ std::optional<protocol::Caller> QueryRouter::authenticate(protocol::ExamService&
                                                           const HttpRequestView& request) {
   const auto key = protocol::bearerKey(request.authorization);
   if (!key) {
-    logDenial(request, request.authorization.empty() ? "no API key" : "malformed Authorization header");
+    if (logKeyFailures_) logDenial(request, request.authorization.empty() ? "no API key" : "malformed Authorization header");
     return std::nullopt;
   }
   auto caller = service.authenticate(*key);
-  if (!caller) logDenial(request, "unknown or revoked API key");
+  if (!caller && logKeyFailures_) logDenial(request, "unknown or revoked API key");
   return caller;
 }
 

@@ -44,9 +44,14 @@ class QueryRouter {
   // An XML error document with the status of its code (also for transport-level refusals).
   static HttpReply errorReply(protocol::ErrorCode code, const std::string& message);
 
+  // false: a missing or wrong key is not logged here (the server counts them per address
+  // and logs once per burst, BurstLog); other denials always are.
+  void setLogKeyFailures(bool on) { logKeyFailures_ = on; }
+
  private:
   IndexPool& pool_;
   protocol::ServiceOptions options_;
+  bool logKeyFailures_ = true;
 
   HttpReply postXml(const HttpRequestView& request);
   HttpReply getArtifact(const HttpRequestView& request, std::string_view exam, std::string_view name);

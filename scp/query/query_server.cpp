@@ -2,7 +2,10 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <array>
+#include <map>
+#include <mutex>
 
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/ssl.hpp>
@@ -13,6 +16,7 @@
 
 #include "core/archive/sqlite_index.h"
 #include "core/error/error.h"
+#include "scp/query/burst_log.h"
 #include "scp/query/file_range_body.h"
 
 namespace divitor::scp {
@@ -27,14 +31,46 @@ using protocol::ErrorCode;
 
 using PlainStream = beast::tcp_stream;
 
+constexpr const char* kTls12Ciphers =
+    "ECDHE-ECDSA-AES128-GCM-SHA256:ECDHE-RSA-AES128-GCM-SHA256:ECDHE-ECDSA-AES256-GCM-SHA384:"
+    "ECDHE-RSA-AES256-GCM-SHA384:ECDHE-ECDSA-CHACHA20-POLY1305:ECDHE-RSA-CHACHA20-POLY1305";
+
 std::string_view view(beast::string_view s) { return {s.data(), s.size()}; }
 using TlsStream = beast::ssl_stream<beast::tcp_stream>;
 
+// Connections beyond max-connections answered 503 (then closed); beyond these, dropped.
+constexpr int kBusyHeadroom = 64;
+// A wrong key's answer is held back longer for each failure of its address's burst.
+constexpr std::chrono::milliseconds kFirstKeyDelay{100}, kLongestKeyDelay{2000};
+
+std::chrono::milliseconds keyFailureDelay(int failuresInBurst) {
+  if (failuresInBurst <= 1) return std::chrono::milliseconds(0);  // a typo costs nothing
+  const int doublings = std::min(failuresInBurst - 2, 5);
+  return std::min(kLongestKeyDelay, kFirstKeyDelay * (1 << doublings));
+}
+
+// A transport-level answer without the XML protocol (503 busy, 501 unknown coding).
+HttpReply plainReply(int status, const std::string& message) {
+  HttpReply reply;
+  reply.status = status;
+  reply.contentType = "text/plain; charset=utf-8";
+  reply.body = message + "\n";
+  if (status == 503) reply.headers.emplace_back("Retry-After", "5");
+  return reply;
+}
+
 // What every connection shares.
 struct Endpoint {
+  Endpoint(config::QueryConfig c, QueryRouter r) : config(std::move(c)), router(std::move(r)) {}
   config::QueryConfig config;
   QueryRouter router;
-  std::atomic<int> connections{0};
+  std::atomic<int> connections{0};     // every session, busy ones included
+  std::atomic<int> busy{0};            // sessions only answering 503
+  std::atomic<int> pendingHeaders{0};  // sessions waiting for (the rest of) a request header
+  std::mutex hostsMutex;
+  std::map<std::string, int> perHost;  // sessions per peer address
+  BurstLog keyFailures{"requests with a missing or wrong API key (answered 401, slowed)"};
+  BurstLog busyAnswers{"connections answered 503 (busy)"};
 };
 
 template <class Stream>
@@ -42,30 +78,50 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
  public:
   static constexpr bool kTls = std::is_same_v<Stream, TlsStream>;
 
+  // Precondition: the caller counted the session in endpoint.perHost[address].
+  // busyReason non-empty: the session only answers 503 with it.
   template <class... StreamArgs>
-  Session(Endpoint& endpoint, std::string remote, StreamArgs&&... args)
-      : stream_(std::forward<StreamArgs>(args)...), endpoint_(endpoint), remote_(std::move(remote)) {
+  Session(Endpoint& endpoint, std::string remote, std::string address, std::string busyReason, StreamArgs&&... args)
+      : stream_(std::forward<StreamArgs>(args)...),
+        endpoint_(endpoint),
+        remote_(std::move(remote)),
+        address_(std::move(address)),
+        busyReason_(std::move(busyReason)),
+        timer_(stream_.get_executor()) {
     ++endpoint_.connections;
+    if (!busyReason_.empty()) ++endpoint_.busy;
   }
-  ~Session() { --endpoint_.connections; }
+  ~Session() {
+    setPending(false);
+    if (!busyReason_.empty()) --endpoint_.busy;
+    --endpoint_.connections;
+    std::lock_guard lock(endpoint_.hostsMutex);
+    if (--endpoint_.perHost[address_] <= 0) endpoint_.perHost.erase(address_);
+  }
 
   void run() {
     if constexpr (kTls) {
       lowest().expires_after(endpoint_.config.requestTimeout);
+      setPending(true);  // a handshake not finished holds a slot as a header does
       stream_.async_handshake(net::ssl::stream_base::server,
                               [self = this->shared_from_this()](beast::error_code ec) {
+                                self->setPending(false);
                                 if (ec) return self->logCut("TLS handshake", ec);
-                                self->readRequest();
+                                self->start();
                               });
     } else {
-      readRequest();
+      start();
     }
   }
 
  private:
   Stream stream_;
   Endpoint& endpoint_;
-  std::string remote_;
+  std::string remote_, address_, busyReason_;
+  net::steady_timer timer_;  // holds back the answer to a wrong key
+  HttpReply heldReply_;
+  unsigned heldVersion_ = 11;
+  bool pending_ = false;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::optional<http::response<http::empty_body>> continue_;
@@ -77,6 +133,20 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   std::array<char, 4096> drain_{};
 
   beast::tcp_stream& lowest() { return beast::get_lowest_layer(stream_); }
+
+  void setPending(bool on) {
+    if (on == pending_) return;
+    pending_ = on;
+    if (on) ++endpoint_.pendingHeaders;
+    else --endpoint_.pendingHeaders;
+  }
+
+  void start() {
+    if (busyReason_.empty()) return readRequest();
+    endpoint_.busyAnswers.record(address_, BurstLog::Clock::now());
+    closeAfterReply_ = true;
+    send(plainReply(503, busyReason_), 11);
+  }
 
   void logCut(const char* stage, beast::error_code ec) {
     if (ec == beast::error::timeout)
@@ -93,6 +163,7 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     buffer_.max_size(static_cast<std::size_t>(endpoint_.config.maxHeaderBytes) + endpoint_.config.maxBody + 4096);
     // One deadline for the whole request: a slow client cannot hold the connection.
     lowest().expires_after(endpoint_.config.requestTimeout);
+    setPending(true);
     http::async_read_header(stream_, buffer_, *parser_,
                             [self = this->shared_from_this()](beast::error_code ec, std::size_t) {
                               self->onHeader(ec);
@@ -100,6 +171,7 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   }
 
   void onHeader(beast::error_code ec) {
+    setPending(false);
     if (ec == http::error::header_limit || ec == http::error::buffer_overflow)
       return refuse(ErrorCode::HeadersTooLarge, "header lines larger than " +
                                                    std::to_string(endpoint_.config.maxHeaderBytes) + " bytes");
@@ -115,6 +187,19 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
                     "more than " + std::to_string(endpoint_.config.maxHeaders) + " header lines");
     if (const auto length = parser_->content_length(); length && *length > endpoint_.config.maxBody)
       return refuseTooLarge();
+    // Only chunked is a transfer coding here; anything else (xchunked, gzip, a list) would
+    // leave the body's end to guesswork between us and a proxy: refused, as is chunked
+    // together with a Content-Length (request smuggling).
+    if (request.count(http::field::transfer_encoding) > 0) {
+      const std::string_view coding = view(request[http::field::transfer_encoding]);
+      if (request.count(http::field::transfer_encoding) > 1 || !beast::iequals(request[http::field::transfer_encoding], "chunked")) {
+        spdlog::warn("query: refused request from {}: Transfer-Encoding '{}' is not supported", remote_, coding);
+        closeAfterReply_ = true;
+        return send(plainReply(501, "Transfer-Encoding '" + std::string(coding) + "' is not supported"), request.version());
+      }
+      if (request.count(http::field::content_length) > 0)
+        return refuse(ErrorCode::BadRequest, "both Transfer-Encoding and Content-Length");
+    }
     if (beast::iequals(request[http::field::expect], "100-continue")) {
       continue_.emplace(http::status::continue_, request.version());
       return http::async_write(stream_, *continue_,
@@ -155,7 +240,21 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     r.remote = remote_;
     r.body = request.body();
     closeAfterReply_ = !request.keep_alive();
-    send(endpoint_.router.route(r), request.version());
+    HttpReply reply = endpoint_.router.route(r);
+    if (reply.status == 401) {
+      const int failures = endpoint_.keyFailures.record(address_, BurstLog::Clock::now());
+      const auto delay = keyFailureDelay(failures);
+      if (delay.count() > 0) {
+        heldReply_ = std::move(reply);
+        heldVersion_ = request.version();
+        timer_.expires_after(delay);
+        return timer_.async_wait([self = this->shared_from_this()](beast::error_code ec) {
+          if (ec) return;
+          self->send(self->heldReply_, self->heldVersion_);
+        });
+      }
+    }
+    send(reply, request.version());
   }
 
   template <class Message>
@@ -246,13 +345,16 @@ struct QueryServer::Impl {
   // Declared after what its handlers use, so that it is destroyed (with them) first.
   net::io_context io;
   tcp::acceptor acceptor{io};
+  net::steady_timer flushTimer{io};
   std::vector<std::thread> threads;
   bool running = false;
 
   Impl(const config::QueryConfig& query, const std::filesystem::path& examsDir, IndexPool::Factory factory)
       : pool(std::make_unique<IndexPool>(std::move(factory))),
         endpoint{query, QueryRouter(*pool, protocol::ServiceOptions{examsDir, query.pageSize, query.maxPageSize})},
-        io(query.threads) {}
+        io(query.threads) {
+    endpoint.router.setLogKeyFailures(false);
+  }
 
   void accept() {
     acceptor.async_accept(net::make_strand(io), [this](beast::error_code ec, tcp::socket socket) {
@@ -268,18 +370,49 @@ struct QueryServer::Impl {
 
   void onConnection(tcp::socket socket) {
     beast::error_code ec;
-    const std::string remote = describe(socket.remote_endpoint(ec));
-    if (endpoint.connections.load() >= endpoint.config.maxConnections) {
-      spdlog::warn("query: refused connection from {}: {} connections already open", remote,
-                   endpoint.config.maxConnections);
-      socket.close(ec);
+    const tcp::endpoint peer = socket.remote_endpoint(ec);
+    const std::string remote = describe(peer), address = peer.address().to_string();
+    const config::QueryConfig& c = endpoint.config;
+    if (endpoint.connections.load() >= c.maxConnections + kBusyHeadroom) {
+      endpoint.busyAnswers.record(address, BurstLog::Clock::now());
+      socket.close(ec);  // beyond even the busy answers: dropped (counted with them)
       return;
     }
+    std::string busy;
+    int fromHost = 0;
+    {
+      std::lock_guard lock(endpoint.hostsMutex);
+      fromHost = endpoint.perHost[address]++;
+    }
+    if (fromHost >= c.maxConnectionsPerHost)
+      busy = "too many connections from " + address + " (max-connections-per-host " +
+             std::to_string(c.maxConnectionsPerHost) + ")";
+    else if (endpoint.connections.load() - endpoint.busy.load() >= c.maxConnections)
+      busy = "too many connections (max-connections " + std::to_string(c.maxConnections) + ")";
+    else if (endpoint.pendingHeaders.load() >= c.maxPendingHeaders)
+      busy = "too many connections still sending their request (max-pending-headers " +
+             std::to_string(c.maxPendingHeaders) + ")";
     socket.set_option(tcp::no_delay(true), ec);
     if (tls)
-      std::make_shared<Session<TlsStream>>(endpoint, remote, std::move(socket), *tls)->run();
+      std::make_shared<Session<TlsStream>>(endpoint, remote, address, busy, std::move(socket), *tls)->run();
     else
-      std::make_shared<Session<PlainStream>>(endpoint, remote, std::move(socket))->run();
+      std::make_shared<Session<PlainStream>>(endpoint, remote, address, busy, std::move(socket))->run();
+  }
+
+  // Once a second: the bursts that ended, one line each.
+  void flushBursts() {
+    flushTimer.expires_after(std::chrono::seconds(1));
+    flushTimer.async_wait([this](beast::error_code ec) {
+      if (ec) return;
+      logBursts(false);
+      flushBursts();
+    });
+  }
+  void logBursts(bool all) {
+    const auto now = BurstLog::Clock::now();
+    for (BurstLog* log : {&endpoint.keyFailures, &endpoint.busyAnswers}) {
+      for (const std::string& line : all ? log->takeAll() : log->takeFinished(now)) spdlog::warn("query: {}", line);
+    }
   }
 };
 
@@ -303,6 +436,13 @@ void QueryServer::start() {
       s.tls.emplace(net::ssl::context::tls_server);
       s.tls->set_options(net::ssl::context::default_workarounds | net::ssl::context::no_sslv2 |
                          net::ssl::context::no_sslv3 | net::ssl::context::no_tlsv1 | net::ssl::context::no_tlsv1_1);
+      // TLS 1.3 (preferred: OpenSSL picks the highest both speak; all its suites are AEAD
+      // with forward secrecy), or TLS 1.2 with ECDHE and an AEAD cipher only: no static-RSA
+      // key exchange (AES128-SHA, AES128-SHA256) and no CBC (ECDHE-RSA-AES128-SHA).
+      SSL_CTX* ctx = s.tls->native_handle();
+      SSL_CTX_set_min_proto_version(ctx, TLS1_2_VERSION);
+      SSL_CTX_set_options(ctx, SSL_OP_CIPHER_SERVER_PREFERENCE | SSL_OP_NO_RENEGOTIATION);
+      if (SSL_CTX_set_cipher_list(ctx, kTls12Ciphers) != 1) throwIo(where, "OpenSSL refuses the TLS 1.2 cipher list");
       s.tls->use_certificate_chain_file(cfg.tlsCert.string());
       s.tls->use_private_key_file(cfg.tlsKey.string(), net::ssl::context::pem);
     } catch (const boost::system::system_error& e) {
@@ -320,6 +460,7 @@ void QueryServer::start() {
   if (!ec) s.acceptor.listen(net::socket_base::max_listen_connections, ec);
   if (ec) throwIo(where, "cannot listen: " + ec.message());
   s.accept();
+  s.flushBursts();
   s.running = true;
   for (int i = 0; i < cfg.threads; ++i) s.threads.emplace_back([&s] { s.io.run(); });
 }
@@ -335,6 +476,7 @@ void QueryServer::stop() {
   s.io.stop();
   for (std::thread& t : s.threads) t.join();
   s.threads.clear();
+  s.logBursts(true);
 }
 
 int QueryServer::port() const {

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <iostream>
 #include <memory>
+#include <thread>
 #include <vector>
 
 #include "tests/ingest/nested_dataset.h"
@@ -46,11 +48,14 @@ void expectServing(ScpUnderTest& scp, int study) {
   EXPECT_TRUE(scp.running());
 }
 
-double echoSeconds(const ScpUnderTest& scp, int* exitCode = nullptr) {
+// The time a C-ECHO takes, printed for the record (the figures of the report).
+double echoSeconds(const ScpUnderTest& scp, const char* after, int* exitCode = nullptr) {
   const auto start = Clock::now();
   const RunResult r = scp.echoscu();
   if (exitCode) *exitCode = r.exitCode;
-  return std::chrono::duration<double>(Clock::now() - start).count();
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  std::cout << "C-ECHO after " << after << ": " << seconds << " s, exit " << r.exitCode << "\n";
+  return seconds;
 }
 
 }  // namespace
@@ -107,15 +112,19 @@ TEST(ScpAttack, APeerHoldingItsSocketAfterRefusalOrReleaseDoesNotDelayTheNextEch
   RawPeer refused(scp.port());
   ASSERT_TRUE(refused.send(RawPeer::associateRequest("CT01", "NOTUS")));
   ASSERT_EQ(refused.receivePduType(), 0x03);  // A-ASSOCIATE-RJ; the socket is kept open
-  EXPECT_LT(echoSeconds(scp), 5.0);            // the bug: up to 180 s (DCMTK's drop waits for the peer)
+  // Time for the server to finish with the refused association: the old listener then tore
+  // it down itself, in DCMTK's drop that waits up to 180 s for the peer to close.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  EXPECT_LT(echoSeconds(scp, "a refusal whose peer holds its socket"), 5.0);  // the bug: up to 180 s (DCMTK's drop waits for the peer)
 
   RawPeer released(scp.port());
   ASSERT_TRUE(released.send(RawPeer::associateRequest("CT01", "DIVITOR")));
   ASSERT_EQ(released.receivePduType(), 0x02);  // A-ASSOCIATE-AC
   ASSERT_TRUE(released.send(RawPeer::releaseRequest()));
   ASSERT_EQ(released.receivePduType(), 0x06);  // A-RELEASE-RP; the socket is kept open
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   int code = -1;
-  EXPECT_LT(echoSeconds(scp, &code), 5.0);
+  EXPECT_LT(echoSeconds(scp, "a release whose peer holds its socket", &code), 5.0);
   EXPECT_EQ(code, 0);
   // Both are closed by the server after its short teardown grace, not 180 s later.
   EXPECT_TRUE(refused.closedByServerWithin(std::chrono::seconds(10)));
@@ -131,7 +140,7 @@ TEST(ScpAttack, SilentConnectionsDoNotDelayAnEchoAndEndAtTheArtimTimeout) {
     ASSERT_TRUE(idle.back()->connected());
   }
   int code = -1;
-  EXPECT_LT(echoSeconds(scp, &code), 5.0);  // the bug: 3 x network-timeout (90 s by default), queued
+  EXPECT_LT(echoSeconds(scp, "three silent connections", &code), 5.0);  // the bug: 3 x network-timeout (90 s by default), queued
   EXPECT_EQ(code, 0);
   for (auto& peer : idle) EXPECT_TRUE(peer->closedByServerWithin(std::chrono::seconds(10)));
   EXPECT_NE(scp.log().find("closed before any association: no whole A-ASSOCIATE-RQ before the ARTIM timeout"),
