@@ -2,6 +2,7 @@
 
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/dcmdata/dctag.h>
+#include <dcmtk/dcmdata/dcxfer.h>
 #include <sys/stat.h>
 #include <zlib.h>
 
@@ -41,6 +42,7 @@ class MemorySource final : public Source {
   explicit MemorySource(std::span<const std::uint8_t> bytes) : bytes_(bytes) {}
   bool read(std::uint8_t* out, std::size_t n) override {
     if (n > bytes_.size() - pos_) return false;
+    if (n == 0) return true;  // bytes_.data() may be null
     std::memcpy(out, bytes_.data() + pos_, n);
     pos_ += n;
     return true;
@@ -277,6 +279,8 @@ class Scanner {
       return;
     }
     if ((tag >> 16) == 0xFFFE) fail(pos, tag, "an item or sequence delimiter among elements");
+    // DCMTK reads group 0002 at the top as more meta header, in another encoding than ours.
+    if ((tag >> 16) == 0x0002 && frames_.size() == 1) fail(pos, tag, "a meta header element in the dataset");
     count(pos, tag);
     char vr[2] = {0, 0};
     std::uint32_t length = 0;
@@ -358,11 +362,6 @@ class Scanner {
   DatasetShape shape_;
 };
 
-Encoding encodingOf(const std::string& transferSyntax) {
-  if (transferSyntax == "1.2.840.10008.1.2") return {false, true};
-  if (transferSyntax == "1.2.840.10008.1.2.2") return {true, false};
-  return {true, true};  // explicit little endian, and every compressed syntax
-}
 
 std::string trimmed(std::string s) {
   while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();
@@ -370,6 +369,9 @@ std::string trimmed(std::string s) {
 }
 
 // The meta group (explicit VR little endian, its length first): returns the transfer syntax.
+// Read strictly, so that DCMTK, which reads it leniently (on past a wrong group length,
+// over unknown VRs, auto-detecting an unknown transfer syntax), finds the dataset where we
+// do and in the encoding we scan: any doubt is a refusal.
 std::string readMeta(Source& src, const std::string& where) {
   std::uint8_t head[12];
   if (!src.read(head, 12) || head[0] != 2 || head[1] != 0 || head[2] != 0 || head[3] != 0 || head[4] != 'U' ||
@@ -381,10 +383,12 @@ std::string readMeta(Source& src, const std::string& where) {
   std::vector<std::uint8_t> meta(groupLength);
   if (!src.read(meta.data(), meta.size())) throwBadInput(where, "truncated meta header");
   std::size_t at = 0;
+  std::string transferSyntax;
   while (at + 8 <= meta.size()) {
     const std::uint32_t tag = (std::uint32_t{meta[at]} | std::uint32_t{meta[at + 1]} << 8) << 16 |
                               (std::uint32_t{meta[at + 2]} | std::uint32_t{meta[at + 3]} << 8);
     const char vr[2] = {static_cast<char>(meta[at + 4]), static_cast<char>(meta[at + 5])};
+    if ((tag >> 16) != 0x0002 || !isKnownVr(vr)) throwBadInput(where, "meta header element " + hexTag(tag) + ": not a meta element or an unknown VR");
     std::size_t length = 0, header = 8;
     if (isLongVr(vr)) {
       if (at + 12 > meta.size()) break;
@@ -395,10 +399,14 @@ std::string readMeta(Source& src, const std::string& where) {
       length = std::size_t{meta[at + 6]} | std::size_t{meta[at + 7]} << 8;
     }
     if (length > meta.size() - at - header) throwBadInput(where, "meta header element " + hexTag(tag) + " runs past the group");
-    if (tag == 0x00020010u) return trimmed(std::string(reinterpret_cast<const char*>(meta.data() + at + header), length));
+    if (tag == 0x00020010u) transferSyntax = trimmed(std::string(reinterpret_cast<const char*>(meta.data() + at + header), length));
     at += header + length;
   }
-  throwBadInput(where, "(0002,0010) TransferSyntaxUID: missing in the meta header");
+  if (at != meta.size()) throwBadInput(where, "meta header elements do not end at its group length");
+  if (transferSyntax.empty()) throwBadInput(where, "(0002,0010) TransferSyntaxUID: missing in the meta header");
+  if (DcmXfer(transferSyntax.c_str()).getXfer() == EXS_Unknown)
+    throwBadInput(where, "(0002,0010) TransferSyntaxUID: '" + transferSyntax + "' is not a transfer syntax DCMTK knows");
+  return transferSyntax;
 }
 
 DatasetShape scanSource(Source& src, std::span<const std::uint8_t> head, const DatasetLimits& limits,
@@ -414,13 +422,14 @@ DatasetShape scanSource(Source& src, std::span<const std::uint8_t> head, const D
     return Scanner(src, limits, where, 0).scan(enc);
   }
   if (!src.skip(132)) throwBadInput(where, "truncated preamble");
-  const std::string transferSyntax = readMeta(src, where);
+  const DcmXfer xfer(readMeta(src, where).c_str());
   const std::uint64_t base = src.offset();
-  if (transferSyntax == "1.2.840.10008.1.2.1.99") {
+  const Encoding enc{xfer.isExplicitVR() != OFFalse, xfer.getByteOrder() != EBO_BigEndian};
+  if (xfer.getStreamCompression() != ESC_none) {
     InflateSource inflated(src);
-    return Scanner(inflated, limits, where + " (deflated)", 0).scan({true, true});
+    return Scanner(inflated, limits, where + " (deflated)", 0).scan(enc);
   }
-  return Scanner(src, limits, where, base).scan(encodingOf(transferSyntax));
+  return Scanner(src, limits, where, base).scan(enc);
 }
 
 }  // namespace

@@ -25,3 +25,15 @@ add_executable(xml_formats_fuzz xml_formats_fuzz.cpp)
 target_compile_options(xml_formats_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_options(xml_formats_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(xml_formats_fuzz PRIVATE divitor_config divitor_batch divitor_protocol divitor_dicom)
+
+# The received-dataset gate of the SCP (core/ingest/dataset_bounds.h) and DCMTK's parse of
+# what it lets through, compiled in directly (not the whole ingest library). Seeds: nested
+# private sequences in every encoding (tests/ingest/nested_dataset.h) and the CT files above.
+#   mkdir -p /tmp/bounds-corpus && cp tests/fuzz/bounds-corpus/* tests/fuzz/corpus/* /tmp/bounds-corpus/
+#   build/fuzz/tests/fuzz/dataset_bounds_fuzz -max_total_time=600 -max_len=65536 /tmp/bounds-corpus
+add_executable(dataset_bounds_fuzz dataset_bounds_fuzz.cpp ${PROJECT_SOURCE_DIR}/core/ingest/dataset_bounds.cpp
+               ${PROJECT_SOURCE_DIR}/core/ingest/deep_stack_call.cpp)
+target_include_directories(dataset_bounds_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(dataset_bounds_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(dataset_bounds_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(dataset_bounds_fuzz PRIVATE divitor_error DCMTK::debian ZLIB::ZLIB Threads::Threads)
