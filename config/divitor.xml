@@ -22,7 +22,10 @@
        (beyond: the C-STORE is refused with C000);
        artim-timeout: a connection's time to send its A-ASSOCIATE-RQ; idle-timeout: an
        association's wait for its next command (then aborted); max-connections-per-host:
-       connections from one address at once (beyond: a transient rejection). -->
+       connections from one address at once (beyond: a transient rejection);
+       tls-port + tls-cert + tls-key (PEM): DICOM TLS on its own port as well, e.g.
+       tls-port="2762" tls-cert="tls/cert.pem" tls-key="tls/key.pem"; tls-ca: also require a
+       client certificate signed by this CA. -->
   <scp aet="DIVITOR" bind="127.0.0.1" port="11112" max-associations="16" stable-seconds="30"
        duplicate-policy="reject" network-timeout="30s" stop-timeout="10s" max-pdu="116794"
        max-dataset-depth="64" max-dataset-elements="500000" max-element-length="1GiB"

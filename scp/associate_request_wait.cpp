@@ -21,6 +21,21 @@ const char* requestArrivalName(RequestArrival arrival) {
   return "?";
 }
 
+RequestArrival waitForFirstBytes(int fd, std::chrono::steady_clock::time_point deadline, const std::atomic<bool>& stopping) {
+  for (;;) {
+    unsigned char byte = 0;
+    const ssize_t got = ::recv(fd, &byte, 1, MSG_PEEK | MSG_DONTWAIT);
+    if (got == 1) return RequestArrival::Complete;
+    if (got == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) return RequestArrival::Closed;
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) return RequestArrival::TimedOut;
+    if (stopping.load()) return RequestArrival::Stopping;
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, static_cast<int>(std::min<long long>(left.count(), 200))) < 0 && errno != EINTR)
+      return RequestArrival::Closed;
+  }
+}
+
 RequestArrival waitForAssociateRequest(int fd, std::chrono::steady_clock::time_point deadline, std::uint32_t maxBytes,
                                        const std::atomic<bool>& stopping) {
   std::vector<unsigned char> buf(6);

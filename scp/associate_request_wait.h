@@ -20,6 +20,10 @@ enum class RequestArrival {
 
 const char* requestArrivalName(RequestArrival arrival);
 
+// On the TLS port: the peer's first bytes (its ClientHello starting) before the deadline;
+// Complete when there are some. TLS bytes cannot be peeked at for a whole request.
+RequestArrival waitForFirstBytes(int fd, std::chrono::steady_clock::time_point deadline, const std::atomic<bool>& stopping);
+
 // Precondition: fd is a connected stream socket. maxBytes bounds the PDU (header included);
 // stopping is looked at every 200 ms at most.
 RequestArrival waitForAssociateRequest(int fd, std::chrono::steady_clock::time_point deadline, std::uint32_t maxBytes,

@@ -28,6 +28,7 @@ constexpr const char* kProfile = "DIVITOR";
 constexpr int kConnectionHeadroom = 32;
 // An A-ASSOCIATE-RQ is a few hundred bytes per presentation context: 64 KiB is ~200 of them.
 constexpr std::uint32_t kMaxAssociateRequest = 1 << 16;
+constexpr time_t kTlsHandshakeReadLimit = 2;  // seconds per read of a TLS handshake / request
 }  // namespace
 
 std::vector<std::string> acceptedTransferSyntaxes() {
@@ -73,6 +74,32 @@ StorageServer::StorageServer(StorageService& service) : service_(service) {
 StorageServer::~StorageServer() {
   if (listener_.joinable()) stop(std::chrono::milliseconds(0), std::chrono::milliseconds(0));
   if (network_) ASC_dropNetwork(&network_);
+  if (tlsNetwork_) ASC_dropNetwork(&tlsNetwork_);
+}
+
+void StorageServer::startTls() {
+  const config::ScpConfig& scp = service_.scp();
+  const std::string where = "scp " + scp.bind + ":" + std::to_string(scp.tlsPort) + " (TLS)";
+  tlsLayer_ = std::make_unique<DcmTLSTransportLayer>(NET_ACCEPTOR, nullptr, OFTrue);
+  // BCP 195 non-downgrading: TLS 1.2 or newer, ECDHE with AEAD ciphers only.
+  OFCondition cond = tlsLayer_->setTLSProfile(TSP_Profile_BCP195_ND);
+  if (cond.good()) cond = tlsLayer_->activateCipherSuites();
+  if (cond.good()) cond = tlsLayer_->setPrivateKeyFile(scp.tlsKey.c_str(), DCF_Filetype_PEM);
+  if (cond.good()) cond = tlsLayer_->setCertificateFile(scp.tlsCert.c_str(), DCF_Filetype_PEM);
+  if (cond.bad()) throwIo(where, "cannot load tls-cert " + scp.tlsCert.string() + " / tls-key " + scp.tlsKey.string() + ": " + cond.text());
+  if (!tlsLayer_->checkPrivateKeyMatchesCertificate()) throwIo(where, "tls-key does not match tls-cert");
+  if (!scp.tlsCa.empty()) {
+    cond = tlsLayer_->addTrustedCertificateFile(scp.tlsCa.c_str(), DCF_Filetype_PEM);
+    if (cond.bad()) throwIo(where, "cannot load tls-ca " + scp.tlsCa.string() + ": " + cond.text());
+    tlsLayer_->setCertificateVerification(DCV_requireCertificate);
+  } else {
+    tlsLayer_->setCertificateVerification(DCV_ignoreCertificate);
+  }
+  tlsNetwork_ = openAcceptorNetwork(scp.bind, scp.tlsPort, static_cast<int>(scp.networkTimeout.count()));
+  cond = ASC_setTransportLayer(tlsNetwork_, tlsLayer_.get(), 0);
+  if (cond.bad()) throwIo(where, std::string("DCMTK refuses the TLS layer: ") + cond.text());
+  tlsListenFd_ = static_cast<PRIVATE_NETWORKKEY*>(tlsNetwork_->network)->networkSpecific.TCP.listenSocket;
+  spdlog::info("DICOM TLS on {}:{}{}", scp.bind, scp.tlsPort, scp.tlsCa.empty() ? "" : " (client certificates required)");
 }
 
 void StorageServer::start() {
@@ -81,6 +108,7 @@ void StorageServer::start() {
   network_ = openAcceptorNetwork(service_.scp().bind, service_.scp().port,
                                  static_cast<int>(service_.scp().networkTimeout.count()));
   listenFd_ = static_cast<PRIVATE_NETWORKKEY*>(network_->network)->networkSpecific.TCP.listenSocket;
+  if (service_.scp().tlsPort != 0) startTls();
   listener_ = std::thread([this] { listen(); });
   spdlog::info("listening as AE '{}' on {}:{} (max-associations {}, max-connections-per-host {}, artim-timeout {} s, idle-timeout {} s)",
                service_.scp().aet, service_.scp().bind, service_.scp().port, service_.scp().maxAssociations,
@@ -91,11 +119,12 @@ void StorageServer::start() {
 void StorageServer::listen() {
   while (!stopping_.load()) {
     reapFinished();
-    pollfd p{listenFd_, POLLIN, 0};
-    if (::poll(&p, 1, 200) <= 0) continue;  // 200 ms: a stop is seen promptly
+    pollfd p[2] = {{listenFd_, POLLIN, 0}, {tlsListenFd_, POLLIN, 0}};
+    if (::poll(p, tlsListenFd_ >= 0 ? 2 : 1, 200) <= 0) continue;  // 200 ms: a stop is seen promptly
+    const bool tls = (p[0].revents & POLLIN) == 0;
     sockaddr_in from{};
     socklen_t fromLength = sizeof from;
-    const int fd = ::accept4(listenFd_, reinterpret_cast<sockaddr*>(&from), &fromLength, SOCK_CLOEXEC);
+    const int fd = ::accept4(tls ? tlsListenFd_ : listenFd_, reinterpret_cast<sockaddr*>(&from), &fromLength, SOCK_CLOEXEC);
     if (fd < 0) continue;
     char text[INET_ADDRSTRLEN] = "?";
     ::inet_ntop(AF_INET, &from.sin_addr, text, sizeof text);
@@ -115,9 +144,9 @@ void StorageServer::listen() {
     }
     Connection& connection = connections_.emplace_back();
     running_.fetch_add(1);
-    connection.thread = std::thread([this, &connection, fd, peer, overHostLimit] {
+    connection.thread = std::thread([this, &connection, fd, peer, overHostLimit, tls] {
       try {
-        serve(fd, peer, overHostLimit);
+        serve(fd, peer, overHostLimit, tls);
       } catch (const std::exception& e) {
         spdlog::error("connection from {}: {}", peer, e.what());
       }
@@ -131,15 +160,17 @@ void StorageServer::listen() {
   }
 }
 
-void StorageServer::serve(int fd, const std::string& peer, bool overHostLimit) {
+void StorageServer::serve(int fd, const std::string& peer, bool overHostLimit, bool tls) {
   const auto deadline = std::chrono::steady_clock::now() + service_.scp().artimTimeout;
-  const RequestArrival arrival = waitForAssociateRequest(fd, deadline, kMaxAssociateRequest, stopping_);
+  const RequestArrival arrival = tls ? waitForFirstBytes(fd, deadline, stopping_)
+                                     : waitForAssociateRequest(fd, deadline, kMaxAssociateRequest, stopping_);
   if (arrival != RequestArrival::Complete) {
-    spdlog::warn("connection from {} closed before any association: {}", peer, requestArrivalName(arrival));
+    spdlog::warn("{}connection from {} closed before any association: {}", tls ? "TLS " : "", peer,
+                 requestArrivalName(arrival));
     ::close(fd);
     return;
   }
-  T_ASC_Association* assoc = receiveRequest(fd, peer);
+  T_ASC_Association* assoc = receiveRequest(fd, peer, tls);
   if (assoc == nullptr) return;
   if (overHostLimit) {
     reject(assoc, fd, peer,
@@ -158,10 +189,25 @@ void StorageServer::serve(int fd, const std::string& peer, bool overHostLimit) {
   worker.reset();  // here, not on the listener: a drop that waits waits on this thread
 }
 
-T_ASC_Association* StorageServer::receiveRequest(int fd, const std::string& peer) {
+T_ASC_Association* StorageServer::receiveRequest(int fd, const std::string& peer, bool tls) {
   T_ASC_Association* assoc = nullptr;
   OFCondition cond = EC_Normal;
-  {
+  if (tls) {
+    // The handshake and the request are read blocking, under the lock that the plain port
+    // needs too: each read is bounded by kTlsHandshakeReadLimit (taken off again for the
+    // association itself), so a TLS peer that stalls delays other requests by that at most.
+    const timeval limit{kTlsHandshakeReadLimit, 0};
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &limit, sizeof limit);
+    {
+      std::lock_guard lock(receiveMutex_);
+      dcmExternalSocketHandle.set(fd);
+      cond = ASC_receiveAssociation(tlsNetwork_, &assoc, static_cast<long>(service_.scp().maxPdu), nullptr, nullptr,
+                                    OFTrue, DUL_NOBLOCK, 1);
+      dcmExternalSocketHandle.set(-1);
+    }
+    const timeval none{0, 0};
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &none, sizeof none);
+  } else {
     // DCMTK takes an accepted socket through this global; the request is already buffered,
     // so the lock is held for microseconds.
     std::lock_guard lock(receiveMutex_);

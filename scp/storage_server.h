@@ -6,11 +6,15 @@
 // short grace (association_teardown.h), all on that thread. Connections are counted per
 // peer address (max-connections-per-host: beyond, a transient rejection) and in total
 // (max-associations plus headroom: beyond, the connection is closed at once and logged).
+// With tls-port, a second listening socket speaks DICOM TLS (DCMTK dcmtls): there the
+// ARTIM timer covers the start of the TLS handshake, and the handshake and request are read
+// by DCMTK under a receive timeout of what is left of it (TLS bytes cannot be peeked at).
 // This replaces DcmSCPPool, whose DCMTK 3.6.7 base frees a worker that finishes fast (a
 // refused association) while OFThread::start() still writes into it (found with valgrind).
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/dcmnet/assoc.h>
 #include <dcmtk/dcmnet/scpcfg.h>
+#include <dcmtk/dcmtls/tlslayer.h>
 
 #include <atomic>
 #include <chrono>
@@ -52,9 +56,11 @@ class StorageServer {
   void listen();
   // On the connection's thread: ARTIM wait, association request, association, teardown.
   // overHostLimit: refused (transient) once its request is read.
-  void serve(int fd, const std::string& peer, bool overHostLimit);
-  // DCMTK reads an already buffered A-ASSOCIATE-RQ from fd (it owns fd afterwards).
-  T_ASC_Association* receiveRequest(int fd, const std::string& peer);
+  void serve(int fd, const std::string& peer, bool overHostLimit, bool tls);
+  // DCMTK reads the A-ASSOCIATE-RQ from fd (it owns fd afterwards): already buffered on the
+  // plain port; on the TLS port after the handshake, bounded by fd's receive timeout.
+  T_ASC_Association* receiveRequest(int fd, const std::string& peer, bool tls);
+  void startTls();
   void reject(T_ASC_Association* assoc, int fd, const std::string& peer, const std::string& why);
   void reapFinished();  // joins finished connection threads (instant: they are done)
   bool waitForConnections(std::chrono::steady_clock::time_point deadline);
@@ -64,6 +70,9 @@ class StorageServer {
   DcmSharedSCPConfig shared_;
   T_ASC_Network* network_ = nullptr;
   int listenFd_ = -1;
+  T_ASC_Network* tlsNetwork_ = nullptr;  // tls-port: its own network, with the TLS layer
+  int tlsListenFd_ = -1;
+  std::unique_ptr<DcmTLSTransportLayer> tlsLayer_;
   std::thread listener_;
   std::atomic<bool> stopping_{false};
   std::atomic<int> running_{0};       // connection threads not yet finished

@@ -120,7 +120,7 @@ void readScp(const Reader& r, pugi::xml_node n, ScpConfig& s) {
   x.allowOnly(n,
               {"aet", "bind", "port", "max-associations", "stable-seconds", "duplicate-policy", "network-timeout",
                "stop-timeout", "max-pdu", "max-dataset-depth", "max-dataset-elements", "max-element-length", "artim-timeout",
-               "idle-timeout", "max-connections-per-host"},
+               "idle-timeout", "max-connections-per-host", "tls-port", "tls-cert", "tls-key", "tls-ca"},
               {"allow", "trusted-resender", "sop-classes"});
   r.text(n, "aet", s.aet);
   if (!isAeTitle(s.aet)) x.failAttribute(n, "aet", "an AE title is 1..16 printable characters without backslash");
@@ -139,6 +139,14 @@ void readScp(const Reader& r, pugi::xml_node n, ScpConfig& s) {
   r.duration(n, "artim-timeout", s.artimTimeout, seconds(1), seconds(3600));
   r.duration(n, "idle-timeout", s.idleTimeout, seconds(1), seconds(3600));
   r.integer(n, "max-connections-per-host", s.maxConnectionsPerHost, 1, 256);
+  r.integer(n, "tls-port", s.tlsPort, 0, 65535);
+  r.path(n, "tls-cert", s.tlsCert);
+  r.path(n, "tls-key", s.tlsKey);
+  r.path(n, "tls-ca", s.tlsCa);
+  if (s.tlsCert.empty() != s.tlsKey.empty()) x.fail(n, "tls-cert and tls-key go together");
+  if ((s.tlsPort != 0) != !s.tlsCert.empty()) x.fail(n, "tls-port and tls-cert/tls-key go together");
+  if (!s.tlsCa.empty() && s.tlsPort == 0) x.failAttribute(n, "tls-ca", "needs tls-port");
+  if (s.tlsPort != 0 && s.tlsPort == s.port) x.failAttribute(n, "tls-port", "must differ from port");
   r.integer(n, "max-dataset-depth", s.maxDatasetDepth, 1, 10000);
   if (auto v = x.integer(n, "max-dataset-elements", 100, 100000000)) s.maxDatasetElements = static_cast<std::uint64_t>(*v);
   r.size(n, "max-element-length", s.maxElementLength, 1024, 0xFFFFFFFEull);

@@ -48,6 +48,10 @@ struct ScpConfig {
   std::chrono::seconds artimTimeout{10};         // artim-timeout: a connection's wait for its A-ASSOCIATE-RQ, 1s..1h
   std::chrono::seconds idleTimeout{30};          // idle-timeout: an association's wait for its next command, 1s..1h
   int maxConnectionsPerHost = 8;                 // max-connections-per-host: 1..256; beyond, a transient rejection
+  // DICOM TLS (DCMTK dcmtls) on its own port: tls-port (0: off) with tls-cert + tls-key
+  // (PEM, relative to the config folder); tls-ca set: a client certificate signed by it is required.
+  int tlsPort = 0;
+  std::filesystem::path tlsCert, tlsKey, tlsCa;
   std::uint32_t maxPdu = 116794;                 // max-pdu: 4096..131072 (DCMTK's range)
   // A received dataset's bounds, checked before it is parsed (ingest::DatasetLimits).
   int maxDatasetDepth = 64;                      // max-dataset-depth: sequence nesting, 1..10000

@@ -375,7 +375,7 @@ std::string trimmed(std::string s) {
 std::string readMeta(Source& src, const std::string& where) {
   std::uint8_t head[12];
   if (!src.read(head, 12) || head[0] != 2 || head[1] != 0 || head[2] != 0 || head[3] != 0 || head[4] != 'U' ||
-      head[5] != 'L')
+      head[5] != 'L' || head[6] != 4 || head[7] != 0)
     throwBadInput(where, "(0002,0000) FileMetaInformationGroupLength: missing in the meta header");
   const std::uint32_t groupLength = std::uint32_t{head[8]} | std::uint32_t{head[9]} << 8 | std::uint32_t{head[10]} << 16 |
                                     std::uint32_t{head[11]} << 24;

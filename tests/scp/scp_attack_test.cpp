@@ -219,3 +219,67 @@ TEST(ScpAttack, ASeriesOfAnotherStudyDoesNotChangeTheExamUnlessItsSenderIsTruste
 }
 
 }  // namespace divitor::scp::testing
+
+namespace divitor::scp::testing {
+
+namespace {
+
+// A self-signed certificate and key (PEM) made with openssl for the test.
+void makeCertificate(const fs::path& dir, const std::string& name) {
+  const RunResult made = divitor::testing::run({"openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-days", "1",
+                                                "-subj", "/CN=" + name, "-keyout", (dir / (name + "-key.pem")).string(),
+                                                "-out", (dir / (name + "-cert.pem")).string()});
+  ASSERT_EQ(made.exitCode, 0) << made.err;
+}
+
+// echoscu over TLS with `client`'s certificate, trusting the server's.
+RunResult tlsEchoscu(int port, const fs::path& dir, const std::string& client) {
+  return divitor::testing::run({"echoscu", "-v", "-aet", "CT01", "-aec", "DIVITOR", "+tls",
+                                (dir / (client + "-key.pem")).string(), (dir / (client + "-cert.pem")).string(), "+cf",
+                                (dir / "server-cert.pem").string(), "127.0.0.1", std::to_string(port)},
+                               std::chrono::seconds(30), {"TCP_NODELAY=1"});
+}
+
+}  // namespace
+
+TEST(ScpTls, EchoAndStoreOverDicomTlsOnItsOwnPortWithAnOptionalClientCertificateCheck) {
+  divitor::testing::TempDir certs("divitor-dicom-tls");
+  for (const char* name : {"server", "scanner", "stranger"}) makeCertificate(certs.path(), name);
+  const int tlsPort = divitor::testing::freeLoopbackPort();
+  const std::string tls = "tls-port=\"" + std::to_string(tlsPort) + "\" tls-cert=\"" +
+                          (certs.path() / "server-cert.pem").string() + "\" tls-key=\"" +
+                          (certs.path() / "server-key.pem").string() + "\"";
+  {
+    ScpUnderTest scp({"stable-seconds=\"60\" " + tls, ""});
+    scp.start();
+    const RunResult echo = tlsEchoscu(tlsPort, certs.path(), "scanner");
+    EXPECT_EQ(echo.exitCode, 0) << echo.out << echo.err << scp.log();
+    SyntheticSeries s;
+    s.studyUid = "1.2.826.0.1.3680043.10.1950";
+    s.seriesUid = s.studyUid + ".1";
+    s.slices = 3;
+    const std::vector<fs::path> files = ingest::testing::writeSyntheticSeries(s, scp.dir() / "tls");
+    std::vector<std::string> argv{"storescu", "-v", "-aet", "CT01", "-aec", "DIVITOR", "+tls",
+                                  (certs.path() / "scanner-key.pem").string(), (certs.path() / "scanner-cert.pem").string(),
+                                  "+cf", (certs.path() / "server-cert.pem").string(), "127.0.0.1", std::to_string(tlsPort)};
+    for (const fs::path& f : files) argv.push_back(f.string());
+    const RunResult store = divitor::testing::run(argv, std::chrono::seconds(60), {"TCP_NODELAY=1"});
+    EXPECT_EQ(successCount(store), 3u) << store.out << store.err;
+    EXPECT_EQ(countFiles(scp.archive() / "dicom", ".dcm"), 3u);
+    // Plain DICOM on the TLS port fails; the plain port still serves plain DICOM.
+    EXPECT_NE(divitor::testing::run({"echoscu", "-aec", "DIVITOR", "127.0.0.1", std::to_string(tlsPort)},
+                                    std::chrono::seconds(30), {"TCP_NODELAY=1"}).exitCode, 0);
+    EXPECT_EQ(scp.echoscu().exitCode, 0);
+  }
+  {
+    // tls-ca: only a client certificate signed by it (here: the scanner's own) is accepted.
+    ScpUnderTest scp({"stable-seconds=\"60\" " + tls + " tls-ca=\"" + (certs.path() / "scanner-cert.pem").string() + "\"", ""});
+    scp.start();
+    const RunResult trusted = tlsEchoscu(tlsPort, certs.path(), "scanner");
+    EXPECT_EQ(trusted.exitCode, 0) << trusted.out << trusted.err << scp.log();
+    EXPECT_NE(tlsEchoscu(tlsPort, certs.path(), "stranger").exitCode, 0);
+    EXPECT_EQ(scp.echoscu().exitCode, 0);
+  }
+}
+
+}  // namespace divitor::scp::testing
