@@ -388,7 +388,12 @@ std::string readMeta(Source& src, const std::string& where) {
     const std::uint32_t tag = (std::uint32_t{meta[at]} | std::uint32_t{meta[at + 1]} << 8) << 16 |
                               (std::uint32_t{meta[at + 2]} | std::uint32_t{meta[at + 3]} << 8);
     const char vr[2] = {static_cast<char>(meta[at + 4]), static_cast<char>(meta[at + 5])};
-    if ((tag >> 16) != 0x0002 || !isKnownVr(vr)) throwBadInput(where, "meta header element " + hexTag(tag) + ": not a meta element or an unknown VR");
+    // Each with the VR of DCMTK's dictionary: given another (a TransferSyntaxUID as TM), DCMTK
+    // does not take the element for what it is and guesses the dataset's encoding.
+    const DcmVR known = DcmTag(static_cast<Uint16>(tag >> 16), static_cast<Uint16>(tag & 0xFFFFu)).getVR();
+    if ((tag >> 16) != 0x0002 || !isKnownVr(vr) || known.getEVR() == EVR_UNKNOWN ||
+        std::strncmp(known.getVRName(), vr, 2) != 0)
+      throwBadInput(where, "meta header element " + hexTag(tag) + ": not a meta element of its dictionary VR");
     std::size_t length = 0, header = 8;
     if (isLongVr(vr)) {
       if (at + 12 > meta.size()) break;

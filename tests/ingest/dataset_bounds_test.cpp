@@ -208,6 +208,32 @@ TEST(DatasetBounds, BrokenStructureIsRefused) {
   EXPECT_THROW(check(overrun), Error);
 }
 
+// The fuzzer's findings: a meta header DCMTK reads otherwise than the scanner (past a wrong
+// group length, a TransferSyntaxUID of another VR) made DCMTK guess the dataset's encoding
+// and allocate gigabytes. Such headers are refused.
+TEST(DatasetBounds, AMetaHeaderDcmtkWouldReadOtherwiseIsRefused) {
+  divitor::testing::TempDir tmp;
+  NestedSpec s;
+  s.depth = 2;
+  const fs::path file = testing::writeNestedDataset(s, tmp.path() / "ok.dcm");
+  const std::string good = divitor::testing::readFile(file);
+  const auto check = [&](const std::string& bytes) {
+    checkDatasetBounds(std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()), DatasetLimits{}, "mem");
+  };
+  EXPECT_NO_THROW(check(good));
+  std::string wrongVr = good;
+  const std::size_t ts = wrongVr.find(std::string("\x02\x00\x10\x00UI", 6));
+  ASSERT_NE(ts, std::string::npos);
+  wrongVr.replace(ts + 4, 2, "TM");
+  EXPECT_THROW(check(wrongVr), Error);
+  std::string wrongLength = good;
+  wrongLength[132 + 6] = '\x05';  // (0002,0000) UL announcing 5 bytes
+  EXPECT_THROW(check(wrongLength), Error);
+  std::string shortGroup = good;
+  shortGroup[132 + 8] = static_cast<char>(shortGroup[132 + 8] - 2);  // elements run past the group length
+  EXPECT_THROW(check(shortGroup), Error);
+}
+
 TEST(DatasetBounds, ANulInAUidIsRefusedNotTruncated) {
   divitor::testing::TempDir tmp;
   NestedSpec s;
