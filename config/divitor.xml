@@ -16,11 +16,25 @@
        stable-seconds: a series is complete when nothing arrived for this long;
        duplicate-policy: same SOP Instance UID with other content: reject | keep-newer;
        network-timeout: ACSE/DIMSE timeout; stop-timeout: bound for in-flight associations
-       at SIGTERM; max-pdu: largest PDU we receive (4096..131072). -->
+       at SIGTERM; max-pdu: largest PDU we receive (4096..131072);
+       max-dataset-depth / max-dataset-elements / max-element-length: a received dataset's
+       sequence nesting, element count and longest value, checked before it is parsed
+       (beyond: the C-STORE is refused with C000);
+       artim-timeout: a connection's time to send its A-ASSOCIATE-RQ; idle-timeout: an
+       association's wait for its next command (then aborted); max-connections-per-host:
+       connections from one address at once (beyond: a transient rejection);
+       tls-port + tls-cert + tls-key (PEM): DICOM TLS on its own port as well, e.g.
+       tls-port="2762" tls-cert="tls/cert.pem" tls-key="tls/key.pem"; tls-ca: also require a
+       client certificate signed by this CA. -->
   <scp aet="DIVITOR" bind="127.0.0.1" port="11112" max-associations="16" stable-seconds="30"
-       duplicate-policy="reject" network-timeout="30s" stop-timeout="10s" max-pdu="116794">
+       duplicate-policy="reject" network-timeout="30s" stop-timeout="10s" max-pdu="116794"
+       max-dataset-depth="64" max-dataset-elements="500000" max-element-length="1GiB"
+       artim-timeout="10s" idle-timeout="30s" max-connections-per-host="8">
     <!-- <allow calling-aet="CT01" host="192.0.2.10"/>: an association must match one entry
          (every attribute given); with no entry any calling AE from any host is accepted. -->
+    <!-- <trusted-resender calling-aet="PACS1"/>: a sender whose series may join an exam of
+         another study (re-sends); anyone else's such series is stored, reported as an
+         exam conflict and left out of the exam and its render batch. -->
     <!-- The storage SOP classes accepted (this list is the default). -->
     <sop-classes>
       <sop-class uid="1.2.840.10008.5.1.4.1.1.2"/>      <!-- CT Image Storage -->
@@ -58,10 +72,13 @@
        enabled: false turns it off; tls-cert + tls-key (PEM files, both or neither) turn on HTTPS,
        e.g. tls-cert="tls/cert.pem" tls-key="tls/key.pem";
        threads: I/O threads; max-body, max-headers, max-header-bytes, request-timeout: limits
-       against hostile clients; max-connections: at once; page-size: default page of a query,
+       against hostile clients; max-connections: at once (beyond: 503); max-connections-per-host:
+       from one address (beyond: 503); max-pending-headers: connections still sending their
+       request header (beyond: 503); page-size: default page of a query,
        max-page-size: the largest a client may ask for. -->
   <query enabled="true" bind="127.0.0.1" port="8080" threads="2" max-body="1MiB" max-headers="64"
-         max-header-bytes="16KiB" request-timeout="10s" max-connections="256" page-size="100"
+         max-header-bytes="16KiB" request-timeout="10s" max-connections="256"
+         max-connections-per-host="32" max-pending-headers="64" page-size="100"
          max-page-size="1000"/>
 
   <!-- The render daemon.

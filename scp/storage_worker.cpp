@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "core/ingest/association_policy.h"
+#include "scp/association_teardown.h"
 #include "scp/dataset_output_stream.h"
 #include "scp/storage_service.h"
 
@@ -41,6 +42,7 @@ OFCondition StorageWorker::processAssociationRQ() {
   callingAe_ = getPeerAETitle().c_str();
   peer_ = getPeerIP().c_str();
   admitted_ = false;
+  commandFailed_ = false;
   stored_ = duplicates_ = failed_ = 0;
   lastSeries_.clear();
 
@@ -69,10 +71,18 @@ void StorageWorker::notifyReleaseRequest() {
 void StorageWorker::notifyAbortRequest() { spdlog::warn("{}: aborted by the peer", tag()); }
 
 void StorageWorker::notifyDIMSEError(const OFCondition& cond) {
+  if (cond == DIMSE_NODATAAVAILABLE && !commandFailed_) {
+    spdlog::warn("{}: no command for {} s (idle-timeout): aborting the association", tag(),
+                 StorageService::current().scp().idleTimeout.count());
+    return;
+  }
   spdlog::warn("{}: association ended on an error: {}", tag(), cond.text());
 }
 
 void StorageWorker::notifyAssociationTermination() {
+  // DcmSCP calls this just before its drop, which waits up to 180 s for the peer to close:
+  // the peer gets a short grace, then our side is shut down and the drop returns at once.
+  if (isConnected()) closeAfterGrace(socket_);
   dropPreparedFile();  // aborts and errors end here too
   if (!admitted_) return;
   admitted_ = false;
@@ -86,8 +96,11 @@ OFCondition StorageWorker::handleIncomingCommand(T_DIMSE_Message* message, const
     spdlog::warn("{}: stopping: stop-timeout passed, aborting the association", tag());
     return DIMSE_ILLEGALASSOCIATION;
   }
-  if (message->CommandField == DIMSE_C_STORE_RQ) return handleStore(message->msg.CStoreRQ, info.presentationContextID);
-  return DcmThreadSCP::handleIncomingCommand(message, info);
+  const OFCondition cond = message->CommandField == DIMSE_C_STORE_RQ
+                              ? handleStore(message->msg.CStoreRQ, info.presentationContextID)
+                              : DcmThreadSCP::handleIncomingCommand(message, info);
+  commandFailed_ = cond.bad();  // a timeout then is a dataset's (network-timeout), not an idle one
+  return cond;
 }
 
 OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId) {
@@ -155,7 +168,8 @@ OFCondition StorageWorker::receiveIntoFile(T_DIMSE_C_StoreRQ& request, T_ASC_Pre
     return DIMSE_BADMESSAGE;
   }
   const T_DIMSE_BlockingMode blocking = getDIMSEBlockingMode();
-  const int timeout = static_cast<int>(getDIMSETimeout());
+  // The dataset's PDUs: network-timeout (DcmSCP's DIMSE timeout is the idle-timeout between commands).
+  const int timeout = static_cast<int>(StorageService::current().scp().networkTimeout.count());
   DcmOutputFileStream* fileStream = nullptr;
   if (DIMSE_createFilestream(file.c_str(), &request, assoc_, presId, OFTrue, &fileStream).bad()) {
     delete fileStream;

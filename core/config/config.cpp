@@ -119,8 +119,9 @@ void readScp(const Reader& r, pugi::xml_node n, ScpConfig& s) {
   const StrictXml& x = r.xml();
   x.allowOnly(n,
               {"aet", "bind", "port", "max-associations", "stable-seconds", "duplicate-policy", "network-timeout",
-               "stop-timeout", "max-pdu"},
-              {"allow", "sop-classes"});
+               "stop-timeout", "max-pdu", "max-dataset-depth", "max-dataset-elements", "max-element-length", "artim-timeout",
+               "idle-timeout", "max-connections-per-host", "tls-port", "tls-cert", "tls-key", "tls-ca"},
+              {"allow", "trusted-resender", "sop-classes"});
   r.text(n, "aet", s.aet);
   if (!isAeTitle(s.aet)) x.failAttribute(n, "aet", "an AE title is 1..16 printable characters without backslash");
   r.address(n, "bind", s.bind, /*ipv4Only=*/true);
@@ -135,6 +136,20 @@ void readScp(const Reader& r, pugi::xml_node n, ScpConfig& s) {
   r.duration(n, "network-timeout", s.networkTimeout, seconds(1), seconds(3600));
   r.duration(n, "stop-timeout", s.stopTimeout, seconds(0), seconds(3600));
   r.size(n, "max-pdu", s.maxPdu, 4096, 131072);
+  r.duration(n, "artim-timeout", s.artimTimeout, seconds(1), seconds(3600));
+  r.duration(n, "idle-timeout", s.idleTimeout, seconds(1), seconds(3600));
+  r.integer(n, "max-connections-per-host", s.maxConnectionsPerHost, 1, 256);
+  r.integer(n, "tls-port", s.tlsPort, 0, 65535);
+  r.path(n, "tls-cert", s.tlsCert);
+  r.path(n, "tls-key", s.tlsKey);
+  r.path(n, "tls-ca", s.tlsCa);
+  if (s.tlsCert.empty() != s.tlsKey.empty()) x.fail(n, "tls-cert and tls-key go together");
+  if ((s.tlsPort != 0) != !s.tlsCert.empty()) x.fail(n, "tls-port and tls-cert/tls-key go together");
+  if (!s.tlsCa.empty() && s.tlsPort == 0) x.failAttribute(n, "tls-ca", "needs tls-port");
+  if (s.tlsPort != 0 && s.tlsPort == s.port) x.failAttribute(n, "tls-port", "must differ from port");
+  r.integer(n, "max-dataset-depth", s.maxDatasetDepth, 1, 10000);
+  if (auto v = x.integer(n, "max-dataset-elements", 100, 100000000)) s.maxDatasetElements = static_cast<std::uint64_t>(*v);
+  r.size(n, "max-element-length", s.maxElementLength, 1024, 0xFFFFFFFEull);
   for (pugi::xml_node allow : n.children("allow")) {
     x.allowOnly(allow, {"calling-aet", "host"});
     AllowEntry entry;
@@ -144,6 +159,12 @@ void readScp(const Reader& r, pugi::xml_node n, ScpConfig& s) {
     if (allow.attribute("calling-aet") && !isAeTitle(entry.callingAet))
       x.failAttribute(allow, "calling-aet", "an AE title is 1..16 printable characters without backslash");
     s.allow.push_back(entry);
+  }
+  for (pugi::xml_node trusted : n.children("trusted-resender")) {
+    x.allowOnly(trusted, {"calling-aet"});
+    const std::string aet = x.requiredText(trusted, "calling-aet");
+    if (!isAeTitle(aet)) x.failAttribute(trusted, "calling-aet", "an AE title is 1..16 printable characters without backslash");
+    s.trustedResenders.push_back(aet);
   }
   if (pugi::xml_node classes = x.optionalChild(n, "sop-classes")) {
     x.allowOnly(classes, {}, {"sop-class"});
@@ -194,7 +215,8 @@ void readArchRules(const StrictXml& x, pugi::xml_node n, std::vector<ArchRule>& 
 void readQuery(const Reader& r, pugi::xml_node n, QueryConfig& q) {
   const StrictXml& x = r.xml();
   x.allowOnly(n, {"enabled", "bind", "port", "tls-cert", "tls-key", "threads", "max-body", "max-headers",
-                  "max-header-bytes", "request-timeout", "max-connections", "page-size", "max-page-size"});
+                  "max-header-bytes", "request-timeout", "max-connections", "max-connections-per-host",
+                  "max-pending-headers", "page-size", "max-page-size"});
   r.flag(n, "enabled", q.enabled);
   r.address(n, "bind", q.bind);
   r.integer(n, "port", q.port, 1, 65535);
@@ -207,6 +229,8 @@ void readQuery(const Reader& r, pugi::xml_node n, QueryConfig& q) {
   r.size(n, "max-header-bytes", q.maxHeaderBytes, 1024, 1u << 20);
   r.duration(n, "request-timeout", q.requestTimeout, seconds(1), seconds(600));
   r.integer(n, "max-connections", q.maxConnections, 1, 100000);
+  r.integer(n, "max-connections-per-host", q.maxConnectionsPerHost, 1, 100000);
+  r.integer(n, "max-pending-headers", q.maxPendingHeaders, 1, 100000);
   r.integer(n, "max-page-size", q.maxPageSize, 1, 100000);
   r.integer(n, "page-size", q.pageSize, 1, 100000);
   if (q.pageSize > q.maxPageSize) x.failAttribute(n, "page-size", "larger than max-page-size");

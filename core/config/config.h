@@ -45,8 +45,21 @@ struct ScpConfig {
   DuplicatePolicy duplicatePolicy = DuplicatePolicy::Reject;
   std::chrono::seconds networkTimeout{30};       // network-timeout: ACSE/DIMSE timeout, 1s..1h
   std::chrono::seconds stopTimeout{10};          // stop-timeout: in-flight associations' bound at SIGTERM
+  std::chrono::seconds artimTimeout{10};         // artim-timeout: a connection's wait for its A-ASSOCIATE-RQ, 1s..1h
+  std::chrono::seconds idleTimeout{30};          // idle-timeout: an association's wait for its next command, 1s..1h
+  int maxConnectionsPerHost = 8;                 // max-connections-per-host: 1..256; beyond, a transient rejection
+  // DICOM TLS (DCMTK dcmtls) on its own port: tls-port (0: off) with tls-cert + tls-key
+  // (PEM, relative to the config folder); tls-ca set: a client certificate signed by it is required.
+  int tlsPort = 0;
+  std::filesystem::path tlsCert, tlsKey, tlsCa;
   std::uint32_t maxPdu = 116794;                 // max-pdu: 4096..131072 (DCMTK's range)
+  // A received dataset's bounds, checked before it is parsed (ingest::DatasetLimits).
+  int maxDatasetDepth = 64;                      // max-dataset-depth: sequence nesting, 1..10000
+  std::uint64_t maxDatasetElements = 500000;     // max-dataset-elements: 100..100000000
+  std::uint64_t maxElementLength = 1ull << 30;   // max-element-length bytes: 1 KiB..4294967294
   std::vector<AllowEntry> allow;
+  // <trusted-resender calling-aet="..."/>: senders whose series may join an exam of another study.
+  std::vector<std::string> trustedResenders;
   // <sop-classes><sop-class uid="..."/></sop-classes>; defaults: defaultSopClasses().
   std::vector<std::string> sopClasses;
   friend bool operator==(const ScpConfig&, const ScpConfig&) = default;
@@ -67,7 +80,9 @@ struct QueryConfig {
   int maxHeaders = 64;                    // 1..1000
   std::uint32_t maxHeaderBytes = 16384;   // max-header-bytes (all header lines together), 1 KiB..1 MiB
   std::chrono::seconds requestTimeout{10};  // request-timeout: whole request read, 1s..10m
-  int maxConnections = 256;               // 1..100000
+  int maxConnections = 256;               // 1..100000; beyond, 503 (then, 64 more on, dropped)
+  int maxConnectionsPerHost = 32;         // max-connections-per-host: 1..100000; beyond, 503
+  int maxPendingHeaders = 64;             // max-pending-headers: connections still sending a header, 1..100000
   int pageSize = 100;                     // page-size: default page size, 1..maxPageSize
   int maxPageSize = 1000;                 // max-page-size: 1..100000
   bool tls() const { return !tlsCert.empty(); }
