@@ -22,6 +22,7 @@
 #include "core/surface/complex_division.h"
 #include "core/surface/layer_correspondence.h"
 #include "core/surface/simple_division.h"
+#include "core/surface/slab_footprint.h"
 
 namespace divitor::surface {
 
@@ -44,6 +45,7 @@ StackSurfaceStats& StackSurfaceStats::operator+=(const StackSurfaceStats& o) {
   domeCaps += o.domeCaps;
   retiledBands += o.retiledBands;
   foldedBands += o.foldedBands;
+  unboundedBands += o.unboundedBands;
   notes.insert(notes.end(), o.notes.begin(), o.notes.end());
   return *this;
 }
@@ -56,7 +58,8 @@ std::string StackSurfaceStats::summary() const {
          std::to_string(births) + ", deaths " + std::to_string(deaths) + ", fallbacks " + std::to_string(fallbacks) +
          ", unresolved " + std::to_string(unresolved) + ", cap failures " + std::to_string(capFailures) +
          ", dome caps " + std::to_string(domeCaps) +
-         ", re-tiled bands " + std::to_string(retiledBands) + ", folded bands " + std::to_string(foldedBands);
+         ", re-tiled bands " + std::to_string(retiledBands) + ", folded bands " + std::to_string(foldedBands) +
+         ", unbounded bands " + std::to_string(unboundedBands);
 }
 
 namespace {
@@ -73,14 +76,16 @@ struct SlabOutput {
 };
 
 // The union of the regions bounded by `loops`, as one contour (raster at `cell`, then
-// sub-pixel marching squares on the mask): the fallback's intermediate contour.
-std::optional<std::vector<Vec2>> unionContour(const std::vector<const std::vector<Vec2>*>& loops, double cell) {
+// sub-pixel marching squares on the mask): the fallback's intermediate contour. dilate:
+// cells the mask is grown by first (a square of 2·dilate + 1), so every loop lies strictly
+// inside the contour.
+std::optional<std::vector<Vec2>> unionContour(const std::vector<const std::vector<Vec2>*>& loops, double cell, int dilate = 0) {
   contour::Box2 box;
   for (const auto* l : loops)
     for (const Vec2 p : *l) box.add(p);
-  const Vec2 origin = box.lo - Vec2{2 * cell, 2 * cell};
-  const int w = static_cast<int>(std::ceil((box.hi.x - box.lo.x) / cell)) + 5;
-  const int h = static_cast<int>(std::ceil((box.hi.y - box.lo.y) / cell)) + 5;
+  const Vec2 origin = box.lo - Vec2{(2 + dilate) * cell, (2 + dilate) * cell};
+  const int w = static_cast<int>(std::ceil((box.hi.x - box.lo.x) / cell)) + 5 + 2 * dilate;
+  const int h = static_cast<int>(std::ceil((box.hi.y - box.lo.y) / cell)) + 5 + 2 * dilate;
   if (static_cast<double>(w) * h > 4e7) return std::nullopt;
   std::vector<float> mask(static_cast<size_t>(w) * static_cast<size_t>(h), 0.0f);
   for (const auto* l : loops) {
@@ -99,6 +104,15 @@ std::optional<std::vector<Vec2>> unionContour(const std::vector<const std::vecto
         for (int x = x0; x <= x1; ++x) mask[static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x)] = 1.0f;
       }
     }
+  }
+  for (int pass = 0; pass < dilate; ++pass) {
+    const std::vector<float> before = mask;
+    const auto at = [&](int x, int y) { return before[static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x)]; };
+    for (int y = 1; y + 1 < h; ++y)
+      for (int x = 1; x + 1 < w; ++x)
+        if (at(x, y) == 0.0f && (at(x - 1, y) + at(x + 1, y) + at(x, y - 1) + at(x, y + 1) + at(x - 1, y - 1) + at(x + 1, y - 1) +
+                                 at(x - 1, y + 1) + at(x + 1, y + 1)) > 0.0f)
+          mask[static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x)] = 1.0f;
   }
   std::vector<std::vector<Vec2>> found = contour::isoContours(contour::GreyImage{mask.data(), w, h}, 0.5);
   std::optional<std::vector<Vec2>> outer;
@@ -141,6 +155,7 @@ class SlabBuilder {
     relieveLeaningBands();
     for (const auto& e : events)
       if (e.kind == EventKind::Birth || e.kind == EventKind::Death) handle(e);
+    out_.stats.unboundedBands = unbounded_;
     return std::move(out_);
   }
 
@@ -167,7 +182,7 @@ class SlabBuilder {
   }
 
   bool stepsInto(const std::vector<Vec2>& big, const std::vector<Vec2>& small) const {
-    return o_.stepRatio > 0 && std::abs(contour::orientedArea(big)) > o_.stepRatio * std::abs(contour::orientedArea(small)) &&
+    return (anyStep_ || (o_.stepRatio > 0 && std::abs(contour::orientedArea(big)) > o_.stepRatio * std::abs(contour::orientedArea(small)))) &&
            strictlyInside(small, big);
   }
 
@@ -251,10 +266,23 @@ class SlabBuilder {
     else ruledBand(small, smallIds, big, bigIds);
   }
 
+  // A band that leaves the slab's footprint (slab_footprint.h: it lags across a gap, or
+  // through the material) is tiled by minimal area where that one stays inside; else it is
+  // kept and counted, and the event tries a bounded construction (handle, branching).
+  // Walls (a loop and its copy) lie on their loop.
   void ruledBand(const std::vector<Vec2>& p, const IdLoop& pid, const std::vector<Vec2>& q, const IdLoop& qid) {
     const int m = static_cast<int>(p.size());
     BandFold fold = BandFold::None;
-    const std::vector<BandTriangle> band = tileBand(p, q, hi_.z - lo_.z, &fold);
+    std::vector<BandTriangle> band = tileBand(p, q, hi_.z - lo_.z, &fold);
+    if (&p != &q && !bounded(p, q, band)) {
+      std::vector<BandTriangle> minimal = tileMinimalArea(p, q);
+      if (bounded(p, q, minimal)) {
+        band = std::move(minimal);
+        ++out_.stats.retiledBands;
+      } else {
+        ++unbounded_;
+      }
+    }
     if (fold == BandFold::Retiled) ++out_.stats.retiledBands;
     if (fold == BandFold::Kept) ++out_.stats.foldedBands;
     for (const auto& t : band) {
@@ -264,6 +292,28 @@ class SlabBuilder {
                                                                      : qid[static_cast<size_t>(t[static_cast<size_t>(k)] - m)];
       out_.triangles.push_back(tri);
     }
+  }
+
+  // Every triangle of the band lies in the slab's footprint. A triangle whose corner lies
+  // within a cell of the opposite edge is within a cell of that edge, which is on a contour
+  // (or a chord, or the intermediate contour, inside the footprint too): not tested, so the
+  // footprint is only rasterised for slabs with leaning bands.
+  bool bounded(const std::vector<Vec2>& p, const std::vector<Vec2>& q, const std::vector<BandTriangle>& band) {
+    if (lo_.contours.empty() || hi_.contours.empty()) return true;
+    const double cell = o_.division.chordSpacing;
+    const int m = static_cast<int>(p.size());
+    auto at = [&](int i) { return i < m ? p[static_cast<size_t>(i)] : q[static_cast<size_t>(i - m)]; };
+    for (const auto& t : band) {
+      const Vec2 a = at(t[0]), b = at(t[1]), c = at(t[2]);
+      // The band's edge on a loop is (a, b) for a p-step, (a, b) for a q-step too (band.h).
+      const Vec2 e = b - a;
+      const double len = norm(e);
+      const double near = 0.7 * cell * len;  // within a cell of the edge: in its cells or their neighbours
+      if (len > 0 && std::abs(cross(e, c - a)) <= near && dot(c - a, e) >= -near && dot(c - b, e) <= near) continue;
+      if (!footprint_) footprint_.emplace(lo_, hi_, cell);
+      if (!footprint_->covers(a, b, c)) return false;
+    }
+    return true;
   }
 
   static std::vector<const std::vector<Vec2>*> holesOf(const Layer& layer, int index) {
@@ -580,38 +630,58 @@ class SlabBuilder {
   // vertical walls under the father and the children and a flat ring between them, where
   // the volume puts the face (else at mid-height). It cannot cross itself, whatever the
   // shapes. Children and father without holes only.
-  bool ringApplies(const LayerEvent& e) const {
+  // outer: a loop strictly holding the father and the children (the dilated intermediate
+  // contour) that takes the father's place in the ring, joined to the father by a band.
+  bool ringApplies(const LayerEvent& e, const std::vector<Vec2>* outer = nullptr) const {
     const bool fatherBelow = e.lower.size() == 1;
     const Layer& fl = fatherBelow ? lo_ : hi_;
     const Layer& cl = fatherBelow ? hi_ : lo_;
     const int f = fatherBelow ? e.lower[0] : e.upper[0];
     const auto& father = fl.contours[static_cast<size_t>(f)];
     if (father.hole || !contour::childrenOf(fl, f).empty()) return false;
+    if (outer && !strictlyInside(father.points, *outer)) return false;
     for (const int c : fatherBelow ? e.upper : e.lower) {
       const auto& child = cl.contours[static_cast<size_t>(c)];
-      if (child.hole || !contour::childrenOf(cl, c).empty() || !strictlyInside(child.points, father.points)) return false;
+      if (child.hole || !contour::childrenOf(cl, c).empty() || !strictlyInside(child.points, outer ? *outer : father.points))
+        return false;
     }
     return true;
   }
 
-  bool steppedRing(const LayerEvent& e) {
-    if (!ringApplies(e)) return false;
+  // The stepped ring around the dilated union of the event's regions (a merge of bars flush
+  // with the bridge they carry, across their gap: no cut, and the intermediate contour's
+  // parts lag through the bars): the children's walls up to the ring, the ring under the
+  // union, and the father banded to it. Only where one side is a single contour.
+  bool dilatedRing(const LayerEvent& e) {
+    if ((e.lower.size() == 1) == (e.upper.size() == 1)) return false;
+    std::vector<const std::vector<Vec2>*> loops;
+    for (const int a : e.lower) loops.push_back(&lo_.contours[static_cast<size_t>(a)].points);
+    for (const int b : e.upper) loops.push_back(&hi_.contours[static_cast<size_t>(b)].points);
+    const std::optional<std::vector<Vec2>> u = unionContour(loops, o_.division.chordSpacing / 2, 1);
+    if (!u || !ringApplies(e, &*u)) return false;
+    const size_t unboundedFrom = unbounded_;
+    return steppedRing(e, &*u) && unbounded_ == unboundedFrom;
+  }
+
+  bool steppedRing(const LayerEvent& e, const std::vector<Vec2>* outer = nullptr) {
+    if (!ringApplies(e, outer)) return false;
     const bool fatherBelow = e.lower.size() == 1;
     const Layer& fl = fatherBelow ? lo_ : hi_;
     const Layer& cl = fatherBelow ? hi_ : lo_;
     const int f = fatherBelow ? e.lower[0] : e.upper[0];
     const std::vector<int>& children = fatherBelow ? e.upper : e.lower;
     const auto& father = fl.contours[static_cast<size_t>(f)];
-    contour::Region ring{&father.points};
+    const std::vector<Vec2>& rimLoop = outer ? *outer : father.points;
+    contour::Region ring{&rimLoop};
     for (const int c : children) ring.push_back(&cl.contours[static_cast<size_t>(c)].points);
     const int direction = fatherBelow ? 1 : -1;
     const double h = offsetOf(ring, fl.z, direction);
     const double z = h > 0 && h < std::abs(hi_.z - lo_.z) ? fl.z + direction * h : 0.5 * (lo_.z + hi_.z);
     const size_t trianglesBefore = out_.triangles.size(), extraBefore = out_.extra.size();
-    const IdLoop rim = copyAt(father.points, z);
+    const IdLoop rim = copyAt(rimLoop, z);
     std::vector<IdLoop> feet;
     for (const int c : children) feet.push_back(copyAt(cl.contours[static_cast<size_t>(c)].points, z));
-    std::vector<CapLoop> loops{{&father.points, &rim}};
+    std::vector<CapLoop> loops{{&rimLoop, &rim}};
     for (size_t k = 0; k < children.size(); ++k) loops.push_back({ring[k + 1], &feet[k]});
     try {
       const auto tris = capTriangles(loops, fatherBelow);
@@ -623,7 +693,9 @@ class SlabBuilder {
     }
     const std::vector<IdLoop>& fIds = fatherBelow ? loIds_ : hiIds_;
     const std::vector<IdLoop>& cIds = fatherBelow ? hiIds_ : loIds_;
-    wall(father.points, fIds[static_cast<size_t>(f)], rim, fatherBelow);
+    if (!outer) wall(father.points, fIds[static_cast<size_t>(f)], rim, fatherBelow);
+    else if (fatherBelow) ruledBand(father.points, fIds[static_cast<size_t>(f)], *outer, rim);
+    else ruledBand(*outer, rim, father.points, fIds[static_cast<size_t>(f)]);
     for (size_t k = 0; k < children.size(); ++k)
       wall(*ring[k + 1], cIds[static_cast<size_t>(children[k])], feet[k], !fatherBelow);
     return true;
@@ -654,22 +726,25 @@ class SlabBuilder {
   // marks off and tries `attempt` in their place; where it fails, whatever it added is
   // dropped and what was taken is put back (so a discarded attempt's re-tiled bands do
   // not count).
+  // unboundedFrom: the count of unbounded bands before the tail (the attempt's own are added to it).
   template <typename Attempt>
-  bool replaceTail(size_t from, size_t extraFrom, size_t bandsFrom, Attempt attempt) {
+  bool replaceTail(size_t from, size_t extraFrom, size_t bandsFrom, size_t unboundedFrom, Attempt attempt) {
     const std::vector<Triangle> triangles(out_.triangles.begin() + static_cast<std::ptrdiff_t>(from), out_.triangles.end());
     const std::vector<Vec3> extra(out_.extra.begin() + static_cast<std::ptrdiff_t>(extraFrom), out_.extra.end());
     const std::vector<PlainBand> bands(plainBands_.begin() + static_cast<std::ptrdiff_t>(bandsFrom), plainBands_.end());
-    const size_t retiled = out_.stats.retiledBands, folded = out_.stats.foldedBands;
+    const size_t retiled = out_.stats.retiledBands, folded = out_.stats.foldedBands, unbounded = unbounded_;
     auto truncate = [&] {
       out_.triangles.resize(from);
       out_.extra.resize(extraFrom);
       plainBands_.resize(bandsFrom);
     };
     truncate();
+    unbounded_ = unboundedFrom;
     if (attempt()) return true;
     truncate();
     out_.stats.retiledBands = retiled;
     out_.stats.foldedBands = folded;
+    unbounded_ = unbounded;
     out_.triangles.insert(out_.triangles.end(), triangles.begin(), triangles.end());
     out_.extra.insert(out_.extra.end(), extra.begin(), extra.end());
     plainBands_.insert(plainBands_.end(), bands.begin(), bands.end());
@@ -678,6 +753,7 @@ class SlabBuilder {
 
   void branching(const LayerEvent& e) {
     const size_t trianglesBefore = out_.triangles.size(), extraBefore = out_.extra.size(), bandsBefore = plainBands_.size();
+    const size_t unboundedBefore = unbounded_;
     bool ok = false;
     if (o_.forceFallback) {
     } else if (e.lower.size() == 1 && e.upper.size() > 1) {
@@ -697,9 +773,9 @@ class SlabBuilder {
     // cross; otherwise the division is kept.
     if (ok && !o_.forceFallback && partsCross(e)) {
       const char* how = nullptr;
-      if (ringApplies(e) && replaceTail(trianglesBefore, extraBefore, bandsBefore, [&] { return steppedRing(e); }))
+      if (ringApplies(e) && replaceTail(trianglesBefore, extraBefore, bandsBefore, unboundedBefore, [&] { return steppedRing(e); }))
         how = "stepped ring, ";
-      else if (replaceTail(trianglesBefore, extraBefore, bandsBefore,
+      else if (replaceTail(trianglesBefore, extraBefore, bandsBefore, unboundedBefore,
                            [&] { return intermediateContour(e) && !meets(fallbackStarts_); }))
         how = "";
       if (how) {
@@ -709,9 +785,32 @@ class SlabBuilder {
         return;
       }
     }
+    // A part's band that leaves the footprint (a merge across a gap whose cut leaves a
+    // part's band lagging through a bar): the stepped ring, else the intermediate contour,
+    // where its bands stay inside and do not cross.
+    if (ok && !o_.forceFallback && unbounded_ > unboundedBefore) {
+      const char* how = nullptr;
+      if (ringApplies(e) && replaceTail(trianglesBefore, extraBefore, bandsBefore, unboundedBefore, [&] { return steppedRing(e); }))
+        how = "stepped ring, ";
+      else if (replaceTail(trianglesBefore, extraBefore, bandsBefore, unboundedBefore, [&] { return dilatedRing(e); }))
+        how = "ring round the union, ";
+      else if (replaceTail(trianglesBefore, extraBefore, bandsBefore, unboundedBefore, [&] {
+                 return intermediateContour(e) && unbounded_ == unboundedBefore && !meets(fallbackStarts_);
+               }))
+        how = "";
+      if (how) {
+        ++out_.stats.fallbacks;
+        out_.stats.notes.push_back(std::string("fallback (") + how + "a part's band left the slab's footprint) at z " +
+                                   std::to_string(lo_.z) + "-" + std::to_string(hi_.z) + ": " + eventName(e.kind));
+        return;
+      }
+    }
     if (ok) return;
     const bool nested = !o_.forceFallback && (e.lower.size() == 1) != (e.upper.size() == 1) && steppedRing(e);
-    const bool fell = nested || intermediateContour(e);
+    bool fell = nested || intermediateContour(e);
+    // The intermediate contour's bands leave the footprint: the ring round the union instead.
+    if (fell && !nested && !o_.forceFallback && unbounded_ > unboundedBefore)
+      replaceTail(trianglesBefore, extraBefore, bandsBefore, unboundedBefore, [&] { return dilatedRing(e); });
     out_.stats.notes.push_back(std::string(nested ? "fallback (stepped ring)" : fell ? "fallback" : "unresolved") + " at z " + std::to_string(lo_.z) + "-" +
                                std::to_string(hi_.z) + ": " + eventName(e.kind) + " " + std::to_string(e.lower.size()) +
                                " -> " + std::to_string(e.upper.size()) + (lo_.contours[static_cast<size_t>(e.lower[0])].hole ? " (holes)" : ""));
@@ -726,8 +825,19 @@ class SlabBuilder {
         ++s.oneToOne;
         const size_t a = static_cast<size_t>(e.lower[0]), b = static_cast<size_t>(e.upper[0]);
         const bool holes = !contour::childrenOf(lo_, e.lower[0]).empty() || !contour::childrenOf(hi_, e.upper[0]).empty();
-        const size_t from = out_.triangles.size();
+        const size_t from = out_.triangles.size(), extraFrom = out_.extra.size(), unboundedFrom = unbounded_;
         band(lo_.contours[a].points, loIds_[a], hi_.contours[b].points, hiIds_[b], holes ? Step::None : Step::MidHeight);
+        // A band that leaves the footprint though its minimal-area band was tried: where one
+        // loop lies inside the other, the step (wall and flat ring), whatever their areas.
+        if (!stepped_ && !holes && unbounded_ > unboundedFrom) {
+          anyStep_ = true;
+          const bool stepped = replaceTail(from, extraFrom, plainBands_.size(), unboundedFrom, [&] {
+            band(lo_.contours[a].points, loIds_[a], hi_.contours[b].points, hiIds_[b], Step::MidHeight);
+            return stepped_ && unbounded_ == unboundedFrom;
+          });
+          anyStep_ = false;
+          if (!stepped) stepped_ = false;
+        }
         if (!stepped_)
           plainBands_.push_back({from, out_.triangles.size(), &lo_.contours[a].points, &loIds_[a], &hi_.contours[b].points, &hiIds_[b], true});
         return;
@@ -860,6 +970,9 @@ class SlabBuilder {
   std::deque<Ring> partRings_;         // the division parts plainBands_ points to
   std::vector<size_t> fallbackStarts_;  // the last intermediate contour's bands and parts
   bool stepped_ = false;            // the last band() was a step (wall and ring), not a ruled band
+  bool anyStep_ = false;            // band() steps wherever one loop lies inside the other, whatever their areas
+  size_t unbounded_ = 0;            // ruled bands of the slab kept though they leave its footprint
+  std::optional<SlabFootprint> footprint_;  // rasterised when a leaning triangle is first tested
   SlabOutput out_;
 };
 
