@@ -46,6 +46,7 @@ StackSurfaceStats& StackSurfaceStats::operator+=(const StackSurfaceStats& o) {
   retiledBands += o.retiledBands;
   foldedBands += o.foldedBands;
   unboundedBands += o.unboundedBands;
+  boundedSteps += o.boundedSteps;
   notes.insert(notes.end(), o.notes.begin(), o.notes.end());
   return *this;
 }
@@ -59,7 +60,7 @@ std::string StackSurfaceStats::summary() const {
          ", unresolved " + std::to_string(unresolved) + ", cap failures " + std::to_string(capFailures) +
          ", dome caps " + std::to_string(domeCaps) +
          ", re-tiled bands " + std::to_string(retiledBands) + ", folded bands " + std::to_string(foldedBands) +
-         ", unbounded bands " + std::to_string(unboundedBands);
+         ", unbounded bands " + std::to_string(unboundedBands) + ", bounded steps " + std::to_string(boundedSteps);
 }
 
 namespace {
@@ -837,6 +838,7 @@ class SlabBuilder {
           });
           anyStep_ = false;
           if (!stepped) stepped_ = false;
+          else ++s.boundedSteps;
         }
         if (!stepped_)
           plainBands_.push_back({from, out_.triangles.size(), &lo_.contours[a].points, &loIds_[a], &hi_.contours[b].points, &hiIds_[b], true});

@@ -43,6 +43,7 @@ struct StackSurfaceStats {
   size_t retiledBands = 0;    // adaptive bands that folded, tiled again (band_tiling.h)
   size_t foldedBands = 0;     // ... whose minimal-area band folds too: kept, they self-intersect
   size_t unboundedBands = 0;  // bands that leave their slab's footprint (slab_footprint.h) however tiled: kept
+  size_t boundedSteps = 0;    // one-to-one bands that left it, stepped (wall and flat ring) though under stepRatio
   std::vector<std::string> notes;  // one line per fallback / unresolved event: where and what
   StackSurfaceStats& operator+=(const StackSurfaceStats& o);
   std::string summary() const;

@@ -194,13 +194,16 @@ contour::Container crumbBesideArm() {
 }
 
 // 52 pairs until a division part's band that meets another band of its slab was tiled
-// again by minimal area.
+// again by minimal area. That band lags across the arm, out of the slab's footprint
+// (slab_footprint.h), and at 1 mm cells its minimal-area band does too: the division is
+// replaced by the stepped ring round the dilated union of the regions.
 TEST(ContourStackSurface, ACrumbMergingAcrossAThinGapGetsBandsThatDoNotCross) {
   const StackSurface s = surfaceFromContours(crumbBesideArm());
   const MeshReport r = checkClosed(s, 1);
   EXPECT_EQ(r.selfIntersectingPairs.value_or(1), 0u) << r.describe();
   EXPECT_EQ(s.stats.simpleMerges, 1u) << s.stats.summary();
-  EXPECT_GE(s.stats.retiledBands, 1u) << s.stats.summary();
+  EXPECT_EQ(s.stats.fallbacks, 1u) << s.stats.summary();
+  EXPECT_EQ(s.stats.unboundedBands, 0u) << s.stats.summary();
 }
 
 // With chord points and scan lines every 0.2 mm the parts' bands cross where no retiling
