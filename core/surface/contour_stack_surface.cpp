@@ -809,9 +809,11 @@ class SlabBuilder {
     if (ok) return;
     const bool nested = !o_.forceFallback && (e.lower.size() == 1) != (e.upper.size() == 1) && steppedRing(e);
     bool fell = nested || intermediateContour(e);
-    // The intermediate contour's bands leave the footprint: the ring round the union instead.
-    if (fell && !nested && !o_.forceFallback && unbounded_ > unboundedBefore)
-      replaceTail(trianglesBefore, extraBefore, bandsBefore, unboundedBefore, [&] { return dilatedRing(e); });
+    // No intermediate contour, or its bands leave the footprint (bars flush with the bridge
+    // they stand on, 0.7 mm apart): the ring round the dilated union instead.
+    if (!nested && !o_.forceFallback && (!fell || unbounded_ > unboundedBefore) &&
+        replaceTail(trianglesBefore, extraBefore, bandsBefore, unboundedBefore, [&] { return dilatedRing(e); }))
+      fell = true;
     out_.stats.notes.push_back(std::string(nested ? "fallback (stepped ring)" : fell ? "fallback" : "unresolved") + " at z " + std::to_string(lo_.z) + "-" +
                                std::to_string(hi_.z) + ": " + eventName(e.kind) + " " + std::to_string(e.lower.size()) +
                                " -> " + std::to_string(e.upper.size()) + (lo_.contours[static_cast<size_t>(e.lower[0])].hole ? " (holes)" : ""));

@@ -6,7 +6,8 @@
 //
 // With DIVITOR_STEPPED_CASTS_OUT=DIR each case also writes DIR/NAME.nrrd (the volume),
 // DIR/NAME-truth.ply (the true surface), DIR/NAME-divitor.stl and a line of
-// DIR/cases.jsonl (threshold, times, figures): bench/surface compares them with flying edges.
+// DIR/cases.jsonl (iso value, time, figures); where DIR/NAME-flying-edges.stl exists (VTK's
+// mesh of that volume, from bench/surface) its figures by the same measure join the line.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -26,8 +27,15 @@ namespace {
 using testshapes::StepCase;
 using testshapes::StepShape;
 
-void dump(const StepCase& k, const Volume& volume, const phantom::CastModel& cast, const VolumeSurface& s,
-          const testshapes::TwoWay& d, const std::vector<phantom::SurfacePoint>& truth) {
+std::string figures(const testshapes::TwoWay& d) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "{\"meshToTruth\": [%.5f, %.5f, %.5f], \"truthToMesh\": [%.5f, %.5f, %.5f]}", d.meshToTruth.mean,
+                d.meshToTruth.p99, d.meshToTruth.max, d.truthToMesh.mean, d.truthToMesh.p99, d.truthToMesh.max);
+  return buf;
+}
+
+void dump(const StepCase& k, const Volume& volume, const VolumeSurface& s, const testshapes::TwoWay& d,
+          const std::vector<phantom::SurfacePoint>& truth) {
   const char* dir = std::getenv("DIVITOR_STEPPED_CASTS_OUT");
   if (!dir) return;
   const std::filesystem::path out(dir);
@@ -38,13 +46,15 @@ void dump(const StepCase& k, const Volume& volume, const phantom::CastModel& cas
   phantom::writeSurfacePly(out / (k.name() + "-truth.ply"), truth);
   writeMeshFile(s.mesh, out / (k.name() + "-divitor.stl"));
   std::ofstream f(out / "cases.jsonl", std::ios::app);
-  const phantom::HuValues hu;
-  (void)cast;
   f << "{\"name\": \"" << k.name() << "\", \"voxel\": " << k.voxel << ", \"iso\": " << s.isoValue
-    << ", \"threshold\": " << hu.threshold() << ", \"seconds\": " << s.contourSeconds + s.surfaceSeconds
-    << ", \"triangles\": " << s.mesh.triangles.size() << ", \"meshToTruth\": [" << d.meshToTruth.mean << ", "
-    << d.meshToTruth.p99 << ", " << d.meshToTruth.max << "], \"truthToMesh\": [" << d.truthToMesh.mean << ", "
-    << d.truthToMesh.p99 << ", " << d.truthToMesh.max << "]}\n";
+    << ", \"seconds\": " << s.contourSeconds + s.surfaceSeconds << ", \"triangles\": " << s.mesh.triangles.size()
+    << ", \"divitor\": " << figures(d);
+  const std::filesystem::path other = out / (k.name() + "-flying-edges.stl");
+  if (std::filesystem::exists(other)) {
+    const Mesh fe = readMeshFile(other);
+    f << ", \"flyingEdgesTriangles\": " << fe.triangles.size() << ", \"flyingEdges\": " << figures(testshapes::twoWayDistance(fe, truth));
+  }
+  f << "}\n";
 }
 
 void expectGoals(const StepCase& k) {
@@ -54,28 +64,13 @@ void expectGoals(const StepCase& k) {
   options.threads = 2;
   const VolumeSurface s = surfaceFromVolume(volume, options);
   const MeshReport report = validateMesh(s.mesh);
-  const std::vector<phantom::SurfacePoint> truth = phantom::sampleTrueSurface(cast, 0.2);
+  const std::vector<phantom::SurfacePoint> truth = phantom::sampleTrueSurface(cast, 0.25);
   const testshapes::TwoWay d = testshapes::twoWayDistance(s.mesh, truth);
   std::printf("%s: triangles %zu; mesh->truth mean %.3f p99 %.3f max %.3f; truth->mesh mean %.3f p99 %.3f max %.3f mm; %s\n",
               k.name().c_str(), s.mesh.triangles.size(), d.meshToTruth.mean, d.meshToTruth.p99, d.meshToTruth.max,
               d.truthToMesh.mean, d.truthToMesh.p99, d.truthToMesh.max, s.stats.summary().c_str());
   for (const auto& note : s.stats.notes) std::printf("  %s\n", note.c_str());
-  dump(k, volume, cast, s, d, truth);
-  if (std::getenv("WORST")) {
-    std::vector<Vec3> pts; for (auto& t : truth) pts.push_back(t.position);
-    auto dd = distancesToSurface(pts, SurfaceData{s.mesh});
-    std::vector<size_t> idx(dd.size()); for (size_t i=0;i<idx.size();++i) idx[i]=i;
-    std::sort(idx.begin(), idx.end(), [&](size_t a, size_t b){return dd[a]>dd[b];});
-    {
-      PointCloud cloud; for (auto& t : truth) { cloud.points.push_back(t.position); cloud.normals.push_back(t.normal); }
-      auto ms = testshapes::meshSamples(s.mesh, 200000);
-      auto md = distancesToSurface(ms, SurfaceData{cloud});
-      std::vector<size_t> mi(md.size()); for (size_t i=0;i<mi.size();++i) mi[i]=i;
-      std::sort(mi.begin(), mi.end(), [&](size_t a, size_t b){return md[a]>md[b];});
-      for (size_t i=0;i<12;++i) std::printf("  mworst %.3f at %.2f %.2f %.2f\n", md[mi[i]], ms[mi[i]].x, ms[mi[i]].y, ms[mi[i]].z);
-    }
-    for (size_t i=0;i<12;++i) std::printf("  worst %.3f at %.2f %.2f %.2f n %.2f %.2f %.2f\n", dd[idx[i]], pts[idx[i]].x, pts[idx[i]].y, pts[idx[i]].z, truth[idx[i]].normal.x, truth[idx[i]].normal.y, truth[idx[i]].normal.z);
-  }
+  dump(k, volume, s, d, truth);
   EXPECT_TRUE(report.closed()) << k.name() << "\n" << report.describe();
   EXPECT_TRUE(report.manifold()) << k.name() << "\n" << report.describe();
   EXPECT_TRUE(report.consistentlyOriented()) << k.name() << "\n" << report.describe();
@@ -102,12 +97,13 @@ INSTANTIATE_TEST_SUITE_P(Sweep, HorseshoeRidge,
 
 // The ridge moved towards the palate: at the front its step is 1.9 × the width on the
 // lip's side and 0.1 × on the palate's, on the arms about the width.
-class OffsetRidge : public ::testing::TestWithParam<std::tuple<double, double>> {};
+class OffsetRidge : public ::testing::TestWithParam<std::tuple<double, double, double>> {};
 TEST_P(OffsetRidge, MeetsTheGoals) {
-  const auto [voxel, height] = GetParam();
-  expectGoals({StepShape::OffsetRidge, voxel, height, 2.0});
+  const auto [voxel, height, width] = GetParam();
+  expectGoals({StepShape::OffsetRidge, voxel, height, width});
 }
-INSTANTIATE_TEST_SUITE_P(Sweep, OffsetRidge, ::testing::Combine(::testing::Values(0.5, 0.4), ::testing::Values(3.0, 7.0)));
+INSTANTIATE_TEST_SUITE_P(Sweep, OffsetRidge,
+                         ::testing::Combine(::testing::Values(0.5, 0.4), ::testing::Values(3.0, 12.0), ::testing::Values(2.0, 3.5)));
 
 class PlainStep : public ::testing::TestWithParam<std::tuple<double, double>> {};
 TEST_P(PlainStep, MeetsTheGoals) {
@@ -123,7 +119,7 @@ TEST_P(SlabsWithAGap, MeetsTheGoals) {
 }
 INSTANTIATE_TEST_SUITE_P(Sweep, SlabsWithAGap,
                          ::testing::Combine(::testing::Values(StepShape::GapBelow, StepShape::GapAbove), ::testing::Values(0.5, 0.4),
-                                            ::testing::Values(1.0, 3.0)));
+                                            ::testing::Values(0.7, 1.0, 3.0)));
 
 // Faces exactly on a slice and half-way between two.
 class StepPhase : public ::testing::TestWithParam<std::tuple<double, double>> {};

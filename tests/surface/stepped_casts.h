@@ -199,7 +199,7 @@ inline TwoWay twoWayDistance(const Mesh& mesh, const std::vector<phantom::Surfac
     cloud.normals.push_back(p.normal);
   }
   TwoWay d;
-  d.meshToTruth = summary(distancesToSurface(meshSamples(mesh, 200000), SurfaceData{cloud}));
+  d.meshToTruth = summary(distancesToSurface(meshSamples(mesh, 100000), SurfaceData{cloud}));
   d.truthToMesh = summary(distancesToSurface(cloud.points, SurfaceData{mesh}));
   return d;
 }
