@@ -366,13 +366,16 @@ class SlabBuilder {
     auto childPoints = [&](size_t k) -> const std::vector<Vec2>& {
       return childLayer.contours[static_cast<size_t>(children[k])].points;
     };
-    // Every part steps onto its child (teeth standing on the base): the rings are one
-    // flat face, raised with the whole father to where the volume puts it. The division
-    // is redone on the raised copy (the same cut in the plane).
+    // A part steps onto its child (teeth standing on the base or on a ridge): the rings are
+    // one flat face, raised with the whole father to where the volume puts it, and the
+    // parts that do not step (a crown nearly as wide as its part of a narrow ridge) are
+    // banded from there, not from a ring up to a slice off the face. The division is redone
+    // on the raised copy (the same cut in the plane).
     std::optional<double> ringZ;
-    bool allStep = o_.faceOffset && obstacles.empty();
-    for (size_t k = 0; allStep && k < children.size(); ++k) allStep = stepsInto((*rings)[k].points, childPoints(k));
-    if (allStep) {
+    bool someStep = false;
+    for (size_t k = 0; o_.faceOffset && obstacles.empty() && !someStep && k < children.size(); ++k)
+      someStep = stepsInto((*rings)[k].points, childPoints(k));
+    if (someStep) {
       const int direction = fatherBelow ? 1 : -1;
       if (const double h = offsetOf({&father}, fatherZ, direction); h > 0) {
         out_.extra.resize(extraBefore);
