@@ -667,67 +667,6 @@ class SlabBuilder {
     return steppedRing(e, &*u) && unbounded_ == unboundedFrom;
   }
 
-  // The last resort that stays in the footprint, for any event of outer contours without
-  // holes (a one-to-one pair neither tiling nor a step keeps inside, a lobe of the base
-  // sweeping under a tilted face): round the dilated union U of all the event's regions,
-  // a flat ring under U a quarter of the slab below mid-height with the lower contours as
-  // holes, U's wall up to a ring a quarter above with the upper contours as holes, and the
-  // contours' walls from their layers to their ring. The plate between the rings covers
-  // U, which is the regions' union to half a pixel: every point is off the true surface
-  // by less than the slab, and the rings are checked against the footprint.
-  bool platedRing(const LayerEvent& e) {
-    std::vector<const std::vector<Vec2>*> loops;
-    for (const auto& [layer, members] : {std::pair{&lo_, &e.lower}, std::pair{&hi_, &e.upper}})
-      for (const int c : *members) {
-        const Contour& k = layer->contours[static_cast<size_t>(c)];
-        if (k.hole || !contour::childrenOf(*layer, c).empty()) return false;
-        loops.push_back(&k.points);
-      }
-    const std::optional<std::vector<Vec2>> u = unionContour(loops, o_.division.chordSpacing / 2, 1);
-    if (!u) return false;
-    for (const auto* l : loops)
-      if (!strictlyInside(*l, *u)) return false;
-    const double h = hi_.z - lo_.z, z1 = lo_.z + 0.25 * h, z2 = lo_.z + 0.75 * h;
-    const size_t trianglesBefore = out_.triangles.size(), unboundedFrom = unbounded_;
-    const IdLoop u1 = copyAt(*u, z1), u2 = copyAt(*u, z2);
-    std::vector<IdLoop> feet, heads;
-    for (const int a : e.lower) feet.push_back(copyAt(lo_.contours[static_cast<size_t>(a)].points, z1));
-    for (const int b : e.upper) heads.push_back(copyAt(hi_.contours[static_cast<size_t>(b)].points, z2));
-    std::vector<CapLoop> below{{&*u, &u1}}, above{{&*u, &u2}};
-    for (size_t k = 0; k < e.lower.size(); ++k) below.push_back({&lo_.contours[static_cast<size_t>(e.lower[k])].points, &feet[k]});
-    for (size_t k = 0; k < e.upper.size(); ++k) above.push_back({&hi_.contours[static_cast<size_t>(e.upper[k])].points, &heads[k]});
-    try {
-      const auto r1 = capTriangles(below, false);
-      const auto r2 = capTriangles(above, true);
-      out_.triangles.insert(out_.triangles.end(), r1.begin(), r1.end());
-      out_.triangles.insert(out_.triangles.end(), r2.begin(), r2.end());
-    } catch (const Error&) {
-      return false;  // the caller drops what was added
-    }
-    if (!trianglesBounded(trianglesBefore, out_.triangles.size())) return false;
-    ruledBand(*u, u1, *u, u2);
-    for (size_t k = 0; k < e.lower.size(); ++k) {
-      const int a = e.lower[k];
-      wall(lo_.contours[static_cast<size_t>(a)].points, loIds_[static_cast<size_t>(a)], feet[k], true);
-    }
-    for (size_t k = 0; k < e.upper.size(); ++k) {
-      const int b = e.upper[k];
-      wall(hi_.contours[static_cast<size_t>(b)].points, hiIds_[static_cast<size_t>(b)], heads[k], false);
-    }
-    return unbounded_ == unboundedFrom;
-  }
-
-  // Triangles [from, to) of the slab lie in its footprint (flat rings: every one sampled).
-  bool trianglesBounded(size_t from, size_t to) {
-    if (lo_.contours.empty() || hi_.contours.empty()) return true;
-    if (!footprint_) footprint_.emplace(lo_, hi_, o_.division.chordSpacing);
-    for (size_t t = from; t < to; ++t) {
-      const Vec3 a = position(out_.triangles[t][0]), b = position(out_.triangles[t][1]), c = position(out_.triangles[t][2]);
-      if (!footprint_->covers({a.x, a.y}, {b.x, b.y}, {c.x, c.y})) return false;
-    }
-    return true;
-  }
-
   bool steppedRing(const LayerEvent& e, const std::vector<Vec2>* outer = nullptr) {
     if (!ringApplies(e, outer)) return false;
     const bool fatherBelow = e.lower.size() == 1;
@@ -863,8 +802,6 @@ class SlabBuilder {
                  return intermediateContour(e) && unbounded_ == unboundedBefore && !meets(fallbackStarts_);
                }))
         how = "";
-      else if (replaceTail(trianglesBefore, extraBefore, bandsBefore, unboundedBefore, [&] { return platedRing(e); }))
-        how = "plated ring, ";
       if (how) {
         ++out_.stats.fallbacks;
         out_.stats.notes.push_back(std::string("fallback (") + how + "a part's band left the slab's footprint) at z " +
@@ -881,8 +818,7 @@ class SlabBuilder {
     // No intermediate contour, or its bands leave the footprint (bars flush with the bridge
     // they stand on, 0.7 mm apart): the ring round the dilated union instead.
     if (!nested && !o_.forceFallback && (!fell || unbounded_ > unboundedBefore) &&
-        (replaceTail(trianglesBefore, extraBefore, bandsBefore, unboundedBefore, [&] { return dilatedRing(e); }) ||
-         replaceTail(trianglesBefore, extraBefore, bandsBefore, unboundedBefore, [&] { return platedRing(e); })))
+        replaceTail(trianglesBefore, extraBefore, bandsBefore, unboundedBefore, [&] { return dilatedRing(e); }))
       fell = true;
     out_.stats.notes.push_back(std::string(nested ? "fallback (stepped ring)" : fell ? "fallback" : "unresolved") + " at z " + std::to_string(lo_.z) + "-" +
                                std::to_string(hi_.z) + ": " + eventName(e.kind) + " " + std::to_string(e.lower.size()) +
@@ -917,14 +853,7 @@ class SlabBuilder {
           anyStep_ = false;
           if (!stepped) stepped_ = false;
           else ++s.boundedSteps;
-          if (!stepped && replaceTail(from, extraFrom, plainBands_.size(), unboundedFrom, [&] { return platedRing(e); })) {
-            stepped_ = true;  // no plain band to relieve
-            ++s.fallbacks;
-            s.notes.push_back("fallback (plated ring, the band left the slab's footprint) at z " + std::to_string(lo_.z) + "-" +
-                              std::to_string(hi_.z) + ": one-to-one");
-          } else if (!stepped) {
-            noteUnbounded(e);
-          }
+          if (!stepped) noteUnbounded(e);
         }
         if (!stepped_)
           plainBands_.push_back({from, out_.triangles.size(), &lo_.contours[a].points, &loIds_[a], &hi_.contours[b].points, &hiIds_[b], true});
