@@ -6,7 +6,9 @@
 // the method cannot resolve (M → N, or no separating cut) falls back, for that slab
 // only, to an intermediate contour from the union of the regions of both layers at
 // mid-height, which turns it into an N → 1 merge below and a 1 → M division above;
-// how often that happens is counted.
+// how often that happens is counted. No band may leave its slab's footprint (where exactly
+// one of the two layers is material, slab_footprint.h): one that does is tiled again, or
+// its event built another way, and what cannot be is counted.
 #include <cstddef>
 #include <string>
 #include <vector>

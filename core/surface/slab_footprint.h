@@ -4,8 +4,9 @@
 // are material (inside the cast) or both are air (a gap, beside a step) it has nothing to
 // do: its footprint is the symmetric difference of the two layers' regions, widened by
 // about a cell around every contour of either layer (the contours' own noise, a wall's
-// slope within the slab). A triangle of a band or a cap that leaves the footprint tiles
-// across a gap or through the material; the slab builder tiles such a band another way.
+// slope within the slab). A band triangle that leaves the footprint tiles across a gap or
+// through the material; the slab builder tiles such a band another way. (Caps are flat faces
+// of a region that is material on one layer only: inside it by construction.)
 #include <cstdint>
 #include <vector>
 
