@@ -6,7 +6,9 @@
 // the method cannot resolve (M → N, or no separating cut) falls back, for that slab
 // only, to an intermediate contour from the union of the regions of both layers at
 // mid-height, which turns it into an N → 1 merge below and a 1 → M division above;
-// how often that happens is counted.
+// how often that happens is counted. No band may leave its slab's footprint (where exactly
+// one of the two layers is material, slab_footprint.h): one that does is tiled again, or
+// its event built another way, and what cannot be is counted.
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -42,6 +44,8 @@ struct StackSurfaceStats {
   size_t domeCaps = 0;        // caps rising to a summit (a cusp's tip) instead of flat
   size_t retiledBands = 0;    // adaptive bands that folded, tiled again (band_tiling.h)
   size_t foldedBands = 0;     // ... whose minimal-area band folds too: kept, they self-intersect
+  size_t unboundedBands = 0;  // bands that leave their slab's footprint (slab_footprint.h) however tiled: kept
+  size_t boundedSteps = 0;    // one-to-one bands that left it, stepped (wall and flat ring) though under stepRatio
   std::vector<std::string> notes;  // one line per fallback / unresolved event: where and what
   StackSurfaceStats& operator+=(const StackSurfaceStats& o);
   std::string summary() const;
