@@ -1,4 +1,5 @@
 // divitor phantom: a synthetic plaster CT exam with its ground truth (core/phantom).
+#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -11,10 +12,13 @@
 
 namespace divitor::cli {
 
+int runCrownsPhantom(const std::vector<std::string>& argv);  // cli/phantom_crowns.cpp
+
 namespace {
 
 constexpr const char* kHelp = R"(usage: divitor phantom --jaw maxillary|mandible --out DIR [options]
        divitor phantom --pair [--single-series] --out DIR [options]
+       divitor phantom --crowns DIR ... (real tooth crowns: divitor phantom --crowns x --help)
 
 Writes a synthetic CT series of a plaster cast (horseshoe base, 14 teeth touching,
 trapped air bubbles, a metal needle mark, noise), ground-truth.json and the true
@@ -46,6 +50,7 @@ phantom::Jaw parseJaw(const std::string& v) {
 }
 
 int runPhantom(const std::vector<std::string>& argv) {
+  if (std::find(argv.begin(), argv.end(), "--crowns") != argv.end()) return runCrownsPhantom(argv);
   const Args args(argv,
                   {"jaw", "out", "size", "slices", "spacing", "tilt-x", "tilt-y", "shift-x", "shift-y", "gap", "seed",
                    "noise", "surface-spacing", "threads", "transfer-syntax"},

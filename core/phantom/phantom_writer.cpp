@@ -24,32 +24,10 @@ int threadCount(int requested) {
   return std::max(1, requested > 0 ? requested : static_cast<int>(std::thread::hardware_concurrency()));
 }
 
-// Writes every slice of one series, slices spread over threads; the first error wins.
 void writeSeriesFiles(const std::filesystem::path& folder, const ExamLayout& layout, const SeriesPlan& plan,
                       const Volume& volume, const dicom::WriteOptions& options, int threads) {
-  const dicom::GenericHeader header = seriesHeader(layout, plan);
-  std::atomic<int> next{0};
-  std::exception_ptr failure;
-  std::mutex failureMutex;
-  auto work = [&] {
-    for (int k = next++; k < plan.grid.size[2]; k = next++) {
-      try {
-        char name[32];
-        std::snprintf(name, sizeof name, "CT%04d.dcm", k + 1);
-        const std::span<const int16_t> pixels(volume.slice(k), volume.sliceVoxels());
-        dicom::writeInstance(folder / name, header, sliceHeader(layout, plan, k), pixels, options);
-      } catch (...) {
-        std::lock_guard lock(failureMutex);
-        if (!failure) failure = std::current_exception();
-        next = plan.grid.size[2];
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  writeSeriesSlices(folder, seriesHeader(layout, plan), [&](int k) { return sliceHeader(layout, plan, k); }, volume,
+                    options, threads);
 }
 
 }  // namespace
@@ -93,6 +71,33 @@ dicom::InstanceHeader sliceHeader(const ExamLayout& layout, const SeriesPlan& pl
   in.rescale = {1.0, -1024.0, true, "HU"};
   in.window = {400.0, 3000.0};
   return in;
+}
+
+void writeSeriesSlices(const std::filesystem::path& folder, const dicom::GenericHeader& header,
+                       const std::function<dicom::InstanceHeader(int)>& sliceHeaderOf, const Volume& volume,
+                       const dicom::WriteOptions& options, int threads) {
+  std::atomic<int> next{0};
+  std::exception_ptr failure;
+  std::mutex failureMutex;
+  auto work = [&] {
+    for (int k = next++; k < volume.size[2]; k = next++) {
+      try {
+        char name[32];
+        std::snprintf(name, sizeof name, "CT%04d.dcm", k + 1);
+        const std::span<const int16_t> pixels(volume.slice(k), volume.sliceVoxels());
+        dicom::writeInstance(folder / name, header, sliceHeaderOf(k), pixels, options);
+      } catch (...) {
+        std::lock_guard lock(failureMutex);
+        if (!failure) failure = std::current_exception();
+        next = volume.size[2];
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threadCount(threads); ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
 }
 
 PhantomReport writePhantom(const PhantomRequest& request) {

@@ -5,6 +5,7 @@
 //   OUT/true-surface.ply          single jaw, or OUT/maxillary-true-surface.ply and
 //                                 OUT/mandible-true-surface.ply when both casts are scanned
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,12 @@ struct PhantomReport {
 
 // Throws Usage for options out of range, Io when OUT cannot be written.
 PhantomReport writePhantom(const PhantomRequest& request);
+
+// Writes one series' slices as FOLDER/CT0001.dcm ... (the instance headers from sliceHeaderOf(k)),
+// spread over threads (0: all cores); the first error wins and is rethrown.
+void writeSeriesSlices(const std::filesystem::path& folder, const dicom::GenericHeader& header,
+                       const std::function<dicom::InstanceHeader(int)>& sliceHeaderOf, const Volume& volume,
+                       const dicom::WriteOptions& options, int threads);
 
 // The headers the series' instances share, and one instance's (exposed for tests).
 dicom::GenericHeader seriesHeader(const ExamLayout& layout, const SeriesPlan& plan);
