@@ -21,7 +21,7 @@ constexpr double kSummitDepth = 0.25;   // highest point and cusp tips
 constexpr double kPathStep = 0.5;       // mm between the sweep's rings
 constexpr double kProfileStep = 1.0;    // mm, longest edge across a profile's top and bottom
 constexpr double kFlankSlope = 0.3;     // the ridge widens by this much per mm down its flanks
-constexpr double kInnerReach = 0.8;     // lingual reach as a fraction of the path's radius of curvature
+constexpr double kInnerReach = 0.8;     // reach towards a centre of curvature, as a fraction of the radius
 
 int position(int fdi) { return fdi % 10; }
 bool rightSide(int fdi) { return fdi / 10 == 1 || fdi / 10 == 4; }
@@ -527,35 +527,42 @@ CrownCast buildCrownCast(const std::vector<CrownFile>& files, Jaw jaw, const Cro
   const std::vector<Vec2> path = resample(chaikin(control, 4), kPathStep);
   cast.archLengthOfPath = kPathStep * static_cast<double>(path.size() - 1);
   const size_t rings = path.size();
-  std::vector<Vec2> buccalDir(rings);
-  std::vector<double> radius(rings, INFINITY);
-  std::vector<Vec2> tangent(rings);
+  // Buccal: one side of the direction of travel all along (away from the teeth's middle at
+  // the path's middle), so the rings never flip.
+  std::vector<Vec2> buccalDir(rings), tangent(rings);
   for (size_t k = 0; k < rings; ++k) {
     tangent[k] = Parabola::normalized2(path[std::min(k + 1, rings - 1)] - path[k > 0 ? k - 1 : 0]);
-    Vec2 across{-tangent[k].y, tangent[k].x};
-    if (dot(across, middle - path[k]) > 0) across = across * -1.0;  // buccal: away from the arch's inside
-    buccalDir[k] = across;
+    buccalDir[k] = {-tangent[k].y, tangent[k].x};
   }
+  const double side = dot(buccalDir[rings / 2], path[rings / 2] - middle) >= 0 ? 1.0 : -1.0;
+  for (Vec2& b : buccalDir) b = b * side;
+  // Curvature towards either side; an offset beyond the radius of curvature on the side of
+  // its centre would fold, so each side reaches at most kInnerReach of the tightest radius
+  // nearby (averaged where that is smaller: a smooth edge).
   constexpr size_t kSpan = 2, kWindow = 10;
-  std::vector<double> curvature(rings, 0);
+  std::vector<double> towardsBuccal(rings, 0), towardsLingual(rings, 0);
   for (size_t k = kSpan; k + kSpan < rings; ++k) {
     const Vec2 a = tangent[k - kSpan], b = tangent[k + kSpan];
-    curvature[k] = std::fabs(std::atan2(cross(a, b), dot(a, b))) / (2 * kSpan * kPathStep);
+    const double kappa = side * std::atan2(cross(a, b), dot(a, b)) / (2 * kSpan * kPathStep);  // > 0: centre buccal
+    towardsBuccal[k] = std::max(0.0, kappa);
+    towardsLingual[k] = std::max(0.0, -kappa);
   }
-  // The lingual reach: kInnerReach of the tightest radius nearby, then averaged, so the
-  // palatal / lingual edge is smooth and never folds (an offset beyond the radius would).
-  std::vector<double> tight(rings);
-  for (size_t k = 0; k < rings; ++k) {
-    double worst = 0;
-    for (size_t q = k >= kWindow ? k - kWindow : 0; q < std::min(rings, k + kWindow + 1); ++q) worst = std::max(worst, curvature[q]);
-    tight[k] = worst > 0 ? kInnerReach / worst : 1e3;
-  }
-  for (size_t k = 0; k < rings; ++k) {
-    double sum = 0;
-    size_t count = 0;
-    for (size_t q = k >= kWindow ? k - kWindow : 0; q < std::min(rings, k + kWindow + 1); ++q) sum += tight[q], ++count;
-    radius[k] = sum / static_cast<double>(count) / kInnerReach;
-  }
+  auto reachOf = [&](const std::vector<double>& curvature) {
+    std::vector<double> tight(rings), reach(rings);
+    for (size_t k = 0; k < rings; ++k) {
+      double worst = 0;
+      for (size_t q = k >= kWindow ? k - kWindow : 0; q < std::min(rings, k + kWindow + 1); ++q) worst = std::max(worst, curvature[q]);
+      tight[k] = worst > 0 ? kInnerReach / worst : 1e3;
+    }
+    for (size_t k = 0; k < rings; ++k) {
+      double sum = 0;
+      size_t count = 0;
+      for (size_t q = k >= kWindow ? k - kWindow : 0; q < std::min(rings, k + kWindow + 1); ++q) sum += tight[q], ++count;
+      reach[k] = std::min(sum / static_cast<double>(count), tight[k]);
+    }
+    return reach;
+  };
+  const std::vector<double> buccalReach = reachOf(towardsBuccal), lingualReach = reachOf(towardsLingual);
 
   // Per tooth: the ring nearest it, its gum level (as height h = up·z) and its cervical reach.
   struct Station {
@@ -605,11 +612,10 @@ CrownCast buildCrownCast(const std::vector<CrownFile>& files, Jaw jaw, const Cro
   for (size_t k = 0; k < rings; ++k) {
     RidgeRing& r = rr[k];
     r.top = std::max(at(k, &Station::h), face + 0.2);
-    const double reach = kInnerReach * radius[k];
-    r.bt = at(k, &Station::buccal);
-    r.lt = std::min(at(k, &Station::lingual), reach);
-    r.bb = r.bt + kFlankSlope * (r.top - face + 1);
-    r.lb = std::min(r.lt + kFlankSlope * (r.top - face + 1), reach);
+    r.bt = std::min(at(k, &Station::buccal), buccalReach[k]);
+    r.lt = std::min(at(k, &Station::lingual), lingualReach[k]);
+    r.bb = std::min(r.bt + kFlankSlope * (r.top - face + 1), buccalReach[k]);
+    r.lb = std::min(r.lt + kFlankSlope * (r.top - face + 1), lingualReach[k]);
     widest = std::max(widest, r.bb + r.lb);
   }
   const int across = std::max(2, static_cast<int>(std::ceil((widest + 2 * options.baseMargin) / kProfileStep)));
@@ -628,11 +634,12 @@ CrownCast buildCrownCast(const std::vector<CrownFile>& files, Jaw jaw, const Cro
     appendEdge(p, {r.bt - chamfer, u * r.top}, {-r.lt + chamfer, u * r.top}, across);
     p.push_back({-r.lt + chamfer, u * r.top});
     p.push_back({-r.lt, u * (r.top - chamfer)});
-    const double lingual = std::max(r.lb + 0.2, std::min(baseLingual, kInnerReach * radius[k]));
+    const double lingual = std::max(r.lb + 0.2, std::min(baseLingual, lingualReach[k]));
+    const double buccal = std::max(r.bb + 0.2, std::min(baseBuccal, buccalReach[k]));
     std::vector<Vec2>& b = base[k];
-    appendEdge(b, {-lingual, u * back}, {baseBuccal, u * back}, across);
-    appendEdge(b, {baseBuccal, u * back}, {baseBuccal, u * face}, 1);
-    appendEdge(b, {baseBuccal, u * face}, {-lingual, u * face}, across);
+    appendEdge(b, {-lingual, u * back}, {buccal, u * back}, across);
+    appendEdge(b, {buccal, u * back}, {buccal, u * face}, 1);
+    appendEdge(b, {buccal, u * face}, {-lingual, u * face}, across);
     appendEdge(b, {-lingual, u * face}, {-lingual, u * back}, 1);
   }
   cast.ridge = sweepProfile(path, buccalDir, ridge);
