@@ -147,22 +147,32 @@ Vec3 footprintCentre(const Mesh& m, const Directions& d) {
   return d.distal * ((l0 + h0) / 2) + d.buccal * ((l1 + h1) / 2) + d.crown * ((l2 + h2) / 2);
 }
 
-// The area centroid of the faces (those whose centroid `keep` accepts) within `depth` of
-// the extreme plane along dir, set onto that plane.
+// The area centroid of the surface within `depth` of the extreme plane along dir (each
+// face clipped at that depth; with `keep`, only faces whose corners it all accepts), set
+// onto that plane.
 Vec3 extremePoint(const Mesh& m, Vec3 dir, double depth, const std::function<bool(Vec3)>& keep = {}) {
   double top = -INFINITY;
   Vec3 best{};
   for (const Vec3& v : m.vertices)
     if ((!keep || keep(v)) && dot(v, dir) > top) top = dot(v, dir), best = v;
+  const double floor = top - depth;
   Vec3 sum{};
   double area = 0;
   for (const Triangle& t : m.triangles) {
-    const Vec3 a = m.vertices[t[0]], b = m.vertices[t[1]], c = m.vertices[t[2]];
-    const Vec3 centroid = (a + b + c) / 3;
-    if (dot(centroid, dir) < top - depth || (keep && !keep(centroid))) continue;
-    const double w = norm(cross(b - a, c - a)) / 2;
-    sum += centroid * w;
-    area += w;
+    if (keep && !(keep(m.vertices[t[0]]) && keep(m.vertices[t[1]]) && keep(m.vertices[t[2]]))) continue;
+    Vec3 part[4];  // the face above the floor: up to four corners
+    int n = 0;
+    for (size_t c = 0; c < 3; ++c) {
+      const Vec3 a = m.vertices[t[c]], b = m.vertices[t[(c + 1) % 3]];
+      const double ha = dot(a, dir) - floor, hb = dot(b, dir) - floor;
+      if (ha >= 0) part[n++] = a;
+      if ((ha >= 0) != (hb >= 0)) part[n++] = a + (b - a) * (ha / (ha - hb));
+    }
+    for (int k = 1; k + 1 < n; ++k) {
+      const double w = norm(cross(part[k] - part[0], part[k + 1] - part[0])) / 2;
+      sum += (part[0] + part[k] + part[k + 1]) * (w / 3);
+      area += w;
+    }
   }
   const Vec3 p = area > 0 ? sum / area : best;
   return p + dir * (top - dot(p, dir));
@@ -466,7 +476,7 @@ CrownCast buildCrownCast(const std::vector<CrownFile>& files, Jaw jaw, const Cro
     double lowest = INFINITY;
     for (const Vec3& v : c.mesh.vertices) lowest = std::min(lowest, dot(v, up));
     c.gumLevel = cast.up * (lowest + options.sink);
-    const PlaneCut cut = cutByPlane(c.mesh, Plane{{0, 0, c.gumLevel}, -up}, false);
+    const PlaneCut cut = cutByPlane(c.mesh, Plane{{0, 0, c.gumLevel}, -up}, true);
     c.visible = cut.kept;
     // The cut face's area centroid (the largest section loop's polygon centroid).
     const SectionLoop* loop = nullptr;

@@ -59,7 +59,7 @@ struct CrownTruth {
   int fdi = 0;
   std::string file;         // the crown's file name
   Mesh mesh;                // the whole crown, in O
-  Mesh visible;             // the crown above its gum level, in O (open at the gum)
+  Mesh visible;             // the crown above its gum level, closed by its cut there, in O
   double gumLevel = 0;      // z of the gum line at the tooth (the ridge top)
   double mesiodistal = 0, vestibulolingual = 0, crownHeight = 0;
   Vec3 centre;              // footprint centre (mid extents along distal, buccal, crown)
