@@ -211,8 +211,8 @@ Tips cuspTips(const Mesh& m, int fdi, const Directions& d) {
   return t;
 }
 
-// Least squares z = a·x + b·y + c; returns the unit normal (−a, −b, 1) turned to `up`, and c.
-std::pair<Vec3, double> fitPlane(const std::vector<Vec3>& p, Vec3 up) {
+// Least squares z = a·x + b·y + c: the unit normal (−a, −b, 1) turned to `up`.
+Vec3 fitPlaneNormal(const std::vector<Vec3>& p, Vec3 up) {
   double m[3][4] = {};
   for (const Vec3& q : p) {
     const double r[3] = {q.x, q.y, 1};
@@ -226,17 +226,17 @@ std::pair<Vec3, double> fitPlane(const std::vector<Vec3>& p, Vec3 up) {
     for (int r = col + 1; r < 3; ++r)
       if (std::fabs(m[r][col]) > std::fabs(m[pivot][col])) pivot = r;
     for (int c = 0; c < 4; ++c) std::swap(m[col][c], m[pivot][c]);
-    if (std::fabs(m[col][col]) < 1e-12) return {up, 0};
+    if (std::fabs(m[col][col]) < 1e-12) return up;
     for (int r = 0; r < 3; ++r) {
       if (r == col) continue;
       const double f = m[r][col] / m[col][col];
       for (int c = 0; c < 4; ++c) m[r][c] -= f * m[col][c];
     }
   }
-  const double a = m[0][3] / m[0][0], b = m[1][3] / m[1][1], c = m[2][3] / m[2][2];
+  const double a = m[0][3] / m[0][0], b = m[1][3] / m[1][1];
   Vec3 n = normalized(Vec3{-a, -b, 1});
   if (dot(n, up) < 0) n = -n;
-  return {n, c};
+  return n;
 }
 
 double angleDeg(Vec3 a, Vec3 b) {
@@ -434,8 +434,7 @@ CrownCast buildCrownCast(const std::vector<CrownFile>& files, Jaw jaw, const Cro
   for (int iteration = 1; iteration <= 50; ++iteration) {
     inO.clear();
     for (const Mesh& m : raw) inO.push_back(transformed(m, t));
-    const auto [normal, offset] = fitPlane(cuspTipsOf(inO), up);
-    (void)offset;
+    const Vec3 normal = fitPlaneNormal(cuspTipsOf(inO), up);
     const double turn = angleDeg(normal, up);
     const RigidTransform level{rotationOnto(normal, up), {}};
     t = level * t;
@@ -464,7 +463,7 @@ CrownCast buildCrownCast(const std::vector<CrownFile>& files, Jaw jaw, const Cro
     cast.plane.leanFromMeshAxisDeg = angleDeg(cast.plane.normalInMesh, {0, cast.up, 0});
     std::vector<Vec3> lowest;
     for (const Mesh& m : inO) lowest.push_back(extremePoint(m, -up, kSummitDepth));
-    cast.plane.gumPlaneLeanDeg = angleDeg(fitPlane(lowest, up).first, up);
+    cast.plane.gumPlaneLeanDeg = angleDeg(fitPlaneNormal(lowest, up), up);
   }
 
   // Gum levels, the visible crowns, and their ground truth.
