@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "core/mesh/mesh.h"
-#include "core/phantom/arch_model.h"
+#include "core/phantom/tooth_shapes.h"
 #include "core/phantom/rigid_transform.h"
 #include "core/phantom/solid_primitives.h"
 
