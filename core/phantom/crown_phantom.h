@@ -8,6 +8,7 @@
 //   OUT/true-surface.ply | OUT/<jaw>-true-surface.ply
 // No needle marks: the two arches of a crowns folder are not in occlusion.
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 

@@ -2,11 +2,11 @@
 // the series, ground truth and true surface it writes, and its exit codes.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
 
+#include "tests/testing/real_crowns.h"
 #include "tests/testing/testing.h"
 
 namespace divitor {
@@ -14,23 +14,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Absent shared data skips, except in CI (CI=true), where it fails.
-#define REQUIRE_CROWNS(var)                                                                      \
-  const auto var##_data = ::divitor::testing::sharedDataDir();                                   \
-  if (!var##_data || !fs::is_directory(*var##_data / "real-crowns-case0")) {                     \
-    const char* ci = std::getenv("CI");                                                          \
-    if (ci && std::string(ci) == "true") FAIL() << "../shared/data/real-crowns-case0 is absent"; \
-    GTEST_SKIP() << "../shared/data/real-crowns-case0 is absent: real-crown tests not run";      \
-  }                                                                                              \
-  const std::string var = (*var##_data / "real-crowns-case0").string()
-
 testing::RunResult phantom(std::vector<std::string> args) {
   args.insert(args.begin(), {testing::binaryPath("divitor").string(), "phantom"});
   return testing::run(args, std::chrono::seconds(300));
 }
 
 TEST(PhantomCrownsCli, PairWritesTwoSeriesGroundTruthAndSurfaces) {
-  REQUIRE_CROWNS(crowns);
+  DIVITOR_REQUIRE_REAL_CROWNS(crownsDir);
+  const std::string crowns = crownsDir.string();
   testing::TempDir dir;
   const auto r = phantom({"--crowns", crowns, "--pair", "--slice-spacing", "0.6", "--ridge-height", "7", "--blur", "0.2",
                           "--tilt-y", "2", "--threads", "2", "--out", dir.path().string()});
@@ -58,7 +49,8 @@ TEST(PhantomCrownsCli, PairWritesTwoSeriesGroundTruthAndSurfaces) {
 }
 
 TEST(PhantomCrownsCli, BadInputsExitWithAMessageNamingThem) {
-  REQUIRE_CROWNS(crowns);
+  DIVITOR_REQUIRE_REAL_CROWNS(crownsDir);
+  const std::string crowns = crownsDir.string();
   testing::TempDir dir;
   const std::string out = dir.path().string();
   const std::vector<std::tuple<std::vector<std::string>, int, std::string>> cases = {

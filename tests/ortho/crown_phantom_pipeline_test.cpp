@@ -18,6 +18,7 @@
 #include "core/ortho/measurements.h"
 #include "core/ortho/tooth_segmentation.h"
 #include "core/phantom/crown_phantom.h"
+#include "tests/testing/real_crowns.h"
 #include "tests/testing/testing.h"
 
 namespace divitor::ortho {
@@ -28,16 +29,6 @@ using phantom::CrownCast;
 using phantom::CrownTruth;
 using phantom::Jaw;
 using phantom::PlacedCrownCast;
-
-// Absent shared data skips, except in CI (CI=true), where it fails.
-#define REQUIRE_CROWNS(var)                                                                      \
-  const auto var##_data = ::divitor::testing::sharedDataDir();                                   \
-  if (!var##_data || !fs::is_directory(*var##_data / "real-crowns-case0")) {                     \
-    const char* ci = std::getenv("CI");                                                          \
-    if (ci && std::string(ci) == "true") FAIL() << "../shared/data/real-crowns-case0 is absent"; \
-    GTEST_SKIP() << "../shared/data/real-crowns-case0 is absent: real-crown tests not run";      \
-  }                                                                                              \
-  const fs::path var = *var##_data / "real-crowns-case0"
 
 batch::Arch archOf(Jaw jaw) { return jaw == Jaw::Maxillary ? batch::Arch::Maxillary : batch::Arch::Mandible; }
 
@@ -123,7 +114,7 @@ double value(const ArchMeasurements& m, const std::string& name, int fdi = 0) {
 }
 
 TEST(CrownPhantomTruth, AgreesWithMeasureArchOnTheTrueCrowns) {
-  REQUIRE_CROWNS(dir);
+  DIVITOR_REQUIRE_REAL_CROWNS(dir);
   for (const ScannedArch& a : scanned(dir)) {
     const PlacedCrownCast& pc = a.cast;
     MeasureOptions options;
@@ -158,7 +149,7 @@ TEST(CrownPhantomTruth, AgreesWithMeasureArchOnTheTrueCrowns) {
 }
 
 TEST(CrownPhantomTeeth, GroundTruthGridFindsEveryToothOnce) {
-  REQUIRE_CROWNS(dir);
+  DIVITOR_REQUIRE_REAL_CROWNS(dir);
   for (const ScannedArch& a : scanned(dir)) {
     const PlacedCrownCast& pc = a.cast;
     TeethOptions options;
@@ -180,7 +171,7 @@ TEST(CrownPhantomTeeth, GroundTruthGridFindsEveryToothOnce) {
 // the ground-truth grid, but VL widths of the lower incisors come out 1.0-1.8 mm short and
 // some crowns are cut above their gum line; see the report of branch crowns17.
 TEST(CrownPhantomTeeth, DISABLED_SegmentedWidthsWithinGoals) {
-  REQUIRE_CROWNS(dir);
+  DIVITOR_REQUIRE_REAL_CROWNS(dir);
   for (const ScannedArch& a : scanned(dir)) {
     const PlacedCrownCast& pc = a.cast;
     TeethOptions options;
@@ -202,7 +193,7 @@ TEST(CrownPhantomTeeth, DISABLED_SegmentedWidthsWithinGoals) {
 
 // Issue 17: the proposal gives one cell spanning the arch on crowns standing on a ridge.
 TEST(CrownPhantomTeeth, DISABLED_ProposalFindsEveryTooth) {
-  REQUIRE_CROWNS(dir);
+  DIVITOR_REQUIRE_REAL_CROWNS(dir);
   for (const ScannedArch& a : scanned(dir)) {
     TeethOptions options;
     options.threads = 2;

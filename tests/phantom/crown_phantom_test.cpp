@@ -20,6 +20,7 @@
 #include "core/mesh/validation.h"
 #include "core/phantom/crown_phantom.h"
 #include "core/phantom/true_surface.h"
+#include "tests/testing/real_crowns.h"
 #include "tests/testing/testing.h"
 
 namespace divitor::phantom {
@@ -27,16 +28,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-// Absent shared data skips, except in CI (CI=true), where it fails.
-#define REQUIRE_CROWNS(var)                                                                      \
-  const auto var##_data = ::divitor::testing::sharedDataDir();                                   \
-  if (!var##_data || !fs::is_directory(*var##_data / "real-crowns-case0")) {                     \
-    const char* ci = std::getenv("CI");                                                          \
-    if (ci && std::string(ci) == "true") FAIL() << "../shared/data/real-crowns-case0 is absent"; \
-    GTEST_SKIP() << "../shared/data/real-crowns-case0 is absent: real-crown tests not run";      \
-  }                                                                                              \
-  const fs::path var = *var##_data / "real-crowns-case0"
 
 Vec3 v3(const json& a) { return {a[0].get<double>(), a[1].get<double>(), a[2].get<double>()}; }
 
@@ -64,7 +55,7 @@ double trilinear(const Volume& v, Vec3 p) {
 }
 
 TEST(CrownCast, BothArchesStandClosedOnRidgeAndBase) {
-  REQUIRE_CROWNS(dir);
+  DIVITOR_REQUIRE_REAL_CROWNS(dir);
   const auto files = findCrownFiles(dir);
   ASSERT_EQ(files.size(), 28u);
   for (Jaw jaw : {Jaw::Maxillary, Jaw::Mandible}) {
@@ -117,7 +108,7 @@ TEST(CrownCast, BothArchesStandClosedOnRidgeAndBase) {
 // vertices mapped by the JSON's matrices, cut at the gum level by the test, measured
 // along the JSON's directions; the cusp tips' plane refitted here.
 TEST(CrownPhantom, GroundTruthWidthsMatchAnIndependentComputation) {
-  REQUIRE_CROWNS(dir);
+  DIVITOR_REQUIRE_REAL_CROWNS(dir);
   CrownPhantomRequest r;
   r.crowns = dir;
   r.pair = true;
@@ -183,7 +174,7 @@ TEST(CrownPhantom, GroundTruthWidthsMatchAnIndependentComputation) {
 }
 
 TEST(CrownPhantom, WritesAReadableSeriesWithEveryCrownsPlaster) {
-  REQUIRE_CROWNS(dir);
+  DIVITOR_REQUIRE_REAL_CROWNS(dir);
   testing::TempDir out("crown-phantom");
   CrownPhantomRequest r;
   r.crowns = dir;
@@ -269,7 +260,7 @@ TEST(CrownPhantom, WritesAReadableSeriesWithEveryCrownsPlaster) {
 }
 
 TEST(CrownPhantom, RefusesWhatItCannotBuild) {
-  REQUIRE_CROWNS(dir);
+  DIVITOR_REQUIRE_REAL_CROWNS(dir);
   testing::TempDir empty("crown-phantom-empty");
   EXPECT_THROW(findCrownFiles(empty.path()), Error);
   CrownPhantomRequest r;
