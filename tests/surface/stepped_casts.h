@@ -69,7 +69,7 @@ inline double xAtArc(const phantom::Parabola& c, double s) {
 // a thin rod buried in the base (the phantom's cast needs one; it has no surface here).
 inline phantom::CastModel steppedCast(const StepCase& k) {
   phantom::CastModel cast;
-  const auto buried = [&](Vec2 at, double z) { cast.mark.needle = phantom::VerticalCylinder{at, 0.2, z - 0.5, z + 0.5}; };
+  const auto buried = [&](Vec2 at, double z) { cast.mark.needle = phantom::Cylinder{{at.x, at.y, z - 0.5}, {0, 0, 1}, 0.2, 1.0}; };
   switch (k.shape) {
     case StepShape::Horseshoe:
     case StepShape::OffsetRidge: {
