@@ -46,7 +46,8 @@ surface as binary PLY. --pair writes both casts of one exam as the lab scans the
 
 The cast family (README, "Cast family"); --variety draws all of them from one seed:
   --variety SEED             every cast, box and scan parameter below drawn at random from SEED
-                             (printed); options given beside it override what it drew
+                             (printed; SEED is also the --seed); options given beside it
+                             override what it drew
   --slice-spacing MM         distance between slices (default: the in-plane spacing)
   --ridge MM                 alveolar ridge between base and crowns (0..12, default 0)
   --base MM                  base thickness (8..25, default 12)
@@ -130,7 +131,8 @@ int runPhantom(const std::vector<std::string>& argv) {
   e.shiftX = args.number("shift-x", 0);
   e.shiftY = args.number("shift-y", 0);
   e.gap = args.number("gap", 15);
-  const int seed = args.integer("seed", 1);
+  // A variety is one number: it seeds the exam too (tooth jitter, bubbles, noise, UIDs).
+  const int seed = args.integer("seed", variety ? static_cast<int>(variety->seed) : 1);
   if (seed < 0) throwUsage("option --seed: must not be negative");
   e.seed = static_cast<uint64_t>(seed);
   r.noiseSigma = args.number("noise", variety ? scan.noiseHu : 25);
