@@ -26,10 +26,17 @@ bool isDataFile(const fs::path& p) {
   return fs::is_regular_file(p) && p.extension() != ".md" && p.extension() != ".txt";
 }
 
+// Every file under dir but the real crowns' meshes (real-crowns-case0 holds OBJ meshes to
+// build casts from, not DICOM: tests/phantom reads them).
 std::vector<fs::path> filesUnder(const fs::path& dir) {
   std::vector<fs::path> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (isDataFile(e.path())) files.push_back(e.path());
+  for (auto it = fs::recursive_directory_iterator(dir); it != fs::recursive_directory_iterator(); ++it) {
+    if (it->is_directory() && it->path().filename() == "real-crowns-case0") {
+      it.disable_recursion_pending();
+      continue;
+    }
+    if (isDataFile(it->path())) files.push_back(it->path());
+  }
   std::sort(files.begin(), files.end());
   return files;
 }
