@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "core/error/error.h"
+#include "core/geometry/polynomial_fit.h"
 #include "core/geometry/plane_fit.h"
 
 namespace divitor::ortho {
@@ -173,45 +174,6 @@ OcclusalAxis fitOcclusalAxis(const std::vector<ToothMesh>& teeth, std::optional<
 
 namespace {
 
-// Least-squares polynomial coefficients c0..cd of w(u) (normal equations, partial pivoting).
-std::vector<double> fitPolynomial(const std::vector<double>& u, const std::vector<double>& w, int degree) {
-  const size_t n = static_cast<size_t>(degree) + 1;
-  std::vector<std::vector<double>> a(n, std::vector<double>(n + 1, 0.0));
-  for (size_t k = 0; k < u.size(); ++k) {
-    std::vector<double> pw(2 * n, 1.0);
-    for (size_t i = 1; i < pw.size(); ++i) pw[i] = pw[i - 1] * u[k];
-    for (size_t i = 0; i < n; ++i) {
-      for (size_t j = 0; j < n; ++j) a[i][j] += pw[i + j];
-      a[i][n] += pw[i] * w[k];
-    }
-  }
-  for (size_t col = 0; col < n; ++col) {
-    size_t pivot = col;
-    for (size_t r = col + 1; r < n; ++r)
-      if (std::fabs(a[r][col]) > std::fabs(a[pivot][col])) pivot = r;
-    std::swap(a[col], a[pivot]);
-    if (std::fabs(a[col][col]) < 1e-12) return {};  // degenerate: caller lowers the degree
-    for (size_t r = 0; r < n; ++r) {
-      if (r == col) continue;
-      const double f = a[r][col] / a[col][col];
-      for (size_t c = col; c <= n; ++c) a[r][c] -= f * a[col][c];
-    }
-  }
-  std::vector<double> coef(n);
-  for (size_t i = 0; i < n; ++i) coef[i] = a[i][n] / a[i][i];
-  return coef;
-}
-
-double derivative(const std::vector<double>& c, double u, int order) {
-  double sum = 0;
-  for (size_t i = static_cast<size_t>(order); i < c.size(); ++i) {
-    double f = 1;
-    for (int k = 0; k < order; ++k) f *= static_cast<double>(i - static_cast<size_t>(k));
-    sum += c[i] * f * std::pow(u, static_cast<double>(i - static_cast<size_t>(order)));
-  }
-  return sum;
-}
-
 bool rightSide(int fdi) { return fdi / 10 == 1 || fdi / 10 == 4; }
 
 Vec3 inPlane(Vec3 v, Vec3 crown) { return v - crown * dot(v, crown); }
@@ -245,13 +207,13 @@ std::vector<ToothDirections> archDirections(const std::vector<Vec3>& centres, co
 
   // The side the curve opens to, from its mean curvature; posterior (+y) when straight.
   double curvature = 0;
-  for (double x : u) curvature += coef.empty() ? 0 : derivative(coef, x, 2);
+  for (double x : u) curvature += coef.empty() ? 0 : polynomialDerivative(coef, x, 2);
   Vec3 opens = curvature > 1e-3 * static_cast<double>(u.size()) ? depth
                : curvature < -1e-3 * static_cast<double>(u.size()) ? -depth
                                                                    : normalized(inPlane({0, 1, 0}, crown));
   std::vector<ToothDirections> out;
   for (size_t i = 0; i < centres.size(); ++i) {
-    const double slope = coef.empty() ? 0 : derivative(coef, u[i], 1);
+    const double slope = coef.empty() ? 0 : polynomialDerivative(coef, u[i], 1);
     Vec3 tangent = normalized(across + depth * slope);
     const Vec3 distal = rightSide(fdis[i]) ? -tangent : tangent;
     Vec3 buccal = normalized(cross(crown, distal));

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "core/error/error.h"
+#include "core/geometry/polynomial_fit.h"
 #include "core/mesh/mesh_file.h"
 #include "core/mesh/plane_cut.h"
 
@@ -49,46 +50,6 @@ Vec3 surfaceCentroid(const Mesh& m) {
 struct Directions {
   Vec3 distal, buccal, crown;
 };
-
-// Least-squares polynomial coefficients c0..cd of w(u) by the normal equations; empty when degenerate.
-std::vector<double> fitPolynomial(const std::vector<double>& u, const std::vector<double>& w, int degree) {
-  const size_t n = static_cast<size_t>(degree) + 1;
-  std::vector<std::vector<double>> a(n, std::vector<double>(n + 1, 0.0));
-  for (size_t k = 0; k < u.size(); ++k) {
-    double pi = 1;
-    for (size_t i = 0; i < n; ++i, pi *= u[k]) {
-      double pj = 1;
-      for (size_t j = 0; j < n; ++j, pj *= u[k]) a[i][j] += pi * pj;
-      a[i][n] += pi * w[k];
-    }
-  }
-  for (size_t col = 0; col < n; ++col) {
-    size_t pivot = col;
-    for (size_t r = col + 1; r < n; ++r)
-      if (std::fabs(a[r][col]) > std::fabs(a[pivot][col])) pivot = r;
-    std::swap(a[col], a[pivot]);
-    if (std::fabs(a[col][col]) < 1e-12) return {};
-    for (size_t r = 0; r < n; ++r) {
-      if (r == col) continue;
-      const double f = a[r][col] / a[col][col];
-      for (size_t c = col; c <= n; ++c) a[r][c] -= f * a[col][c];
-    }
-  }
-  std::vector<double> coef(n);
-  for (size_t i = 0; i < n; ++i) coef[i] = a[i][n] / a[i][i];
-  return coef;
-}
-
-// d^order w / du^order at u.
-double polynomialDerivative(const std::vector<double>& c, double u, int order) {
-  double sum = 0;
-  for (size_t i = static_cast<size_t>(order); i < c.size(); ++i) {
-    double f = c[i];
-    for (int k = 0; k < order; ++k) f *= static_cast<double>(i) - k;
-    sum += f * std::pow(u, static_cast<double>(i) - order);
-  }
-  return sum;
-}
 
 // README "Measurements", arch curve: w(u) of degree min(4, n−1) through the centres in the
 // plane, u across the arch from the right side's teeth to the left's.
