@@ -168,6 +168,11 @@ void sampleCylinder(const VerticalCylinder& s, double step, std::vector<SurfaceP
 
 // A vertical cylinder sampled at the origin, then carried onto the cylinder's own frame.
 void sampleTiltedCylinder(const Cylinder& s, double step, std::vector<SurfacePoint>& out) {
+  if (s.axis.x == 0 && s.axis.y == 0) {  // upright: the vertical cylinder's samples, exactly
+    const Vec3 e = s.end();
+    sampleCylinder(VerticalCylinder{{s.base.x, s.base.y}, s.radius, std::min(s.base.z, e.z), std::max(s.base.z, e.z)}, step, out);
+    return;
+  }
   const Vec3 w = s.axis;
   const Vec3 helper = std::fabs(w.z) < 0.9 ? Vec3{0, 0, 1} : Vec3{1, 0, 0};
   const Vec3 u = normalized(cross(helper, w)), v = cross(w, u);
@@ -278,7 +283,9 @@ Box3 box(const Solid& solid) {
       return {{s.centre.x - s.radius, s.centre.y - s.radius, s.zLow}, {s.centre.x + s.radius, s.centre.y + s.radius, s.zHigh}};
     }
     Box3 operator()(const Cylinder& s) const {
-      const Vec3 r{s.radius, s.radius, s.radius}, e = s.end();
+      // The exact box of a capped cylinder: its end discs reach r·sqrt(1 − a_i²) along axis i.
+      auto reach = [&](double a) { return s.radius * std::sqrt(std::max(0.0, 1 - a * a)); };
+      const Vec3 r{reach(s.axis.x), reach(s.axis.y), reach(s.axis.z)}, e = s.end();
       return {Vec3{std::min(s.base.x, e.x), std::min(s.base.y, e.y), std::min(s.base.z, e.z)} - r,
               Vec3{std::max(s.base.x, e.x), std::max(s.base.y, e.y), std::max(s.base.z, e.z)} + r};
     }

@@ -133,7 +133,7 @@ ToothModel buildTooth(const ToothSpec& spec, const ToothPlacement& placement, do
   double highest = capTop;
   for (const Solid& solid : t.solids)
     if (const auto* e = std::get_if<Ellipsoid>(&solid)) highest = std::max(highest, up * (e->centre.z - faceZ) + e->c);
-  t.spec.crownHeight = highest;
+  if (spec.worn || spec.brokenCusp >= 0) t.spec.crownHeight = highest;  // else exactly the spec's
   t.contactHeight = columnTop;
   t.mesialContact = at(-a, 0, columnTop);
   t.distalContact = at(a, 0, columnTop);
