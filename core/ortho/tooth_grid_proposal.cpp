@@ -231,6 +231,18 @@ SliceProposal proposeOnSlice(const Volume& volume, batch::Arch jaw, const CastLe
     const int b = std::min(binCount - 1, static_cast<int>(q));
     return edge[static_cast<size_t>(b)] + (q - b) * (edge[static_cast<size_t>(b) + 1] - edge[static_cast<size_t>(b)]);
   };
+  // A gap narrower than a pixel between plaster on both sides is no gap: where the arch
+  // bends, pixels on its inside spread over more arc than they cover and leave a bin empty.
+  const double pixel = std::max(sx, sy);
+  for (int b = 1; b + 1 < binCount; ++b) {
+    if (thickness[static_cast<size_t>(b)] > 0 || thickness[static_cast<size_t>(b - 1)] <= 0) continue;
+    int e = b;
+    while (e + 1 < binCount && thickness[static_cast<size_t>(e + 1)] <= 0) ++e;
+    if (e + 1 < binCount && (e - b + 1) * o.binMm < pixel)
+      for (int q = b; q <= e; ++q)
+        thickness[static_cast<size_t>(q)] = 0.5 * (thickness[static_cast<size_t>(b - 1)] + thickness[static_cast<size_t>(e + 1)]);
+    b = e;
+  }
   // Light [1 2 1] smoothing against pixel quantisation; zero stays zero (gaps stay gaps).
   std::vector<double> smooth = thickness;
   for (int b = 1; b + 1 < binCount; ++b)
@@ -406,7 +418,12 @@ batch::KeyImage proposeToothGrid(const Volume& volume, batch::Arch jaw, int plas
     slices.push_back(k);
     pixels.push_back(archPixels(volume, k, plasterHu, o));
   }
-  const ArchCurve arch = fitArchCurve(volume, pixels, "<tooth-grid> (proposed)");
+  // The curve from the crowns' middle levels: the base's tilted face just beyond the slab
+  // and the tallest crowns' tips alone would pull it off the arch of the crowns.
+  const size_t third = pixels.size() / 3;
+  const std::vector<std::vector<Pixel>> middle(pixels.begin() + static_cast<long>(third),
+                                               pixels.end() - static_cast<long>(third));
+  const ArchCurve arch = fitArchCurve(volume, middle.empty() ? pixels : middle, "<tooth-grid> (proposed)");
   for (size_t n = 0; n < slices.size(); ++n) {
     const int k = slices[n];
     try {

@@ -128,8 +128,7 @@ TEST(MeasurementsOfSegmentedTeeth, TheCervicalCutIsAtTheGumLine) {
   // Measured 0.021 mm worst on the tilted maxillary, 0.033 on the mandible; 0.17 with the
   // face read as the median of the ring around the tooth (taken where the ring is
   // fullest, not at the tooth, on a sloping face), 0.39 with the cut placed from the
-  // crown's own grey values. 0.088 on the tilted mandible (tooth 44) since the proposal's
-  // key image lies in the middle of the crowns' levels rather than within 4 mm of the base.
+  // crown's own grey values.
   for (const auto& [jaw, tiltX, tiltY] : {std::tuple{phantom::Jaw::Maxillary, 2.0, -1.0}, std::tuple{phantom::Jaw::Mandible, 0.0, 0.0},
                                          std::tuple{phantom::Jaw::Mandible, -3.0, 2.0}}) {
     SCOPED_TRACE(phantom::jawName(jaw));
@@ -139,7 +138,7 @@ TEST(MeasurementsOfSegmentedTeeth, TheCervicalCutIsAtTheGumLine) {
           const Vec3 crown = vec(t["crownDirection"]);
           return dot(l.cervicalPoint, crown) - (dot(vec(t["tip"]), crown) - t["crownHeight"].get<double>());
         },
-        0.1);
+        0.08);
     std::printf("%s tilt (%g, %g): cervical cut within %.3f mm of the gum line\n", phantom::jawName(jaw), tiltX, tiltY, worst);
   }
 }
@@ -168,12 +167,10 @@ TEST(MeasurementsOfSegmentedTeeth, TiltedMaxillaryPhantomMatchesGroundTruth) { e
 TEST(MeasurementsOfSegmentedTeeth, TiltedMandiblePhantomMatchesGroundTruth) { endToEnd(phantom::Jaw::Mandible, -3, 2, 0.3, 0.45); }
 TEST(MeasurementsOfSegmentedTeeth, MandiblePhantomMatchesGroundTruth) { endToEnd(phantom::Jaw::Mandible, 0, 0, 0.3); }
 // Other casts (tooth sizes, bubbles, noise): the goal holds on each (worst 0.25 mm measured).
-// A tilted cast's canine tip (the highest point of a smooth cap, ill-conditioned under tilt)
-// is held to 0.45 mm as on the tilted mandible: seed 2's maxillary measures 0.39 mm.
 TEST(MeasurementsOfSegmentedTeeth, OtherSeedsMatchGroundTruth) {
   for (uint64_t seed = 2; seed <= 5; ++seed) {
     endToEnd(phantom::Jaw::Mandible, 0, 0, 0.3, 0.3, seed);
-    endToEnd(phantom::Jaw::Maxillary, 2, -1, 0.3, 0.45, seed);
+    endToEnd(phantom::Jaw::Maxillary, 2, -1, 0.3, 0.3, seed);
     endToEnd(phantom::Jaw::Mandible, -3, 2, 0.3, 0.45, seed);
   }
 }
