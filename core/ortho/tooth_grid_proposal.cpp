@@ -359,7 +359,6 @@ SliceProposal proposeOnSlice(const Volume& volume, batch::Arch jaw, const CastLe
     // The arch is near symmetric: a midline far from the curve's vertex costs.
     const double off = (m - vertexArc) / o.midlineSigmaMm;
     const double cost = right.cost + leftSide.cost + off * off;
-    if (getenv("DBG_MID")) { fprintf(stderr, "  k %d midline %.1f (vertex %.1f): right %.1f left %.1f off %.1f\n", k, m, vertexArc, right.cost, leftSide.cost, off * off); }
     if (cost < bestCost) bestCost = cost, midline = m, sides[0] = std::move(right), sides[1] = std::move(leftSide);
   }
 
@@ -371,7 +370,6 @@ SliceProposal proposeOnSlice(const Volume& volume, batch::Arch jaw, const CastLe
   for (int side : {-1, 1}) {
     const int dir = side * leftward;
     const std::vector<QuadrantTooth>& placed = sides[side > 0 ? 1 : 0].teeth;
-    if (getenv("DBG_GRID")) { fprintf(stderr, "  side %d midline %.1f (vertex %.1f) teeth:", side, midline, vertexArc); for (auto& t : placed) fprintf(stderr, " %d[%.1f..%.1f]", t.position, t.nearMm, t.farMm); fprintf(stderr, "\n"); }
     if (placed.empty() && !std::isfinite(bestCost))
       throwBadInput(where, "the plaster on the patient's " + std::string(side > 0 ? "left" : "right") +
                                " side of the midline cannot be cut into at most 8 teeth");
@@ -428,11 +426,9 @@ batch::KeyImage proposeToothGrid(const Volume& volume, batch::Arch jaw, int plas
     const int k = slices[n];
     try {
       SliceProposal p = proposeOnSlice(volume, jaw, levels, k, pixels[n], arch, o);
-      if (getenv("DBG_GRID")) { fprintf(stderr, "slice %d: %zu:", k, p.key.cells.size()); for (auto& c : p.key.cells) fprintf(stderr, " %d", c.fdi); fprintf(stderr, "\n"); }
       if (p.centres.size() >= 2) proposals.push_back(std::move(p));
     } catch (const Error& e) {
       if (e.kind() != ErrorKind::BadInput) throw;
-      if (getenv("DBG_GRID")) fprintf(stderr, "slice %d: %s\n", k, e.what());
       if (!firstError) firstError = e;
     }
   }
@@ -445,9 +441,8 @@ batch::KeyImage proposeToothGrid(const Volume& volume, batch::Arch jaw, int plas
   for (const SliceProposal& p : proposals) bestFit = std::min(bestFit, p.meanCost);
   std::erase_if(proposals, [&](const SliceProposal& p) { return p.meanCost > o.maxCostRatio * std::max(bestFit, 1.0); });
   // A tooth's support: the slices that have the same tooth (its FDI number, within matchMm
-  // along the arch). A slice scores
-  // the support of its teeth beyond minSupport of the slices: a tooth that few slices
-  // show (a false split, a cusp) costs, one that most show adds.
+  // along the arch). A slice scores the support of its teeth beyond minSupport of the
+  // slices: a tooth that few slices show (a false split, a cusp) costs, one most show adds.
   const double floor = o.minSupport * static_cast<double>(proposals.size());
   std::vector<double> scores(proposals.size(), 0);
   for (size_t a = 0; a < proposals.size(); ++a) {
@@ -459,7 +454,6 @@ batch::KeyImage proposeToothGrid(const Volume& volume, batch::Arch jaw, int plas
       }
       scores[a] += support - floor;
     }
-    if (getenv("DBG_GRID")) fprintf(stderr, "score slice %d: %.1f\n", proposals[a].key.slice, scores[a]);
   }
   // The run of slices scoring near the best that lies nearest the base: its sections are
   // the crowns' fullest; its middle keeps clear of a tilted base face at its start.
