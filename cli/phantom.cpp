@@ -16,6 +16,19 @@ namespace divitor::cli {
 
 int runCrownsPhantom(const std::vector<std::string>& argv);  // cli/phantom_crowns.cpp
 
+// The options both phantoms share for what they write: --surface-spacing, --threads,
+// --transfer-syntax or --acr-nema.
+void parseSeriesOutput(const Args& args, double& surfaceSpacing, int& threads, dicom::WriteSyntax& syntax, bool& acrNema) {
+  surfaceSpacing = args.number("surface-spacing", 0.2);
+  threads = args.integer("threads", 0);
+  if (threads < 0) throwUsage("option --threads: must not be negative");
+  acrNema = args.has("acr-nema");
+  if (auto name = args.value("transfer-syntax")) {
+    if (acrNema) throwUsage("option --transfer-syntax does not go with --acr-nema");
+    syntax = dicom::writeSyntaxFromName(*name);
+  }
+}
+
 namespace {
 
 constexpr const char* kHelp = R"(usage: divitor phantom --jaw maxillary|mandible --out DIR [options]
@@ -136,14 +149,7 @@ int runPhantom(const std::vector<std::string>& argv) {
   if (seed < 0) throwUsage("option --seed: must not be negative");
   e.seed = static_cast<uint64_t>(seed);
   r.noiseSigma = args.number("noise", variety ? scan.noiseHu : 25);
-  r.surfaceSpacing = args.number("surface-spacing", 0.2);
-  r.threads = args.integer("threads", 0);
-  if (r.threads < 0) throwUsage("option --threads: must not be negative");
-  r.acrNema = args.has("acr-nema");
-  if (auto name = args.value("transfer-syntax")) {
-    if (r.acrNema) throwUsage("option --transfer-syntax does not go with --acr-nema");
-    r.syntax = dicom::writeSyntaxFromName(*name);
-  }
+  parseSeriesOutput(args, r.surfaceSpacing, r.threads, r.syntax, r.acrNema);
 
   if (variety) {
     std::printf("variety %llu: scan %dx%d, %.3g mm in-plane, %.3g mm slices, noise %.3g HU, tilt %.3g/%.3g deg\n",

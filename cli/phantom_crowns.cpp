@@ -11,6 +11,9 @@
 
 namespace divitor::cli {
 
+// cli/phantom.cpp: the options both phantoms share for what they write.
+void parseSeriesOutput(const Args& args, double& surfaceSpacing, int& threads, dicom::WriteSyntax& syntax, bool& acrNema);
+
 namespace {
 
 constexpr const char* kHelp = R"(usage: divitor phantom --crowns DIR --jaw maxillary|mandible --out DIR [options]
@@ -92,14 +95,7 @@ int runCrownsPhantom(const std::vector<std::string>& argv) {
   r.noiseSigma = args.number("noise", 25);
   r.blurSigma = args.number("blur", 0);
   r.rays = args.integer("rays", 16);
-  r.surfaceSpacing = args.number("surface-spacing", 0.2);
-  r.threads = args.integer("threads", 0);
-  if (r.threads < 0) throwUsage("option --threads: must not be negative");
-  r.acrNema = args.has("acr-nema");
-  if (auto name = args.value("transfer-syntax")) {
-    if (r.acrNema) throwUsage("option --transfer-syntax does not go with --acr-nema");
-    r.syntax = dicom::writeSyntaxFromName(*name);
-  }
+  parseSeriesOutput(args, r.surfaceSpacing, r.threads, r.syntax, r.acrNema);
 
   const phantom::CrownPhantomReport report = phantom::writeCrownPhantom(r);
   for (const auto& w : report.warnings) std::fprintf(stderr, "divitor phantom: warning: %s\n", w.c_str());

@@ -364,13 +364,9 @@ CrownPhantomReport writeCrownPhantom(const CrownPhantomRequest& request) {
   const CrownExam exam = layoutCrownExam(request);
   report.buildSeconds = secondsSince(t0);
 
+  const dicom::WriteOptions writeOptions =
+      prepareSeriesOutput(request.out, request.syntax, request.acrNema, exam.frameOfReferenceUid);
   std::error_code ec;
-  std::filesystem::create_directories(request.out, ec);
-  if (ec) throwIo(request.out.string(), "cannot create the output folder: " + ec.message());
-  dicom::WriteOptions writeOptions;
-  writeOptions.syntax = request.syntax;
-  writeOptions.acrNema = request.acrNema;
-  writeOptions.frameOfReferenceUid = exam.frameOfReferenceUid;
 
   // The analytic phantom's header rules, fed with this exam's identity.
   ExamLayout identity;

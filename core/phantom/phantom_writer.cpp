@@ -100,6 +100,18 @@ void writeSeriesSlices(const std::filesystem::path& folder, const dicom::Generic
   if (failure) std::rethrow_exception(failure);
 }
 
+dicom::WriteOptions prepareSeriesOutput(const std::filesystem::path& out, dicom::WriteSyntax syntax, bool acrNema,
+                                        const std::string& frameOfReferenceUid) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throwIo(out.string(), "cannot create the output folder: " + ec.message());
+  dicom::WriteOptions options;
+  options.syntax = syntax;
+  options.acrNema = acrNema;
+  options.frameOfReferenceUid = frameOfReferenceUid;
+  return options;
+}
+
 PhantomReport writePhantom(const PhantomRequest& request) {
   request.exam.validate();
   if (!(request.noiseSigma >= 0 && request.noiseSigma <= 500)) throwUsage("option --noise: out of range (0..500 HU)");
@@ -109,14 +121,9 @@ PhantomReport writePhantom(const PhantomRequest& request) {
   const int threads = threadCount(request.threads);
   PhantomReport report;
 
+  const dicom::WriteOptions writeOptions =
+      prepareSeriesOutput(request.out, request.syntax, request.acrNema, layout.frameOfReferenceUid);
   std::error_code ec;
-  std::filesystem::create_directories(request.out, ec);
-  if (ec) throwIo(request.out.string(), "cannot create the output folder: " + ec.message());
-
-  dicom::WriteOptions writeOptions;
-  writeOptions.syntax = request.syntax;
-  writeOptions.acrNema = request.acrNema;
-  writeOptions.frameOfReferenceUid = layout.frameOfReferenceUid;
 
   VoxeliseOptions vox;
   vox.noiseSigma = request.noiseSigma;

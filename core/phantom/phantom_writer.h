@@ -38,6 +38,10 @@ PhantomReport writePhantom(const PhantomRequest& request);
 
 // Writes one series' slices as FOLDER/CT0001.dcm ... (the instance headers from sliceHeaderOf(k)),
 // spread over threads (0: all cores); the first error wins and is rethrown.
+// OUT created (Io naming it otherwise) and the DICOM write options of a phantom's series.
+dicom::WriteOptions prepareSeriesOutput(const std::filesystem::path& out, dicom::WriteSyntax syntax, bool acrNema,
+                                        const std::string& frameOfReferenceUid);
+
 void writeSeriesSlices(const std::filesystem::path& folder, const dicom::GenericHeader& header,
                        const std::function<dicom::InstanceHeader(int)>& sliceHeaderOf, const Volume& volume,
                        const dicom::WriteOptions& options, int threads);

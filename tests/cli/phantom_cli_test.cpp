@@ -48,6 +48,15 @@ TEST(PhantomCli, BadOptionsExitTwoWithAMessageNamingThem) {
       {{"--jaw", "maxillary", "--tilt-x", "abc", "--out", out}, "--tilt-x"},
       {{"--jaw", "maxillary", "--acr-nema", "--transfer-syntax", "rle", "--out", out}, "--acr-nema"},
       {{"--jaw", "maxillary", "--bogus", "--out", out}, "--bogus"},
+      // The cast family's options.
+      {{"--jaw", "maxillary", "--ridge", "13", "--out", out}, "--ridge"},
+      {{"--jaw", "maxillary", "--base", "30", "--out", out}, "--base"},
+      {{"--jaw", "maxillary", "--missing", "11,1x", "--out", out}, "--missing"},
+      {{"--jaw", "maxillary", "--missing", "19", "--out", out}, "--missing"},
+      {{"--jaw", "maxillary", "--needles", "sideways", "--out", out}, "--needles"},
+      {{"--jaw", "maxillary", "--needle-lean", "12", "--out", out}, "--needle-lean"},
+      {{"--jaw", "maxillary", "--slice-spacing", "0", "--out", out}, "--slice-spacing"},
+      {{"--jaw", "maxillary", "--variety", "-3", "--out", out}, "--variety"},
   };
   for (const auto& [args, named] : cases) {
     const auto r = phantom(args);

@@ -171,8 +171,9 @@ std::vector<int16_t> opjReference(const fs::path& file, const fs::path& dir) {
 }
 
 TEST(DecoderIdentity, Jpeg2000DecodesAsOpenJpegsTool) {
-  if (testing::run({"sh", "-c", "command -v opj_decompress"}).exitCode != 0)
-    GTEST_SKIP() << "opj_decompress (libopenjp2-tools, scripts/setup) is not installed";
+  // scripts/setup installs it: its absence is a failure, not a skip.
+  ASSERT_EQ(testing::run({"sh", "-c", "command -v opj_decompress"}).exitCode, 0)
+      << "opj_decompress (libopenjp2-tools) is not installed: run scripts/setup";
   testing::TempDir tmp;
   for (const char* name : {"CTImage.dcm_JPEG2000LosslessOnlyTransferSyntax_1.2.840.10008.1.2.4.90.dcm",
                            "CTImage.dcm_JPEG2000TransferSyntax_1.2.840.10008.1.2.4.91.dcm"}) {

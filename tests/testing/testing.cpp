@@ -54,6 +54,13 @@ std::optional<fs::path> sharedDataDir() {
   return fs::canonical(p);
 }
 
+bool inCi() {
+  const char* ci = std::getenv("CI");
+  return ci && std::string(ci) == "true";
+}
+
+fs::path sharedSub(const fs::path& data, const std::string& sub) { return sub.empty() ? data : data / sub; }
+
 TempDir::TempDir(const std::string& prefix) {
   std::string templ = (fs::temp_directory_path() / (prefix + "-XXXXXX")).string();
   if (!mkdtemp(templ.data())) throw std::runtime_error("mkdtemp failed: " + templ);

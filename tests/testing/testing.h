@@ -12,11 +12,20 @@ namespace divitor::testing {
 
 // ../shared/data relative to the repository root, or nullopt when absent.
 std::optional<std::filesystem::path> sharedDataDir();
-// GTEST_SKIP()s with a clear message when ../shared/data is absent.
-#define DIVITOR_REQUIRE_SHARED_DATA(var)                                                  \
-  auto var##_opt = ::divitor::testing::sharedDataDir();                                   \
-  if (!var##_opt) GTEST_SKIP() << "../shared/data is absent: real-file tests not run"; \
-  const std::filesystem::path var = *var##_opt
+// True when the run is CI's (CI=true): there, missing shared data fails instead of skipping.
+bool inCi();
+// data / sub, or data itself for an empty sub.
+std::filesystem::path sharedSub(const std::filesystem::path& data, const std::string& sub);
+// The shared-data folder `sub` ("" for ../shared/data itself) as `var`; absent, the test
+// skips with a clear message, or fails under CI (a suite must not pass by skipping there).
+#define DIVITOR_REQUIRE_SHARED(var, sub)                                                          \
+  const auto var##_opt = ::divitor::testing::sharedDataDir();                                     \
+  if (!var##_opt || !std::filesystem::is_directory(::divitor::testing::sharedSub(*var##_opt, sub))) { \
+    if (::divitor::testing::inCi()) FAIL() << "../shared/data/" << (sub) << " is absent under CI";  \
+    GTEST_SKIP() << "../shared/data/" << (sub) << " is absent: real-file tests not run";           \
+  }                                                                                               \
+  const std::filesystem::path var = ::divitor::testing::sharedSub(*var##_opt, sub)
+#define DIVITOR_REQUIRE_SHARED_DATA(var) DIVITOR_REQUIRE_SHARED(var, "")
 
 std::filesystem::path sourceDir();
 std::filesystem::path binaryDir();
