@@ -1,6 +1,7 @@
 #pragma once
 // The divitor command's verbs. Each verb lives in its own file and registers itself:
 //   static const divitor::cli::Registration reg{"inspect", "print the generic header", runInspect};
+// A verb may be two words ("archive backup"), each such subcommand in its own file.
 // A verb returns the process exit code: 0 success, 1 bad input, 2 usage error.
 #include <functional>
 #include <string>

@@ -17,7 +17,7 @@ std::vector<Command>& registry() {
 
 void usage(std::FILE* to) {
   std::fprintf(to, "usage: divitor VERB [ARGS...]\n\nverbs:\n");
-  for (const auto& c : commands()) std::fprintf(to, "  %-12s %s\n", c.name.c_str(), c.summary.c_str());
+  for (const auto& c : commands()) std::fprintf(to, "  %-16s %s\n", c.name.c_str(), c.summary.c_str());
   std::fprintf(to, "\n'divitor VERB --help' describes a verb.\n");
 }
 }  // namespace
@@ -36,8 +36,19 @@ int main(int argc, char** argv) {
     usage(argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;
   }
-  const std::string verb = argv[1];
-  const std::vector<std::string> args(argv + 2, argv + argc);
+  // A verb of two words ("archive backup") is matched before a one-word verb.
+  std::string verb = argv[1];
+  int first_arg = 2;
+  if (argc >= 3) {
+    const std::string two_words = verb + " " + argv[2];
+    for (const auto& c : commands())
+      if (c.name == two_words) {
+        verb = two_words;
+        first_arg = 3;
+        break;
+      }
+  }
+  const std::vector<std::string> args(argv + first_arg, argv + argc);
   for (const auto& c : commands()) {
     if (c.name != verb) continue;
     try {
