@@ -38,25 +38,30 @@ Volume loadSeries(const batch::BatchSeries& series, const fs::path& dir, int thr
 
 }  // namespace
 
+std::vector<ArchVolume> loadSeriesVolumes(const batch::BatchSeries& series, const fs::path& archiveRoot, int threads) {
+  const fs::path dir = resolveSeriesDirectory(series, archiveRoot);
+  Volume volume = loadSeries(series, dir, threads);
+  std::vector<ArchVolume> out;
+  if (series.role != batch::Arch::Both) {
+    out.push_back({series.role, std::move(volume), dir, 0});
+    return out;
+  }
+  const auto gap = ingest::findAirGap(volume);
+  if (!gap) throwBadInput(dir.string(), "series " + series.seriesUid + " is marked 'both' but has no air gap between two casts");
+  Volume low = sliceRange(volume, 0, gap->splitSlice - 1);
+  Volume high = sliceRange(volume, gap->splitSlice, volume.size[2] - 1);
+  volume = Volume{};
+  const auto lowArch = gap->lowSideIsMandible ? batch::Arch::Mandible : batch::Arch::Maxillary;
+  const auto highArch = gap->lowSideIsMandible ? batch::Arch::Maxillary : batch::Arch::Mandible;
+  out.push_back({lowArch, std::move(low), dir, 0});
+  out.push_back({highArch, std::move(high), dir, gap->splitSlice});
+  return out;
+}
+
 std::vector<ArchVolume> loadArchVolumes(const batch::RenderBatch& batch, const fs::path& archiveRoot, int threads) {
   std::vector<ArchVolume> out;
-  for (const auto& series : batch.series) {
-    const fs::path dir = resolveSeriesDirectory(series, archiveRoot);
-    Volume volume = loadSeries(series, dir, threads);
-    if (series.role != batch::Arch::Both) {
-      out.push_back({series.role, std::move(volume), dir, 0});
-      continue;
-    }
-    const auto gap = ingest::findAirGap(volume);
-    if (!gap) throwBadInput(dir.string(), "series " + series.seriesUid + " is marked 'both' but has no air gap between two casts");
-    Volume low = sliceRange(volume, 0, gap->splitSlice - 1);
-    Volume high = sliceRange(volume, gap->splitSlice, volume.size[2] - 1);
-    volume = Volume{};
-    const auto lowArch = gap->lowSideIsMandible ? batch::Arch::Mandible : batch::Arch::Maxillary;
-    const auto highArch = gap->lowSideIsMandible ? batch::Arch::Maxillary : batch::Arch::Mandible;
-    out.push_back({lowArch, std::move(low), dir, 0});
-    out.push_back({highArch, std::move(high), dir, gap->splitSlice});
-  }
+  for (const auto& series : batch.series)
+    for (ArchVolume& av : loadSeriesVolumes(series, archiveRoot, threads)) out.push_back(std::move(av));
   std::sort(out.begin(), out.end(), [](const ArchVolume& a, const ArchVolume& b) { return a.arch < b.arch; });
   for (size_t i = 1; i < out.size(); ++i)
     if (out[i].arch == out[i - 1].arch)

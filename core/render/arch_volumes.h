@@ -24,8 +24,15 @@ std::filesystem::path resolveSeriesDirectory(const batch::BatchSeries& series, c
 // @pre 0 <= first <= last < volume.size[2]
 Volume sliceRange(const Volume& volume, int first, int last);
 
+// The arch volumes of one batch series: one, or two for a "both" series (split at the air
+// gap between the casts).
 // @throws BadInput naming the series folder when it cannot be assembled, its instance
 //         count differs from the batch's, or a "both" series has no air gap.
+std::vector<ArchVolume> loadSeriesVolumes(const batch::BatchSeries& series, const std::filesystem::path& archiveRoot,
+                                          int threads);
+
+// Every series of the batch (loadSeriesVolumes), maxillary first.
+// @throws as loadSeriesVolumes; BadInput when two series give one arch.
 std::vector<ArchVolume> loadArchVolumes(const batch::RenderBatch& batch, const std::filesystem::path& archiveRoot,
                                         int threads);
 

@@ -54,8 +54,15 @@ surface::VolumeSurfaceOptions surfaceOptions(const batch::RenderBatch& b, const 
   return o;
 }
 
+// An arch the batch gives, with the stage that loads its series and the volume once loaded.
+struct PlannedArch {
+  batch::Arch arch = batch::Arch::Maxillary;
+  std::string volumeStage;  // "<role>/volume" of its series ("both/volume" for one series of both casts)
+  std::optional<ArchVolume> volume;
+};
+
 // The occlusion stage needs both arches and runs for the outputs that use it.
-bool needsOcclusion(const batch::RenderBatch& b, const std::vector<ArchVolume>& arches) {
+bool needsOcclusion(const batch::RenderBatch& b, const std::vector<PlannedArch>& arches) {
   const bool both = arches.size() == 2 && arches[0].arch == batch::Arch::Maxillary && arches[1].arch == batch::Arch::Mandible;
   return both && wants(b, batch::Output::OccludedModel);
 }
@@ -208,9 +215,26 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
   StageRunner runner(result, observer, options.fault, folder);
   for (const char* sub : {"cuts", "snapshots", "volume", "previews"}) fs::create_directories(outDir / sub);
 
-  // Without its volumes an exam has nothing to show: that failure is the job's.
-  std::vector<ArchVolume> arches;
-  if (!runner.run("volumes", {}, [&] { arches = loadArchVolumes(b, options.archiveRoot, options.threads); }))
+  // Each series is loaded by its own stage: an arch whose series cannot be read is missing
+  // from the exam and the other one is rendered. Without any volume an exam has nothing to
+  // show: that failure is the job's. (The batch reader has refused two series for one arch.)
+  std::vector<PlannedArch> arches;
+  for (const auto& series : b.series) {
+    const std::string stage = std::string(batch::archName(series.role)) + "/volume";
+    std::vector<ArchVolume> loaded;
+    runner.run(stage, {}, [&] { loaded = loadSeriesVolumes(series, options.archiveRoot, options.threads); });
+    const std::vector<batch::Arch> given = series.role == batch::Arch::Both
+                                               ? std::vector<batch::Arch>{batch::Arch::Maxillary, batch::Arch::Mandible}
+                                               : std::vector<batch::Arch>{series.role};
+    for (const batch::Arch arch : given) {
+      PlannedArch planned{arch, stage, std::nullopt};
+      for (ArchVolume& av : loaded)
+        if (av.arch == arch) planned.volume = std::move(av);
+      arches.push_back(std::move(planned));
+    }
+  }
+  std::sort(arches.begin(), arches.end(), [](const PlannedArch& x, const PlannedArch& y) { return x.arch < y.arch; });
+  if (std::none_of(arches.begin(), arches.end(), [](const PlannedArch& a) { return a.volume.has_value(); }))
     std::rethrow_exception(runner.lastFailure());
   const bool occlusion = needsOcclusion(b, arches);
   const bool teethWanted = wants(b, batch::Output::ToothMeshes) || wants(b, batch::Output::Measurements);
@@ -218,19 +242,22 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
   std::vector<OutputSource> sources;
 
   std::vector<ArchModel> models;
-  for (auto& av : arches) {
+  for (PlannedArch& planned : arches) {
     ArchModel model;
-    model.role = batch::archName(av.arch);
+    model.role = batch::archName(planned.arch);
     const std::string& role = model.role;
+    const std::string& volumeStage = planned.volumeStage;
+    // Only dereferenced by stages that need volumeStage, which run when it is done.
+    ArchVolume* const volume = planned.volume ? &*planned.volume : nullptr;
     const std::string surfaceStage = role + "/surface", validateStage = role + "/validate";
     auto source = [&](batch::Output o, const std::string& stage) {
       if (wants(b, o)) sources.push_back({o, role, stage});
     };
-    if (occlusion) runner.run(role + "/marks", {"volumes"}, [&] { model.mark = archReferenceMark(av, b.referenceMarks); });
+    if (occlusion) runner.run(role + "/marks", {volumeStage}, [&] { model.mark = archReferenceMark(*volume, b.referenceMarks); });
     std::optional<surface::VolumeSurface> s;
-    runner.run(surfaceStage, {"volumes"}, [&] {
-      s = surface::surfaceFromVolume(av.volume, surfaceOptions(b, av.volume, options.threads));
-      if (s->mesh.triangles.empty()) throwBadInput(av.seriesDirectory.string(), "no plaster surface found in the " + role + " series");
+    runner.run(surfaceStage, {volumeStage}, [&] {
+      s = surface::surfaceFromVolume(volume->volume, surfaceOptions(b, volume->volume, options.threads));
+      if (s->mesh.triangles.empty()) throwBadInput(volume->seriesDirectory.string(), "no plaster surface found in the " + role + " series");
     });
     runner.run(validateStage, {surfaceStage}, [&] {
       ValidationOptions vo;
@@ -241,8 +268,12 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
                                static_cast<int>(s->stats.fallbacks + s->stats.unresolved)});
     });
     if (teethWanted) {
-      runner.run(role + "/teeth", {"volumes"}, [&] {
-        model.teeth = segmentArchTeeth(av, b, options.threads);
+      runner.run(role + "/teeth", {volumeStage}, [&] {
+        model.teeth = segmentArchTeeth(*volume, b, options.threads);
+        // No grid could be proposed: the arch has no teeth, and the exam says so (the
+        // failure stays in model.teeth for teeth.xml).
+        if (!model.teeth.failure.empty())
+          throw Error(ErrorKind::BadInput, "the automatic tooth grid of the " + role + " arch", model.teeth.failure);
         if (wants(b, batch::Output::ToothMeshes)) writeArchTeeth(model.teeth, outDir, result.files);
       });
       source(batch::Output::ToothMeshes, role + "/teeth");
@@ -277,19 +308,19 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
     }
     if (wants(b, batch::Output::Volume)) {
       runner.run(role + "/volume-files", {surfaceStage}, [&] {
-        writeLightVolume(av.volume, s->isoValue, outDir / ("volume/" + role + ".nrrd"), options.threads);
+        writeLightVolume(volume->volume, s->isoValue, outDir / ("volume/" + role + ".nrrd"), options.threads);
         result.files.push_back("volume/" + role + ".nrrd");
       });
       source(batch::Output::Volume, role + "/volume-files");
     }
     if (wants(b, batch::Output::Previews)) {
-      runner.run(role + "/preview", {"volumes"}, [&] {
-        writePngPreview(av.volume, outDir / ("previews/" + role + ".png"));
+      runner.run(role + "/preview", {volumeStage}, [&] {
+        writePngPreview(volume->volume, outDir / ("previews/" + role + ".png"));
         result.files.push_back("previews/" + role + ".png");
       });
       source(batch::Output::Previews, role + "/preview");
     }
-    av.volume = Volume{};  // free it before the next arch
+    if (volume) volume->volume = Volume{};  // free it before the next arch
     if (s) model.mesh = std::move(s->mesh);
     models.push_back(std::move(model));
   }
@@ -367,7 +398,10 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
     runner.run("teeth-records", {}, [&] {
       std::vector<ArchTeeth> teeth;
       for (auto& m : models) teeth.push_back(std::move(m.teeth));  // last use
-      writeTeethRecords(teeth, arches, b, outDir, result.files);
+      std::vector<ArchVolume> loaded;  // their slice numbering (the voxels are freed by now)
+      for (const PlannedArch& a : arches)
+        if (a.volume) loaded.push_back(*a.volume);
+      writeTeethRecords(teeth, loaded, b, outDir, result.files);
     });
     if (wants(b, batch::Output::ToothMeshes)) sources.push_back({batch::Output::ToothMeshes, "", "teeth-records"});
   }

@@ -1,7 +1,7 @@
 #pragma once
 // The exam render pipeline run by a renderd worker for one batch file, as named stages
 // over plain data (README "Render daemon", Pipeline, lists them with what each needs):
-// volumes → per arch marks, surface, validate, teeth, meshes, cuts, snapshots,
+// per series its volume → per arch marks, surface, validate, teeth, meshes, cuts, snapshots,
 // volume-files, preview → occlusion (computed once) → occluded-model → measurements →
 // teeth-records → records → manifest. Each stage ends done, skipped (a stage it needs did
 // not finish) or failed with the reason; a stage failing on its input (BadInput,
@@ -69,7 +69,7 @@ std::string attentionOf(const std::vector<protocol::MissingOutput>& missing);
 using StageObserver = std::function<void(const StageTime&)>;
 
 // @pre outDir exists and is empty. batchFile is the batch's own path (copied to render.xml).
-// @throws divitor::Error naming the series folder or file when the volumes cannot be
+// @throws divitor::Error naming the series folder or file when no arch's volume can be
 //         loaded (nothing to publish), and for any failure that is not the input's.
 PipelineResult renderExam(const batch::RenderBatch& batch, const std::filesystem::path& batchFile,
                           const std::filesystem::path& outDir, const PipelineOptions& options,

@@ -5,11 +5,14 @@
 #include <nlohmann/json.hpp>
 #include <pugixml.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <set>
 #include <thread>
 
 #include "core/archive/sqlite_index.h"
+#include "core/dicom/instance_file.h"
+#include "core/dicom/series.h"
 #include "core/image/nrrd.h"
 #include "core/mesh/stl.h"
 #include "core/protocol/exam_manifest.h"
@@ -364,6 +367,12 @@ TEST(RenderdStages, AFailureInEachStageGivesAPartialExamWithExactlyTheIndependen
     surface.insert(surface.end(), occludedModel.begin(), occludedModel.end());
     std::vector<std::string> validate{"cuts/" + arch + "-"};
     validate.insert(validate.end(), occludedModel.begin(), occludedModel.end());
+    // An arch whose series cannot be read loses everything of its own, the occlusion
+    // and the occluded model; the other arch's teeth still give measurements.
+    std::vector<std::string> volume{surface};
+    volume.insert(volume.end(), {"previews/" + arch + ".png", "teeth/" + arch + "/", "teeth/" + arch + "-teeth.ply"});
+    volume.insert(volume.end(), occluded.begin(), occluded.end());
+    cases.push_back({arch + "/volume", volume});
     cases.push_back({arch + "/marks", occluded});
     cases.push_back({arch + "/surface", surface});
     cases.push_back({arch + "/validate", validate});
@@ -417,7 +426,11 @@ TEST(RenderdStages, AFailureInEachStageGivesAPartialExamWithExactlyTheIndependen
                        std::to_string(cases.size())),
             std::string::npos)
       << r.err;
-  EXPECT_NE(r.err.find("summary: attention exam=F0 missing occluded-model"), std::string::npos) << r.err;
+  const auto marks = std::find_if(cases.begin(), cases.end(), [](const Case& c) { return c.stage == "maxillary/marks"; });
+  ASSERT_NE(marks, cases.end());
+  EXPECT_NE(r.err.find("summary: attention exam=F" + std::to_string(marks - cases.begin()) + " missing occluded-model"),
+            std::string::npos)
+      << r.err;
 }
 
 TEST(RenderdStages, ATransientStageFailureIsRetriedAndNothingIsPublished) {
@@ -477,6 +490,104 @@ TEST(RenderdStages, MarksNotFoundPublishesEverythingButTheOccludedModelAndSaysWh
   EXPECT_NE(list.out.find("attention: missing occluded-model"), std::string::npos) << list.out;
   EXPECT_NE(r.err.find("summary: attention exam=M1 missing occluded-model"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("stage=maxillary/marks failed"), std::string::npos) << r.err;
+}
+
+// One series of the exam cannot be read (its folder is gone): the other arch is rendered
+// and published with its teeth and measurements, the exam says what is missing and why.
+// When no series can be read there is nothing to publish and the job fails at once.
+TEST(RenderdStages, AnArchWhoseSeriesCannotBeReadIsMissingAndTheOtherArchIsRendered) {
+  RenderdArchive a;
+  auto b = a.phantomBatch("V1");
+  const fs::path gone = a.root() / "no-such-series";
+  b.series[0].directory = gone.string();
+  ASSERT_EQ(b.series[0].role, batch::Arch::Maxillary);
+  a.drop(b);
+  auto none = a.phantomBatch("V2");
+  for (auto& s : none.series) s.directory = gone.string();
+  a.drop(none);
+  const auto r = a.renderNow();
+  EXPECT_EQ(r.exitCode, 1) << "V2 failed for good: " << r.err;
+
+  const std::set<std::string> got = manifestNames(a, "V1");
+  for (const char* present : {"mandible.stl", "mandible.ply", "cuts/mandible-midsagittal.stl", "snapshots/mandible-left.png",
+                              "volume/mandible.nrrd", "previews/mandible.png", "teeth/mandible/tooth-31.stl",
+                              "teeth/teeth.xml", "measurements.xml", "render.xml"})
+    EXPECT_TRUE(got.count(present)) << "missing " << present;
+  for (const std::string& name : got)
+    EXPECT_TRUE(name.find("maxillary") == std::string::npos && name.find("occluded") == std::string::npos &&
+                name != "occlusion.xml")
+        << "an output of the unreadable maxillary series: " << name;
+  const auto manifest = protocol::readExamManifest(a.examDir("V1"));
+  std::set<std::string> missing;
+  for (const auto& m : manifest.missing) {
+    missing.insert(m.output + "/" + m.arch);
+    EXPECT_EQ(m.stage, "maxillary/volume") << m.output;
+    EXPECT_NE(m.reason.find(gone.string()), std::string::npos) << "names the folder: " << m.reason;
+  }
+  for (const char* output : {"arch-stl/maxillary", "arch-ply/maxillary", "tooth-meshes/maxillary", "cuts/maxillary",
+                             "snapshots/maxillary", "volume/maxillary", "previews/maxillary", "occluded-model/"})
+    EXPECT_TRUE(missing.count(output)) << output;
+  const auto job = jobOf(a, "V1");
+  ASSERT_TRUE(job);
+  EXPECT_EQ(job->state, JobState::Finished);
+  EXPECT_NE(job->attention.find("maxillary/volume failed"), std::string::npos) << job->attention;
+
+  const auto failed = jobOf(a, "V2");
+  ASSERT_TRUE(failed);
+  EXPECT_EQ(failed->state, JobState::Failed);
+  EXPECT_EQ(failed->attempts, 1) << "bad input is not retried";
+  EXPECT_NE(failed->lastError.find(gone.string()), std::string::npos) << failed->lastError;
+  EXPECT_FALSE(fs::exists(a.examDir("V2")));
+}
+
+// No tooth grid can be proposed for an arch (an edentulous cast): the arch is delivered
+// without teeth, the exam lists the tooth meshes as missing with the proposal's reason,
+// and the other arch's teeth and measurements are there.
+TEST(RenderdStages, AnArchWithoutAProposedGridIsListedAsMissingItsTeeth) {
+  RenderdArchive a;
+  const fs::path edentulous = a.root() / "edentulous";
+  std::string all;
+  for (int q = 1; q <= 2; ++q)
+    for (int t = 1; t <= 7; ++t) all += (all.empty() ? "" : ",") + std::to_string(q * 10 + t);
+  const auto made = run({binaryPath("divitor").string(), "phantom", "--jaw", "maxillary", "--missing", all, "--out",
+                         edentulous.string(), "--threads", "2"});
+  ASSERT_EQ(made.exitCode, 0) << made.err;
+  auto b = a.phantomBatch("T1");
+  fs::path series;
+  for (const auto& e : fs::recursive_directory_iterator(edentulous))
+    if (e.path().extension() == ".dcm") series = e.path().parent_path();
+  ASSERT_FALSE(series.empty());
+  b.series[0].directory = series.string();
+  const auto files = dicom::collectFiles({series});
+  const auto header = dicom::InstanceFile::open(files.at(0)).header();
+  b.series[0].seriesUid = header.series.instanceUid;
+  b.series[0].studyUid = header.study.instanceUid;
+  b.series[0].instances = static_cast<int>(files.size());
+  b.outputs.erase(std::remove(b.outputs.begin(), b.outputs.end(), batch::Output::OccludedModel), b.outputs.end());
+  a.drop(b);
+  const auto r = a.renderNow();
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::set<std::string> got = manifestNames(a, "T1");
+  for (const char* present : {"maxillary.stl", "teeth/mandible/tooth-31.stl", "teeth/teeth.xml", "measurements.xml"})
+    EXPECT_TRUE(got.count(present)) << "missing " << present;
+  for (const std::string& name : got) EXPECT_EQ(name.find("teeth/maxillary"), std::string::npos) << name;
+  const auto manifest = protocol::readExamManifest(a.examDir("T1"));
+  ASSERT_EQ(manifest.missing.size(), 1u);
+  EXPECT_EQ(manifest.missing[0].output, "tooth-meshes");
+  EXPECT_EQ(manifest.missing[0].arch, "maxillary");
+  EXPECT_EQ(manifest.missing[0].stage, "maxillary/teeth");
+  EXPECT_NE(manifest.missing[0].reason.find("automatic tooth grid of the maxillary arch"), std::string::npos)
+      << manifest.missing[0].reason;
+  pugi::xml_document teeth;
+  ASSERT_TRUE(teeth.load_file((a.examDir("T1") / "teeth/teeth.xml").c_str()));
+  const auto upper = teeth.child("teeth").find_child_by_attribute("arch", "role", "maxillary");
+  EXPECT_STREQ(upper.attribute("status").value(), "failed");
+  EXPECT_FALSE(std::string(upper.attribute("reason").value()).empty());
+  const auto job = jobOf(a, "T1");
+  ASSERT_TRUE(job);
+  EXPECT_EQ(job->state, JobState::Finished);
+  EXPECT_NE(job->attention.find("missing tooth-meshes (maxillary) (maxillary/teeth failed:"), std::string::npos)
+      << job->attention;
 }
 
 }  // namespace divitor::testing
