@@ -87,9 +87,11 @@
        window: when jobs may start, local time: always, or HH:MM-HH:MM[,...] (e.g. 22:00-06:00);
        job-timeout, memory-limit: per worker; retries: after the first attempt, the first retry
        waits retry-backoff, each further one twice as long; lease: how long a claimed job stays
-       ours without renewal (renewed while it runs); poll: how often the spool and index are scanned. -->
+       ours without renewal (renewed while it runs); poll: how often the spool and index are scanned;
+       surface-cache: how long an exam's arch surfaces are kept (archive cache/surfaces) so that a
+       re-render after a correction reuses the ones whose inputs did not change (0s: off). -->
   <renderd workers="auto" threads-per-worker="auto" window="always" job-timeout="1h" retries="2" retry-backoff="60s"
-           memory-limit="4GiB" lease="60s" poll="5s"/>
+           memory-limit="4GiB" lease="60s" poll="5s" surface-cache="30d"/>
 
   <!-- level: trace | debug | info | warn | error | critical | off (patient names never at info);
        file: also log to this file (e.g. file="log/divitor.log"); absent: console only. -->

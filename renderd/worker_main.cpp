@@ -14,6 +14,7 @@
 #include "core/batch/render_batch.h"
 #include "core/error/error.h"
 #include "core/render/exam_pipeline.h"
+#include "core/render/surface_cache.h"
 #include "core/render/exam_publication.h"
 #include "renderd/worker_process.h"
 
@@ -73,7 +74,10 @@ int runWorker(const config::Config& config, const fs::path& batchFile, long long
     if (fault.kind == "hang" && fault.arg == b.examCode)
       for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
     staging = render::makeStagingFolder(config.archive.examsDir(), b.examCode);
-    render::PipelineOptions options{config.archive.root, threads, {}};
+    render::PipelineOptions options;
+    options.archiveRoot = config.archive.root;
+    options.threads = threads;
+    if (config.renderd.surfaceCache.count() > 0) options.surfaceCache = render::surfaceCacheDir(config.archive.root);
     if (fault.kind == "stage" || fault.kind == "stage-transient") options.fault = stageFault(fault, b.examCode);
     const auto t0 = std::chrono::steady_clock::now();
     const auto result = render::renderExam(b, batchFile, staging, options, [&](const render::StageTime& st) {
@@ -81,8 +85,9 @@ int runWorker(const config::Config& config, const fs::path& batchFile, long long
       spdlog::info("job={} exam={} stage={} seconds={:.2f}", jobId, b.examCode, st.stage, st.seconds);
     });
     for (const auto& a : result.arches)
-      spdlog::info("job={} exam={} arch={} triangles={} vertices={} components={} closed={} fallback-slabs={}", jobId,
-                   b.examCode, a.role, a.triangles, a.vertices, a.components, a.closed ? "yes" : "no", a.fallbackSlabs);
+      spdlog::info("job={} exam={} arch={} triangles={} vertices={} components={} closed={} fallback-slabs={} surface={}",
+                   jobId, b.examCode, a.role, a.triangles, a.vertices, a.components, a.closed ? "yes" : "no",
+                   a.fallbackSlabs, a.surfaceReused ? "reused" : "computed");
     for (const auto& o : result.outcomes)
       if (o.status != render::StageStatus::Done)
         spdlog::warn("job={} exam={} stage={} {}: {}", jobId, b.examCode, o.stage, render::stageStatusName(o.status),

@@ -99,6 +99,7 @@ struct RenderdConfig {
   std::uint64_t memoryLimit = 4ull << 30;  // memory-limit bytes per worker, >= 64 MiB
   std::chrono::seconds lease{60};          // lease: job lease, renewed while running, 5s..1h
   std::chrono::seconds poll{5};            // poll: spool/index scan interval, 1s..1h
+  std::chrono::seconds surfaceCache{30 * 86400};  // surface-cache: how long an exam's surfaces are kept for re-renders; 0s: off
   friend bool operator==(const RenderdConfig&, const RenderdConfig&) = default;
 };
 

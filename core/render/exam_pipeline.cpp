@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -25,6 +26,7 @@
 #include "core/render/manifest_measurements.h"
 #include "core/render/model_views.h"
 #include "core/render/occlusion_stage.h"
+#include "core/render/surface_cache.h"
 #include "core/render/teeth_stage.h"
 #include "core/surface/volume_surface.h"
 
@@ -60,6 +62,17 @@ struct PlannedArch {
   std::string volumeStage;  // "<role>/volume" of its series ("both/volume" for one series of both casts)
   std::optional<ArchVolume> volume;
 };
+
+// Every batch value surfaceOptions reads, as canonical text: the surface cache's key
+// (surface_cache.h) must change with each of them.
+std::string surfaceSettings(const batch::RenderBatch& b) {
+  const auto& p = b.preprocessing;
+  char text[256];
+  std::snprintf(text, sizeof text, "threshold %.17g auto %d brightness %.17g contrast %.17g smoothing %.17g rotation %.17g %.17g %.17g",
+                b.segmentation.thresholdHu.value_or(0), b.segmentation.thresholdHu ? 0 : 1, p.brightness, p.contrast,
+                p.smoothing, p.rotation.x, p.rotation.y, p.rotation.z);
+  return text;
+}
 
 // The occlusion stage needs both arches and runs for the outputs that use it.
 bool needsOcclusion(const batch::RenderBatch& b, const std::vector<PlannedArch>& arches) {
@@ -213,6 +226,7 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
   PipelineResult result;
   const ExamFolder folder(outDir);
   StageRunner runner(result, observer, options.fault, folder);
+  const SurfaceCache cache(options.surfaceCache);
   for (const char* sub : {"cuts", "snapshots", "volume", "previews"}) fs::create_directories(outDir / sub);
 
   // Each series is loaded by its own stage: an arch whose series cannot be read is missing
@@ -255,9 +269,20 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
     };
     if (occlusion) runner.run(role + "/marks", {volumeStage}, [&] { model.mark = archReferenceMark(*volume, b.referenceMarks); });
     std::optional<surface::VolumeSurface> s;
+    bool reused = false;
     runner.run(surfaceStage, {volumeStage}, [&] {
+      const std::string key = cache.enabled() ? surfaceKey(volume->volume, surfaceSettings(b)) : "";
+      if (auto hit = cache.find(b.examCode, role, key)) {
+        s.emplace();
+        s->mesh = std::move(hit->mesh);
+        s->isoValue = hit->isoValue;
+        s->stats.fallbacks = hit->fallbackSlabs;
+        reused = true;
+        return;
+      }
       s = surface::surfaceFromVolume(volume->volume, surfaceOptions(b, volume->volume, options.threads));
       if (s->mesh.triangles.empty()) throwBadInput(volume->seriesDirectory.string(), "no plaster surface found in the " + role + " series");
+      cache.store(b.examCode, role, key, s->mesh, s->isoValue, s->stats.fallbacks + s->stats.unresolved);
     });
     runner.run(validateStage, {surfaceStage}, [&] {
       ValidationOptions vo;
@@ -265,7 +290,7 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
       const MeshReport report = validateMesh(s->mesh, vo);
       model.closed = report.closed();
       result.arches.push_back({role, report.faces, report.vertices, report.components, report.closed(),
-                               static_cast<int>(s->stats.fallbacks + s->stats.unresolved)});
+                               static_cast<int>(s->stats.fallbacks + s->stats.unresolved), reused});
     });
     if (teethWanted) {
       runner.run(role + "/teeth", {volumeStage}, [&] {

@@ -29,6 +29,9 @@ struct StageFault {
 struct PipelineOptions {
   std::filesystem::path archiveRoot;  // relative series directories in the batch resolve against it
   int threads = 1;                    // threads for volume decoding and surface extraction
+  // Folder of the surfaces of earlier renders (surface_cache.h), reused when their inputs
+  // did not change; empty: every surface is computed.
+  std::filesystem::path surfaceCache;
   StageFault fault;
 };
 
@@ -42,6 +45,7 @@ struct ArchSummary {
   size_t triangles = 0, vertices = 0, components = 0;
   bool closed = false;
   int fallbackSlabs = 0;  // slabs the contour tiler could not resolve (local volumetric method)
+  bool surfaceReused = false;  // taken from the surface cache (an earlier render of the same inputs)
 };
 
 enum class StageStatus { Done, Skipped, Failed };

@@ -650,6 +650,16 @@ TEST(RenderdRerender, CorrectedMarksGiveANewVersionWhileTheOldOneStaysServedThro
   EXPECT_STREQ(marks.child("occlusion").child("mark").attribute("source").value(), "manual");
   EXPECT_EQ(a.index()->findExam("R1")->attention, "");
   EXPECT_FALSE(hasStagingFolder(a));
+  // Only the marks changed: both surfaces are reused, and they give the very files a fresh
+  // computation gives (REF computed them from the same series and settings).
+  for (const std::string arch : {"maxillary", "mandible"}) {
+    const size_t at = r.err.find("exam=R1 arch=" + arch + " ");
+    ASSERT_NE(at, std::string::npos) << r.err;
+    const std::string line = r.err.substr(at, r.err.find('\n', at) - at);
+    EXPECT_NE(line.find("surface=reused"), std::string::npos) << line;
+    for (const std::string& file : {arch + ".stl", arch + ".ply", "cuts/" + arch + "-midsagittal.stl", "volume/" + arch + ".nrrd"})
+      EXPECT_EQ(readFile(a.examDir("R1") / file), readFile(a.examDir("REF") / file)) << file;
+  }
 
   const auto versions = a.index()->listExamVersions("R1");
   ASSERT_EQ(versions.size(), 2u);
@@ -665,6 +675,20 @@ TEST(RenderdRerender, CorrectedMarksGiveANewVersionWhileTheOldOneStaysServedThro
   const auto wrong = run({binaryPath("divitor").string(), "rerender", "REF", "--batch", corrected.string(), "--config",
                           a.config().string()});
   EXPECT_EQ(wrong.exitCode, 1) << wrong.err;
+
+  // Another threshold changes the surfaces: they are computed again.
+  b.segmentation.thresholdHu = 600;
+  writeFile(corrected, batch::renderBatchToXml(b));
+  ASSERT_EQ(run({binaryPath("divitor").string(), "rerender", "R1", "--batch", corrected.string(), "--config",
+                 a.config().string()})
+                .exitCode,
+            0);
+  const auto again = a.renderNow();
+  ASSERT_EQ(again.exitCode, 0) << again.err;
+  for (const std::string arch : {"maxillary", "mandible"})
+    EXPECT_NE(again.err.find("exam=R1 arch=" + arch + " "), std::string::npos) << again.err;
+  EXPECT_EQ(again.err.find("surface=reused"), std::string::npos) << again.err;
+  EXPECT_NE(again.err.find("surface=computed"), std::string::npos) << again.err;
 }
 
 }  // namespace divitor::testing
