@@ -19,7 +19,8 @@
        at SIGTERM; max-pdu: largest PDU we receive (4096..131072);
        max-dataset-depth / max-dataset-elements / max-element-length: a received dataset's
        sequence nesting, element count and longest value, checked before it is parsed
-       (beyond: the C-STORE is refused with C000);
+       (beyond: the C-STORE is refused with C000); max-inflated-size: the same for the size
+       a deflated dataset inflates to;
        artim-timeout: a connection's time to send its A-ASSOCIATE-RQ; idle-timeout: an
        association's wait for its next command (then aborted); max-connections-per-host:
        connections from one address at once (beyond: a transient rejection);
@@ -29,7 +30,7 @@
   <scp aet="DIVITOR" bind="127.0.0.1" port="11112" max-associations="16" stable-seconds="30"
        duplicate-policy="reject" network-timeout="30s" stop-timeout="10s" max-pdu="116794"
        max-dataset-depth="64" max-dataset-elements="500000" max-element-length="1GiB"
-       artim-timeout="10s" idle-timeout="30s" max-connections-per-host="8">
+       max-inflated-size="256MiB" artim-timeout="10s" idle-timeout="30s" max-connections-per-host="8">
     <!-- <allow calling-aet="CT01" host="192.0.2.10"/>: an association must match one entry
          (every attribute given); with no entry any calling AE from any host is accepted. -->
     <!-- <trusted-resender calling-aet="PACS1"/>: a sender whose series may join an exam of

@@ -88,7 +88,8 @@ int run(const Arguments& args) {
   archive::SqliteIndex index(cfg.archive.indexPath(), sqlite);
   ingest::DurableStore store(cfg.archive, index, cfg.scp.duplicatePolicy, faults);
   store.setWarningLogger([](const std::string& line) { spdlog::warn("{}", line); });
-  store.setDatasetLimits({cfg.scp.maxDatasetDepth, cfg.scp.maxDatasetElements, cfg.scp.maxElementLength});
+  store.setDatasetLimits(
+      {cfg.scp.maxDatasetDepth, cfg.scp.maxDatasetElements, cfg.scp.maxElementLength, cfg.scp.maxInflatedSize});
   const ingest::RecoveryReport recovered = store.recover();
   spdlog::info("archive {}: recovery removed {} incoming leftover(s), {} row(s) without file; indexed {} file(s) without row; {} file(s) refused",
                cfg.archive.root.string(), recovered.incomingRemoved, recovered.rowsRemoved, recovered.filesIndexed,

@@ -119,7 +119,7 @@ void readScp(const Reader& r, pugi::xml_node n, ScpConfig& s) {
   const StrictXml& x = r.xml();
   x.allowOnly(n,
               {"aet", "bind", "port", "max-associations", "stable-seconds", "duplicate-policy", "network-timeout",
-               "stop-timeout", "max-pdu", "max-dataset-depth", "max-dataset-elements", "max-element-length", "artim-timeout",
+               "stop-timeout", "max-pdu", "max-dataset-depth", "max-dataset-elements", "max-element-length", "max-inflated-size", "artim-timeout",
                "idle-timeout", "max-connections-per-host", "tls-port", "tls-cert", "tls-key", "tls-ca"},
               {"allow", "trusted-resender", "sop-classes"});
   r.text(n, "aet", s.aet);
@@ -150,6 +150,7 @@ void readScp(const Reader& r, pugi::xml_node n, ScpConfig& s) {
   r.integer(n, "max-dataset-depth", s.maxDatasetDepth, 1, 10000);
   if (auto v = x.integer(n, "max-dataset-elements", 100, 100000000)) s.maxDatasetElements = static_cast<std::uint64_t>(*v);
   r.size(n, "max-element-length", s.maxElementLength, 1024, 0xFFFFFFFEull);
+  r.size(n, "max-inflated-size", s.maxInflatedSize, 1ull << 20, 16ull << 30);
   for (pugi::xml_node allow : n.children("allow")) {
     x.allowOnly(allow, {"calling-aet", "host"});
     AllowEntry entry;

@@ -57,6 +57,7 @@ struct ScpConfig {
   int maxDatasetDepth = 64;                      // max-dataset-depth: sequence nesting, 1..10000
   std::uint64_t maxDatasetElements = 500000;     // max-dataset-elements: 100..100000000
   std::uint64_t maxElementLength = 1ull << 30;   // max-element-length bytes: 1 KiB..4294967294
+  std::uint64_t maxInflatedSize = 256ull << 20;  // max-inflated-size: a deflated dataset inflated, 1 MiB..16 GiB
   std::vector<AllowEntry> allow;
   // <trusted-resender calling-aet="..."/>: senders whose series may join an exam of another study.
   std::vector<std::string> trustedResenders;

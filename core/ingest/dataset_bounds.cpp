@@ -89,7 +89,8 @@ class FileSource final : public Source {
 // A raw deflate stream (Deflated Explicit VR Little Endian, as DCMTK reads it) over another source.
 class InflateSource final : public Source {
  public:
-  explicit InflateSource(Source& compressed) : in_(compressed) {
+  InflateSource(Source& compressed, std::uint64_t maxInflated, std::string where)
+      : in_(compressed), maxInflated_(maxInflated), where_(std::move(where)) {
     if (inflateInit2(&z_, -MAX_WBITS) != Z_OK) throw Error(ErrorKind::Internal, "zlib", "inflateInit2 failed");
   }
   ~InflateSource() override { inflateEnd(&z_); }
@@ -134,11 +135,17 @@ class InflateSource final : public Source {
       if (rc != Z_OK && rc != Z_STREAM_END) return false;
       ended_ = rc == Z_STREAM_END;
       have_ = out_.size() - z_.avail_out, used_ = 0;
+      if (pos_ + have_ > maxInflated_)
+        throwBadInput(where_, "dataset refused at compressed byte " + std::to_string(in_.offset()) +
+                                  ": it inflates to more than max-inflated-size " + std::to_string(maxInflated_) +
+                                  " bytes");
     }
     return true;
   }
 
   Source& in_;
+  std::uint64_t maxInflated_;
+  std::string where_;
   z_stream z_{};
   std::array<std::uint8_t, 4096> in_buf_{};
   std::array<std::uint8_t, 65536> out_{};
@@ -431,7 +438,7 @@ DatasetShape scanSource(Source& src, std::span<const std::uint8_t> head, const D
   const std::uint64_t base = src.offset();
   const Encoding enc{xfer.isExplicitVR() != OFFalse, xfer.getByteOrder() != EBO_BigEndian};
   if (xfer.getStreamCompression() != ESC_none) {
-    InflateSource inflated(src);
+    InflateSource inflated(src, limits.maxInflatedBytes, where + " (deflated)");
     return Scanner(inflated, limits, where + " (deflated)", 0).scan(enc);
   }
   return Scanner(src, limits, where, base).scan(enc);

@@ -19,6 +19,9 @@ struct DatasetLimits {
   int maxDepth = 64;                            // sequences nested in sequences (a flat dataset: 0)
   std::uint64_t maxElements = 500000;           // elements, items and fragments together
   std::uint64_t maxValueLength = 1ull << 30;    // one element's (or fragment's) value, bytes
+  // A deflated dataset's size once inflated: DCMTK inflates it whole into memory, so a few
+  // KB of deflate (which reaches ~1000:1) could otherwise cost gigabytes per association.
+  std::uint64_t maxInflatedBytes = 256ull << 20;
 };
 
 struct DatasetShape {
@@ -29,7 +32,8 @@ struct DatasetShape {
 
 // A Part 10 file (preamble, "DICM", meta group with its group length, dataset in the meta's
 // transfer syntax) or a bare dataset (explicit or implicit VR little endian, detected).
-// Throws BadInput "FILE: ..." naming the offset and tag when a limit is exceeded or the
+// Throws BadInput "FILE: ..." naming the offset and tag when a limit is exceeded (for a
+// deflated dataset also its inflated size) or the
 // structure is broken (a value or item running past its container, an unclosed sequence,
 // an unknown VR); Io when the file cannot be read.
 DatasetShape checkDatasetBounds(const std::filesystem::path& file, const DatasetLimits& limits);

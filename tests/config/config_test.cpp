@@ -267,13 +267,14 @@ namespace {
 TEST(Config, HostilePeerLimitsLoadAndAreRangeChecked) {
   const Config c = parseConfig(
       "<divitor><scp max-dataset-depth=\"6000\" max-dataset-elements=\"1000\" max-element-length=\"64MiB\""
-      " artim-timeout=\"5s\" idle-timeout=\"2m\" max-connections-per-host=\"3\">"
+      " max-inflated-size=\"1GiB\" artim-timeout=\"5s\" idle-timeout=\"2m\" max-connections-per-host=\"3\">"
       "<trusted-resender calling-aet=\"PACS1\"/><trusted-resender calling-aet=\"PACS2\"/></scp>"
       "<query max-connections-per-host=\"4\" max-pending-headers=\"5\"/></divitor>",
       "c.xml", "/etc/divitor");
   EXPECT_EQ(c.scp.maxDatasetDepth, 6000);
   EXPECT_EQ(c.scp.maxDatasetElements, 1000u);
   EXPECT_EQ(c.scp.maxElementLength, 64u << 20);
+  EXPECT_EQ(c.scp.maxInflatedSize, 1u << 30);
   EXPECT_EQ(c.scp.artimTimeout, seconds(5));
   EXPECT_EQ(c.scp.idleTimeout, seconds(120));
   EXPECT_EQ(c.scp.maxConnectionsPerHost, 3);
@@ -282,12 +283,15 @@ TEST(Config, HostilePeerLimitsLoadAndAreRangeChecked) {
   EXPECT_EQ(c.query.maxPendingHeaders, 5);
   const Config d = defaultConfig("/etc/divitor");
   EXPECT_EQ(d.scp.maxDatasetDepth, 64);
+  EXPECT_EQ(d.scp.maxInflatedSize, 256u << 20);
   EXPECT_EQ(d.scp.maxConnectionsPerHost, 8);
   EXPECT_EQ(d.query.maxConnectionsPerHost, 32);
   for (const char* bad : {"<divitor><scp max-dataset-depth=\"0\"/></divitor>",
                           "<divitor><scp max-dataset-depth=\"10001\"/></divitor>",
                           "<divitor><scp max-dataset-elements=\"99\"/></divitor>",
                           "<divitor><scp max-element-length=\"5GiB\"/></divitor>",
+                          "<divitor><scp max-inflated-size=\"1KiB\"/></divitor>",
+                          "<divitor><scp max-inflated-size=\"17GiB\"/></divitor>",
                           "<divitor><scp artim-timeout=\"0s\"/></divitor>",
                           "<divitor><scp idle-timeout=\"2h\"/></divitor>",
                           "<divitor><scp max-connections-per-host=\"257\"/></divitor>",

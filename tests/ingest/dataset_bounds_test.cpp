@@ -12,6 +12,7 @@
 
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "core/error/error.h"
 #include "core/ingest/received_instance.h"
@@ -180,6 +181,35 @@ TEST(DatasetBounds, ElementCountAndValueLengthLimits) {
   shortValues.maxValueLength = shape.longestValue;
   EXPECT_NO_THROW(checkDatasetBounds(file, few));
   EXPECT_NO_THROW(checkDatasetBounds(file, shortValues));
+}
+
+// 64 MiB of zeros in one private value deflate to about 64 KB: the scanner refuses the
+// dataset once it has inflated past the limit, reading the stream 64 KiB at a time, so
+// DCMTK (which inflates a dataset whole into memory) never sees it; under the default
+// limit it passes, and DCMTK reads the same value back.
+TEST(DatasetBounds, ADeflateBombIsRefusedBeforeItIsInflatedWhole) {
+  divitor::testing::TempDir tmp;
+  testing::SyntheticSeries series;
+  const fs::path original = testing::writeSyntheticInstance(series, 0, tmp.path() / "ct.dcm");
+  DcmFileFormat f;
+  ASSERT_TRUE(f.loadFile(original.c_str()).good());
+  constexpr std::size_t kZeros = 64u << 20;
+  const std::vector<Uint8> zeros(kZeros, 0);
+  ASSERT_TRUE(f.getDataset()->putAndInsertString(DcmTag(0x0009, 0x0010, EVR_LO), "BOMB").good());
+  ASSERT_TRUE(f.getDataset()->putAndInsertUint8Array(DcmTag(0x0009, 0x1000, EVR_OB), zeros.data(), kZeros).good());
+  const fs::path bomb = tmp.path() / "bomb.dcm";
+  ASSERT_TRUE(f.saveFile(bomb.c_str(), EXS_DeflatedLittleEndianExplicit).good());
+  ASSERT_LT(fs::file_size(bomb), 1u << 20) << "deflated";
+
+  DatasetLimits limits;
+  limits.maxInflatedBytes = 16u << 20;
+  const std::string why = refusal(bomb, limits);
+  EXPECT_NE(why.find("max-inflated-size 16777216"), std::string::npos) << why;
+  EXPECT_NE(why.find(bomb.string() + " (deflated)"), std::string::npos) << why;
+  const DatasetShape shape = checkDatasetBounds(bomb, DatasetLimits{});
+  EXPECT_EQ(shape.longestValue, kZeros);
+  limits.maxInflatedBytes = kZeros;  // the value alone is that large: the dataset is more
+  EXPECT_NE(refusal(bomb, limits).find("max-inflated-size"), std::string::npos);
 }
 
 TEST(DatasetBounds, BrokenStructureIsRefused) {
