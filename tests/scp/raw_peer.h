@@ -9,6 +9,8 @@
 #include <chrono>
 #include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace divitor::scp::testing {
 
@@ -41,6 +43,14 @@ class RawPeer {
     if (!readExactly(reinterpret_cast<unsigned char*>(body.data()), length)) return 0;
     return head[0];
   }
+  // Reads and drops what the server sends until it closes the connection or stays silent for `quiet`.
+  void drain(std::chrono::milliseconds quiet) {
+    timeval tv{static_cast<long>(quiet.count() / 1000), static_cast<long>((quiet.count() % 1000) * 1000)};
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    char buffer[4096];
+    while (::recv(fd_, buffer, sizeof buffer, 0) > 0) {
+    }
+  }
   // True when the server closed the connection (reads EOF) within the timeout.
   bool closedByServerWithin(std::chrono::seconds timeout) {
     timeval tv{static_cast<long>(timeout.count()), 0};
@@ -72,25 +82,7 @@ class RawPeer {
   // context's transfer syntax), sent as the peer wants, without parsing it. Returns the
   // response's status, or -1 when none came.
   int cStore(const std::string& sopClass, const std::string& sopInstance, const std::string& dataset) {
-    std::string command;
-    const auto element = [&](std::uint16_t e, const std::string& value) {
-      command += std::string{'\0', '\0', static_cast<char>(e & 0xFF), static_cast<char>(e >> 8)};
-      const auto n = static_cast<std::uint32_t>(value.size());
-      command += std::string{static_cast<char>(n & 0xFF), static_cast<char>((n >> 8) & 0xFF), '\0', '\0'} + value;
-    };
-    const auto us = [](std::uint16_t v) { return std::string{static_cast<char>(v & 0xFF), static_cast<char>(v >> 8)}; };
-    const auto ui = [](std::string v) { if (v.size() % 2) v += '\0'; return v; };
-    element(0x0002, ui(sopClass));
-    element(0x0100, us(0x0001));  // C-STORE-RQ
-    element(0x0110, us(1));       // message ID
-    element(0x0700, us(0));       // priority
-    element(0x0800, us(0));       // a dataset follows
-    element(0x1000, ui(sopInstance));
-    const auto n = static_cast<std::uint32_t>(command.size());
-    // (0000,0000) CommandGroupLength first: tag, length 4, the value.
-    command = std::string{'\0', '\0', '\0', '\0', 4, 0, 0, 0, static_cast<char>(n & 0xFF), static_cast<char>((n >> 8) & 0xFF),
-                          static_cast<char>((n >> 16) & 0xFF), static_cast<char>(n >> 24)} + command;
-    if (!send(pdv(0x03, command))) return -1;
+    if (!send(pdv(0x03, cStoreCommand(sopClass, sopInstance)))) return -1;
     constexpr std::size_t kFragment = 16000;
     for (std::size_t at = 0; at < dataset.size(); at += kFragment) {
       const bool last = at + kFragment >= dataset.size();
@@ -106,7 +98,35 @@ class RawPeer {
     return static_cast<unsigned char>(body[at + 8]) | (static_cast<unsigned char>(body[at + 9]) << 8);
   }
 
- private:
+  // A command set (implicit VR little endian, as every command is) of group 0000 elements
+  // given as (element, value), with its (0000,0000) group length first.
+  static std::string commandSet(const std::vector<std::pair<std::uint16_t, std::string>>& elements) {
+    std::string command;
+    for (const auto& [e, value] : elements) {
+      command += std::string{'\0', '\0', static_cast<char>(e & 0xFF), static_cast<char>(e >> 8)};
+      const auto n = static_cast<std::uint32_t>(value.size());
+      command += std::string{static_cast<char>(n & 0xFF), static_cast<char>((n >> 8) & 0xFF), '\0', '\0'} + value;
+    }
+    const auto n = static_cast<std::uint32_t>(command.size());
+    return std::string{'\0', '\0', '\0', '\0', 4, 0, 0, 0, static_cast<char>(n & 0xFF), static_cast<char>((n >> 8) & 0xFF),
+                       static_cast<char>((n >> 16) & 0xFF), static_cast<char>(n >> 24)} + command;
+  }
+  static std::string us(std::uint16_t v) { return std::string{static_cast<char>(v & 0xFF), static_cast<char>(v >> 8)}; }
+  static std::string ui(std::string v) {
+    if (v.size() % 2) v += '\0';
+    return v;
+  }
+  // A C-STORE-RQ: a dataset follows.
+  static std::string cStoreCommand(const std::string& sopClass, const std::string& sopInstance) {
+    return commandSet({{0x0002, ui(sopClass)}, {0x0100, us(0x0001)}, {0x0110, us(1)}, {0x0700, us(0)},
+                       {0x0800, us(0)}, {0x1000, ui(sopInstance)}});
+  }
+  // A C-ECHO-RQ: no dataset.
+  static std::string cEchoCommand(std::uint16_t messageId = 1) {
+    return commandSet({{0x0002, ui("1.2.840.10008.1.1")}, {0x0100, us(0x0030)}, {0x0110, us(messageId)},
+                       {0x0800, us(0x0101)}});
+  }
+
   static std::string pdu(unsigned char type, const std::string& body) {
     const auto n = static_cast<std::uint32_t>(body.size());
     return std::string{static_cast<char>(type), '\0', static_cast<char>(n >> 24), static_cast<char>((n >> 16) & 0xFF),
@@ -119,6 +139,8 @@ class RawPeer {
                                  static_cast<char>((n >> 8) & 0xFF), static_cast<char>(n & 0xFF), 1,
                                  static_cast<char>(control)} + value);
   }
+
+ private:
   bool readExactly(unsigned char* out, std::size_t n) {
     std::size_t got = 0;
     while (got < n) {

@@ -57,6 +57,7 @@ class ScpUnderTest {
     process_.reset();
   }
   bool running() { return process_ && process_->running(); }
+  int pid() const { return process_ ? process_->pid() : -1; }
 
   int port() const { return port_; }
   fs::path dir() const { return dir_.path(); }
