@@ -16,7 +16,6 @@ using namespace std::chrono_literals;
 TEST(BlockingCallPool, CallsRunBesideEachOtherNotQueuedBehindOneAnother) {
   BlockingCallPool pool;
   std::atomic<int> inside{0}, most{0};
-  const auto start = std::chrono::steady_clock::now();
   {
     std::vector<PendingCall> calls;
     for (int i = 0; i < 4; ++i) {
@@ -31,8 +30,7 @@ TEST(BlockingCallPool, CallsRunBesideEachOtherNotQueuedBehindOneAnother) {
     }
     for (PendingCall& c : calls) c.get();
   }
-  EXPECT_EQ(most.load(), 4);
-  EXPECT_LT(std::chrono::steady_clock::now() - start, 700ms) << "four 200 ms waits must overlap";
+  EXPECT_EQ(most.load(), 4) << "the four waits overlapped";
 }
 
 TEST(BlockingCallPool, GetRethrowsTheCallsError) {

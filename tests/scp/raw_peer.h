@@ -31,6 +31,12 @@ class RawPeer {
   RawPeer& operator=(const RawPeer&) = delete;
 
   bool connected() const { return connected_; }
+  // This end's port (the server sees it as the peer's).
+  int localPort() const {
+    sockaddr_in local{};
+    socklen_t length = sizeof local;
+    return ::getsockname(fd_, reinterpret_cast<sockaddr*>(&local), &length) == 0 ? ntohs(local.sin_port) : -1;
+  }
   bool send(const std::string& bytes) {
     return ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(bytes.size());
   }

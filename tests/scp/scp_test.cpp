@@ -3,18 +3,23 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <netinet/tcp.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
 #include <algorithm>
 #include <chrono>
 #include <future>
+#include <optional>
 #include <random>
 
 #include <dcmtk/config/osconfig.h>
@@ -25,6 +30,7 @@
 #include "core/ingest/dataset_fingerprint.h"
 #include "core/ingest/received_instance.h"
 #include "tests/ingest/synthetic_series.h"
+#include "tests/scp/raw_peer.h"
 #include "tests/scp/scp_harness.h"
 
 namespace divitor::scp::testing {
@@ -178,17 +184,43 @@ TEST(Scp, EchoAndStoreRoundTripAsReceived) {
   EXPECT_NE(scp.log().find("assoc 2 CT01@127.0.0.1"), std::string::npos) << scp.log();
 }
 
-TEST(Scp, NagleIsOffSoManySmallInstancesAreFast) {
-  // With Nagle on, each C-STORE response waits ~40 ms for a delayed ACK: 60 instances ≥ 2.4 s.
+// Nagle's algorithm is off on the server's end of every association (else each C-STORE
+// response waits ~40 ms for a delayed ACK; bench/ingest measures the rate): the server's
+// socket is duplicated into this process (pidfd_getfd, the server being our child) and its
+// TCP_NODELAY read. The server is started without TCP_NODELAY in its environment.
+TEST(Scp, NagleIsOffOnTheServersEndOfAnAssociation) {
   ScpUnderTest scp;
   scp.start();
-  const SyntheticSeries s = seriesNumbered(3, 60);
-  const std::vector<fs::path> files = ingest::testing::writeSyntheticSeries(s, scp.dir() / "send");
-  const auto t0 = std::chrono::steady_clock::now();
-  const RunResult sent = scp.storescu(files);
-  const auto elapsed = std::chrono::steady_clock::now() - t0;
-  ASSERT_EQ(successes(storeResponses(sent.out + sent.err)), 60u) << sent.err;
-  EXPECT_LT(std::chrono::duration_cast<std::chrono::milliseconds>(elapsed).count(), 2000);
+  RawPeer peer(scp.port());
+  ASSERT_TRUE(peer.send(RawPeer::associateRequest("CT01", "DIVITOR")));
+  ASSERT_EQ(peer.receivePduType(), 0x02) << scp.log();
+  const int pidfd = static_cast<int>(::syscall(SYS_pidfd_open, scp.pid(), 0));
+  ASSERT_GE(pidfd, 0) << std::strerror(errno);
+  std::optional<int> noDelay;
+  std::string refused;
+  for (const auto& e : fs::directory_iterator("/proc/" + std::to_string(scp.pid()) + "/fd")) {
+    std::error_code ec;
+    if (fs::read_symlink(e.path(), ec).string().rfind("socket:", 0) != 0) continue;
+    const int fd = static_cast<int>(::syscall(SYS_pidfd_getfd, pidfd, std::stoi(e.path().filename().string()), 0));
+    if (fd < 0) {
+      refused = std::strerror(errno);
+      continue;
+    }
+    sockaddr_in remote{};
+    socklen_t length = sizeof remote;
+    if (::getpeername(fd, reinterpret_cast<sockaddr*>(&remote), &length) == 0 && remote.sin_family == AF_INET &&
+        ntohs(remote.sin_port) == peer.localPort()) {
+      int value = 0;
+      socklen_t size = sizeof value;
+      if (::getsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &value, &size) == 0) noDelay = value;
+    }
+    ::close(fd);
+  }
+  ::close(pidfd);
+  ASSERT_TRUE(noDelay) << "the server's end of the association was not found" << (refused.empty() ? "" : ": " + refused);
+  EXPECT_NE(*noDelay, 0);
+  ASSERT_TRUE(peer.send(RawPeer::releaseRequest()));
+  EXPECT_EQ(peer.receivePduType(), 0x06);
 }
 
 TEST(Scp, EightConcurrentAssociationsStoreEveryInstanceOnce) {
