@@ -8,6 +8,7 @@
 #include <cmath>
 #include <ctime>
 #include <map>
+#include <set>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -74,6 +75,15 @@ struct RenderDaemon::State {
   std::vector<std::string> failures;
   std::vector<std::string> attentions;  // finished partial exams: "exam=… missing …"
   bool windowWasOpen = false;
+  std::set<long long> heldBack;  // pending jobs already logged as waiting for the window
+
+  // Outside the window: says once per job that it waits (the operator's "why is my exam
+  // not rendering?", and the event the tests wait on instead of a sleep).
+  void noteWaitingJobs() {
+    for (const auto& job : index.listRenderJobs(archive::JobState::Pending))
+      if (heldBack.insert(job.id).second)
+        spdlog::info("job={} exam={} waits for the window {}", job.id, job.examCode, config.renderd.window.toString());
+  }
 
   State(const config::Config& c, archive::ArchiveIndex& i, DaemonOptions o) : config(c), index(i), options(std::move(o)) {
     workers = std::max(1, config.renderd.workers);
@@ -251,6 +261,7 @@ int RenderDaemon::run(const std::atomic<bool>& stopRequested) {
     }
     s.windowWasOpen = open;
     if (open) s.claimWhileFree(now);
+    else s.noteWaitingJobs();
     s.pollWorkers(archive::systemNow());
     if (s.options.once && !s.workLeft()) break;
     std::this_thread::sleep_for(s.running.empty() && !s.options.once ? std::min(poll, std::chrono::milliseconds(1000))

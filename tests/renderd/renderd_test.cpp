@@ -281,8 +281,12 @@ TEST(Renderd, WindowIsHonouredAndARunningJobFinishesAfterItCloses) {
   a.drop(a.phantomBatch("WIN1"));
   Process daemon(a.daemonArgv(), {"DIVITOR_FAKE_CLOCK_FILE=" + clock.string(), "DIVITOR_RENDER_FAULT=delay:3"},
                  a.root() / "daemon.log");
-  ASSERT_TRUE(waitFor([&] { return jobOf(a, "WIN1").has_value(); }, std::chrono::seconds(30)));
-  std::this_thread::sleep_for(std::chrono::seconds(3));
+  // The daemon says when it holds a job back: after that, and after the loop came round
+  // again (the delay fault holds a started job for 3 s), the job must still be pending.
+  const fs::path log = a.root() / "daemon.log";
+  const auto logged = [&](const std::string& text) { return fs::exists(log) && readFile(log).find(text) != std::string::npos; };
+  ASSERT_TRUE(waitFor([&] { return logged("exam=WIN1 waits for the window 01:00-02:00"); }, std::chrono::seconds(30)))
+      << readFile(a.root() / "daemon.log");
   EXPECT_EQ(jobOf(a, "WIN1")->state, JobState::Pending) << "outside the window nothing starts";
   writeFile(clock, "01:30\n");
   ASSERT_TRUE(waitFor([&] { return jobOf(a, "WIN1")->state == JobState::Running; }, std::chrono::seconds(30)));
@@ -290,12 +294,13 @@ TEST(Renderd, WindowIsHonouredAndARunningJobFinishesAfterItCloses) {
   ASSERT_TRUE(waitFor([&] { return jobOf(a, "WIN1")->state == JobState::Finished; }, std::chrono::seconds(120)))
       << readFile(a.root() / "daemon.log");
   a.drop(a.phantomBatch("WIN2"));
-  std::this_thread::sleep_for(std::chrono::seconds(4));
+  ASSERT_TRUE(waitFor([&] { return logged("exam=WIN2 waits for the window"); }, std::chrono::seconds(30)))
+      << readFile(a.root() / "daemon.log");
   ASSERT_TRUE(jobOf(a, "WIN2"));
   EXPECT_EQ(jobOf(a, "WIN2")->state, JobState::Pending) << "the closed window starts nothing new";
+  EXPECT_EQ(readFile(a.root() / "daemon.log").find("exam=WIN2 attempt"), std::string::npos) << "never started";
   EXPECT_EQ(daemon.stop(), 0);
-  const std::string log = readFile(a.root() / "daemon.log");
-  EXPECT_NE(log.find("window closed"), std::string::npos) << log;
+  EXPECT_TRUE(logged("window closed")) << readFile(log);
 }
 
 TEST(Renderd, TwoDaemonsOnOneIndexNeverRenderTheSameJob) {
