@@ -30,7 +30,7 @@ include(cmake/DivitorModule.cmake)
 
 add_subdirectory(core)
 add_subdirectory(cli)
-foreach(dir scp renderd)
+foreach(dir scp renderd web)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

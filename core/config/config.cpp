@@ -216,7 +216,7 @@ void readQuery(const Reader& r, pugi::xml_node n, QueryConfig& q) {
   const StrictXml& x = r.xml();
   x.allowOnly(n, {"enabled", "bind", "port", "tls-cert", "tls-key", "threads", "max-body", "max-headers",
                   "max-header-bytes", "request-timeout", "max-connections", "max-connections-per-host",
-                  "max-pending-headers", "page-size", "max-page-size"});
+                  "max-pending-headers", "page-size", "max-page-size", "web"});
   r.flag(n, "enabled", q.enabled);
   r.address(n, "bind", q.bind);
   r.integer(n, "port", q.port, 1, 65535);
@@ -234,6 +234,7 @@ void readQuery(const Reader& r, pugi::xml_node n, QueryConfig& q) {
   r.integer(n, "max-page-size", q.maxPageSize, 1, 100000);
   r.integer(n, "page-size", q.pageSize, 1, 100000);
   if (q.pageSize > q.maxPageSize) x.failAttribute(n, "page-size", "larger than max-page-size");
+  r.path(n, "web", q.web);
 }
 
 void readRenderd(const Reader& r, pugi::xml_node n, RenderdConfig& d) {

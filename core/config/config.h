@@ -85,6 +85,7 @@ struct QueryConfig {
   int maxPendingHeaders = 64;             // max-pending-headers: connections still sending a header, 1..100000
   int pageSize = 100;                     // page-size: default page size, 1..maxPageSize
   int maxPageSize = 1000;                 // max-page-size: 1..100000
+  std::filesystem::path web;              // the built viewer (docs/viewer.md); relative to the config folder; empty: none
   bool tls() const { return !tlsCert.empty(); }
   friend bool operator==(const QueryConfig&, const QueryConfig&) = default;
 };

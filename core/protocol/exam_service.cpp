@@ -61,6 +61,20 @@ SeriesSummary seriesSummary(const archive::SeriesRecord& s) {
   return out;
 }
 
+// The manifest's file on disk, when it still has the manifest's size; else nullopt and
+// `differs` says so. The path is built from the manifest's validated name, never from the URL.
+std::optional<ArtifactFile> onDisk(const std::filesystem::path& dir, const std::string& exam, const Artifact& artifact,
+                                   std::string& differs) {
+  ArtifactFile file{dir / artifact.name, static_cast<std::uint64_t>(artifact.size), artifact.sha256, artifact.name};
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(file.path, ec);
+  if (ec || size != file.size) {
+    differs = "exam " + exam + " file " + artifact.name + " differs from its manifest";
+    return std::nullopt;
+  }
+  return file;
+}
+
 }  // namespace
 
 ExamService::ExamService(archive::ArchiveIndex& index, ServiceOptions options,
@@ -165,14 +179,34 @@ ArtifactLookup ExamService::findArtifact(const Caller& caller, std::string_view 
     const ExamManifest manifest = readExamManifest(dir);
     const Artifact* artifact = protocol::findArtifact(manifest, name);
     if (!artifact) return {};
-    // The path is built from the manifest's validated name, never from the URL.
-    ArtifactFile file{dir / artifact->name, static_cast<std::uint64_t>(artifact->size), artifact->sha256};
-    const auto size = std::filesystem::file_size(file.path, ec);
-    if (ec || size != file.size)
-      return {std::nullopt, "exam " + exam->code + " file " + artifact->name + " differs from its manifest"};
-    return {file, {}};
+    std::string differs;
+    auto file = onDisk(dir, exam->code, *artifact, differs);
+    return {std::move(file), std::move(differs)};
   } catch (const Error& e) {
     return {std::nullopt, std::string("internal error: ") + e.what()};
+  }
+}
+
+ExamFilesLookup ExamService::findExamFiles(const Caller& caller, std::string_view examCode) {
+  if (!batch::isValidExamCode(examCode)) return {std::nullopt, {}, describe(caller) + " asked for an invalid exam code"};
+  try {
+    const auto exam = index_.findExam(std::string(examCode));
+    if (!exam) return {};
+    if (!maySeeExam(caller, *exam))
+      return {std::nullopt, {}, describe(caller) + " asked for the files of exam " + exam->code};
+    const std::filesystem::path dir = options_.examsDir / exam->code;
+    std::error_code ec;
+    if (!std::filesystem::exists(dir / kExamManifestFile, ec)) return {};
+    std::vector<ArtifactFile> files;
+    for (const Artifact& artifact : readExamManifest(dir).files) {
+      std::string differs;
+      auto file = onDisk(dir, exam->code, artifact, differs);
+      if (!file) return {std::nullopt, {}, std::move(differs)};
+      files.push_back(std::move(*file));
+    }
+    return {std::move(files), exam->code, {}};
+  } catch (const Error& e) {
+    return {std::nullopt, {}, std::string("internal error: ") + e.what()};
   }
 }
 

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/archive/archive_index.h"
 #include "core/protocol/access_rules.h"
@@ -32,11 +33,19 @@ struct ArtifactFile {
   std::filesystem::path path;
   std::uint64_t size = 0;
   std::string sha256;
+  std::string name;  // the manifest's name
 };
 
 struct ArtifactLookup {
   std::optional<ArtifactFile> file;  // nullopt: answer 404
   std::string denial;                // as in Answer
+};
+
+// Every file of a published exam, in the manifest's order (the exam's ZIP).
+struct ExamFilesLookup {
+  std::optional<std::vector<ArtifactFile>> files;  // nullopt: answer 404
+  std::string exam;                                // the exam's code when found
+  std::string denial;                              // as in Answer
 };
 
 class ExamService {
@@ -51,6 +60,9 @@ class ExamService {
   // Only names the exam's manifest lists, of an exam the caller may see, whose file on
   // disk still has the manifest's size. Never throws divitor::Error.
   ArtifactLookup findArtifact(const Caller& caller, std::string_view exam, std::string_view name);
+  // Every file of the manifest of an exam the caller may see, each still of the manifest's
+  // size (else nullopt with a denial naming it). Never throws divitor::Error.
+  ExamFilesLookup findExamFiles(const Caller& caller, std::string_view exam);
 
  private:
   archive::ArchiveIndex& index_;

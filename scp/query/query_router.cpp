@@ -6,6 +6,10 @@
 #include "core/protocol/byte_range.h"
 #include "core/protocol/request_xml.h"
 #include "core/protocol/response_xml.h"
+#include "scp/query/compressed_reply.h"
+#include "scp/query/exam_zip.h"
+#include "scp/query/security_headers.h"
+#include "scp/query/static_files.h"
 
 namespace divitor::scp {
 
@@ -16,6 +20,7 @@ using protocol::ErrorCode;
 constexpr std::string_view kXmlPath = "/v1/xml";
 constexpr std::string_view kExamsPrefix = "/v1/exams/";
 constexpr std::string_view kFilesPart = "/files/";
+constexpr std::string_view kZipPart = "/zip";
 
 HttpReply xmlReply(const protocol::Response& response) {
   HttpReply reply;
@@ -38,9 +43,24 @@ HttpReply QueryRouter::errorReply(ErrorCode code, const std::string& message) {
   return reply;
 }
 
+QueryRouter::QueryRouter(IndexPool& pool, protocol::ServiceOptions options, std::filesystem::path webDir)
+    : pool_(pool),
+      options_(std::move(options)),
+      web_(webDir.empty() ? nullptr : std::make_unique<StaticFiles>(std::move(webDir))),
+      zips_(std::make_unique<ExamZips>()) {}
+QueryRouter::~QueryRouter() = default;
+QueryRouter::QueryRouter(QueryRouter&&) noexcept = default;
+
 HttpReply QueryRouter::route(const HttpRequestView& request) {
+  HttpReply reply = dispatch(request);
+  addSecurityHeaders(reply);
+  return reply;
+}
+
+HttpReply QueryRouter::dispatch(const HttpRequestView& request) {
   try {
     const std::string_view path = pathOf(request.target);
+    if (web_ && StaticFiles::serves(path)) return web_->get(request, path);
     if (path == kXmlPath) {
       if (request.method != "POST") {
         HttpReply reply = errorReply(ErrorCode::BadRequest, "POST one XML request to /v1/xml");
@@ -61,6 +81,16 @@ HttpReply QueryRouter::route(const HttpRequestView& request) {
           return reply;
         }
         return getArtifact(request, rest.substr(0, files), rest.substr(files + kFilesPart.size()));
+      }
+      const std::size_t zip = rest.find('/');
+      if (zip != std::string_view::npos && rest.substr(zip) == kZipPart) {
+        if (request.method != "GET" && request.method != "HEAD") {
+          HttpReply reply = errorReply(ErrorCode::BadRequest, "the exam's ZIP is downloaded with GET");
+          reply.status = 405;
+          reply.headers.emplace_back("Allow", "GET, HEAD");
+          return reply;
+        }
+        return getZip(request, rest.substr(0, zip));
       }
     }
     return errorReply(ErrorCode::NotFound, "no such resource");
@@ -115,8 +145,14 @@ HttpReply QueryRouter::getArtifact(const HttpRequestView& request, std::string_v
   reply.headOnly = request.method == "HEAD";
   reply.headers.emplace_back("Accept-Ranges", "bytes");
   reply.headers.emplace_back("ETag", "\"" + file.sha256 + "\"");
+  reply.headers.emplace_back("Cache-Control", "private, no-cache");
+  reply.headers.emplace_back("Vary", "Accept-Encoding");
+  if (matchesEtag(request.ifNoneMatch, file.sha256)) return notModified(std::move(reply));
   reply.file = FileSlice{file.path, 0, file.size};
-  if (request.range.empty()) return reply;
+  if (request.range.empty()) {
+    gzipIfAccepted(request, file, reply);
+    return reply;
+  }
   const auto range = protocol::parseByteRange(request.range, file.size);
   if (!range) {
     HttpReply refused = errorReply(ErrorCode::RangeNotSatisfiable, "cannot serve range '" + std::string(request.range) +
@@ -128,6 +164,17 @@ HttpReply QueryRouter::getArtifact(const HttpRequestView& request, std::string_v
   reply.headers.emplace_back("Content-Range", protocol::contentRange(*range, file.size));
   reply.file = FileSlice{file.path, range->first, range->length()};
   return reply;
+}
+
+HttpReply QueryRouter::getZip(const HttpRequestView& request, std::string_view exam) {
+  const IndexPool::Lease index = pool_.acquire();
+  protocol::ExamService service(*index, options_);
+  const auto caller = authenticate(service, request);
+  if (!caller) return errorReply(ErrorCode::Unauthorized, "a valid API key is required (Authorization: Bearer KEY)");
+  const protocol::ExamFilesLookup found = service.findExamFiles(*caller, exam);
+  if (!found.denial.empty()) logDenial(request, found.denial);
+  if (!found.files) return errorReply(ErrorCode::NotFound, "no such exam, or it is not published yet");
+  return zips_->reply(request, found.exam, *found.files);
 }
 
 }  // namespace divitor::scp

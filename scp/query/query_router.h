@@ -1,9 +1,12 @@
 #pragma once
 // HTTP semantics of the query endpoint without the transport: which answer a request
 // gets. POST /v1/xml → one protocol response; GET (or HEAD) /v1/exams/{exam}/files/{name}
-// → the artifact, whole or one byte range. Denied accesses are logged here (spdlog).
+// → the artifact, whole or one byte range; GET /v1/exams/{exam}/zip → every file of the
+// exam as one stored ZIP (exam_zip.h); GET / and /app/... → the viewer (static_files.h).
+// Denied accesses are logged here (spdlog).
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -11,17 +14,25 @@
 #include <vector>
 
 #include "core/protocol/exam_service.h"
+#include "core/protocol/stored_zip.h"
 #include "scp/query/index_pool.h"
 
 namespace divitor::scp {
 
 struct HttpRequestView {
   std::string_view method, target, authorization, range, remote;  // remote: "ip:port" for logs
+  std::string_view acceptEncoding, ifNoneMatch;
   std::string_view body;
 };
 
 struct FileSlice {
   std::filesystem::path path;
+  std::uint64_t offset = 0, length = 0;
+};
+
+// [offset, offset + length) of a laid-out ZIP (segment_body.h streams it).
+struct ZipSlice {
+  std::shared_ptr<const protocol::StoredZip> zip;
   std::uint64_t offset = 0, length = 0;
 };
 
@@ -31,12 +42,19 @@ struct HttpReply {
   std::string body;
   std::vector<std::pair<std::string, std::string>> headers;
   std::optional<FileSlice> file;  // the body comes from this file instead of `body`
+  std::optional<ZipSlice> zip;     // or from this ZIP
   bool headOnly = false;          // HEAD: headers as for GET, no body
 };
 
+class StaticFiles;
+class ExamZips;
+
 class QueryRouter {
  public:
-  QueryRouter(IndexPool& pool, protocol::ServiceOptions options) : pool_(pool), options_(std::move(options)) {}
+  // webDir: the built viewer (web/, <query web>); empty: no viewer, only the protocol.
+  QueryRouter(IndexPool& pool, protocol::ServiceOptions options, std::filesystem::path webDir = {});
+  ~QueryRouter();
+  QueryRouter(QueryRouter&&) noexcept;
 
   // Never throws: failures become 500 with an XML error.
   HttpReply route(const HttpRequestView& request);
@@ -52,7 +70,11 @@ class QueryRouter {
   IndexPool& pool_;
   protocol::ServiceOptions options_;
   bool logKeyFailures_ = true;
+  std::unique_ptr<StaticFiles> web_;  // null without a web folder
+  std::unique_ptr<ExamZips> zips_;
 
+  HttpReply dispatch(const HttpRequestView& request);
+  HttpReply getZip(const HttpRequestView& request, std::string_view exam);
   HttpReply postXml(const HttpRequestView& request);
   HttpReply getArtifact(const HttpRequestView& request, std::string_view exam, std::string_view name);
   std::optional<protocol::Caller> authenticate(protocol::ExamService& service, const HttpRequestView& request);

@@ -18,6 +18,7 @@
 #include "core/error/error.h"
 #include "scp/query/burst_log.h"
 #include "scp/query/file_range_body.h"
+#include "scp/query/segment_body.h"
 
 namespace divitor::scp {
 
@@ -129,6 +130,8 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   std::optional<http::response_serializer<http::string_body>> textSerializer_;
   std::optional<http::response<FileRangeBody>> fileResponse_;
   std::optional<http::response_serializer<FileRangeBody>> fileSerializer_;
+  std::optional<http::response<SegmentBody>> zipResponse_;
+  std::optional<http::response_serializer<SegmentBody>> zipSerializer_;
   bool closeAfterReply_ = false;
   std::array<char, 4096> drain_{};
 
@@ -237,6 +240,8 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     r.target = view(request.target());
     r.authorization = view(request[http::field::authorization]);
     r.range = view(request[http::field::range]);
+    r.acceptEncoding = view(request[http::field::accept_encoding]);
+    r.ifNoneMatch = view(request[http::field::if_none_match]);
     r.remote = remote_;
     r.body = request.body();
     closeAfterReply_ = !request.keep_alive();
@@ -283,10 +288,22 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
       fileSerializer_.emplace(*fileResponse_);
       return writeSome(*fileSerializer_);
     }
+    if (reply.zip && !reply.headOnly) {
+      zipResponse_.emplace(static_cast<http::status>(reply.status), version);
+      setHeaders(*zipResponse_, reply);
+      zipResponse_->body() = SegmentBody::value_type{reply.zip->zip, reply.zip->offset, reply.zip->length};
+      zipResponse_->prepare_payload();
+      zipSerializer_.emplace(*zipResponse_);
+      return writeSome(*zipSerializer_);
+    }
     textResponse_.emplace(static_cast<http::status>(reply.status), version);
     setHeaders(*textResponse_, reply);
-    if (reply.file) {  // HEAD of an artifact
+    if (reply.status == 304) {
+      // no body and no Content-Length of a body that is not sent
+    } else if (reply.file) {  // HEAD of an artifact
       textResponse_->content_length(reply.file->length);
+    } else if (reply.zip) {  // HEAD of an exam's ZIP
+      textResponse_->content_length(reply.zip->length);
     } else {
       textResponse_->body() = reply.body;
       textResponse_->prepare_payload();
@@ -311,6 +328,8 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   void afterReply() {
     fileSerializer_.reset();
     fileResponse_.reset();
+    zipSerializer_.reset();
+    zipResponse_.reset();
     textSerializer_.reset();
     textResponse_.reset();
     if (!closeAfterReply_) return readRequest();
@@ -351,7 +370,7 @@ struct QueryServer::Impl {
 
   Impl(const config::QueryConfig& query, const std::filesystem::path& examsDir, IndexPool::Factory factory)
       : pool(std::make_unique<IndexPool>(std::move(factory))),
-        endpoint{query, QueryRouter(*pool, protocol::ServiceOptions{examsDir, query.pageSize, query.maxPageSize})},
+        endpoint{query, QueryRouter(*pool, protocol::ServiceOptions{examsDir, query.pageSize, query.maxPageSize}, query.web)},
         io(query.threads) {
     endpoint.router.setLogKeyFailures(false);
   }

@@ -1,0 +1,403 @@
+// The clinic's viewer: sign-in, the exam list, one exam's 3D view, measurements, pictures
+// and downloads, all through the query protocol (api.js). docs/viewer.md describes it.
+import { ApiError, attrs, fileBlob, fileBytes, fileText, request, session, zipBlob } from './api.js';
+import { parsePly } from './ply.js';
+import { ARCHES, Scene3D, identityMatrix, matrixFromRows, toothColour } from './scene.js';
+
+const $ = (selector) => document.querySelector(selector);
+const PAGE = 20;
+let scene = null;
+let current = null; // { code, files: Map(name → {size, sha256}), measurements }
+let listOffset = 0;
+let rulerOn = false, rulerPoints = [];
+
+function show(message, kind = 'error') {
+  const box = $('#message');
+  box.textContent = message;
+  box.className = kind;
+  box.hidden = !message;
+}
+// Every failure ends here as a message, never as a blank page.
+function failed(e) {
+  if (e instanceof ApiError && e.status === 401) {
+    session.signOut();
+    screen('sign-in');
+  }
+  show(e instanceof ApiError ? e.message : 'Something went wrong: ' + (e && e.message ? e.message : e));
+}
+window.addEventListener('unhandledrejection', (event) => failed(event.reason));
+window.addEventListener('error', (event) => failed(event.error || event.message));
+
+function screen(name) {
+  for (const id of ['sign-in', 'exams', 'exam']) $('#' + id).hidden = id !== name;
+  $('#sign-out').hidden = name === 'sign-in';
+  document.body.dataset.screen = name;
+}
+
+function element(tag, text, className) {
+  const e = document.createElement(tag);
+  if (text !== undefined) e.textContent = text;
+  if (className) e.className = className;
+  return e;
+}
+
+function saveBlob(blob, filename) {
+  const url = URL.createObjectURL(blob);
+  const a = element('a');
+  a.href = url;
+  a.download = filename;
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 60000);
+}
+
+const ymd = (date) => (date ? date.replaceAll('-', '') : '');
+const niceDate = (d) => (d && d.length === 8 ? `${d.slice(0, 4)}-${d.slice(4, 6)}-${d.slice(6)}` : d || '');
+const patientName = (n) => (n || '').replaceAll('^', ' ').trim();
+
+// --- sign-in ---
+
+$('#sign-in-form').addEventListener('submit', async (event) => {
+  event.preventDefault();
+  session.signIn($('#key').value.trim());
+  $('#key').value = '';
+  listOffset = 0;
+  try {
+    await search();
+    show('');
+    screen('exams');
+  } catch (e) {
+    failed(e);
+  }
+});
+$('#sign-out').addEventListener('click', () => {
+  session.signOut();
+  current = null;
+  show('You are signed out.', 'info');
+  screen('sign-in');
+});
+
+// --- exam list ---
+
+function searchAttributes() {
+  const f = new FormData($('#search'));
+  return {
+    code: f.get('code'), 'patient-id': f.get('patient-id'), 'patient-name': f.get('patient-name'),
+    'date-from': ymd(f.get('date-from')), 'date-to': ymd(f.get('date-to')), state: f.get('state'),
+  };
+}
+
+async function search() {
+  const doc = await request(`<query-exams${attrs({ ...searchAttributes(), offset: listOffset, limit: PAGE })}/>`);
+  const list = doc.querySelector('exams');
+  if (!list) throw new ApiError(500, 'internal', 'The server answered without an exam list.');
+  const body = $('#exam-table tbody');
+  body.replaceChildren();
+  for (const exam of list.querySelectorAll(':scope > exam')) {
+    const receipt = exam.querySelector('receipt');
+    const tr = element('tr');
+    tr.dataset.exam = exam.getAttribute('code');
+    const state = exam.getAttribute('state') + (exam.getAttribute('attention') ? ' ⚠' : '');
+    const cells = [exam.getAttribute('code'), state, exam.getAttribute('patient-id'), patientName(exam.getAttribute('patient-name')),
+      niceDate(exam.getAttribute('study-date')), exam.getAttribute('clinic'), niceDate(receipt?.getAttribute('due-date'))];
+    for (const c of cells) tr.append(element('td', c || ''));
+    if (exam.getAttribute('attention')) tr.title = 'attention: ' + exam.getAttribute('attention');
+    tr.addEventListener('click', () => openExam(tr.dataset.exam).catch(failed));
+    body.append(tr);
+  }
+  const total = Number(list.getAttribute('total'));
+  $('#page').textContent = total === 0 ? 'no exam' : `${listOffset + 1}–${Math.min(listOffset + PAGE, total)} of ${total}`;
+  $('#prev').disabled = listOffset === 0;
+  $('#next').disabled = listOffset + PAGE >= total;
+}
+$('#search').addEventListener('submit', (event) => {
+  event.preventDefault();
+  listOffset = 0;
+  search().then(() => show('')).catch(failed);
+});
+$('#prev').addEventListener('click', () => { listOffset = Math.max(0, listOffset - PAGE); search().catch(failed); });
+$('#next').addEventListener('click', () => { listOffset += PAGE; search().catch(failed); });
+$('#back').addEventListener('click', () => { screen('exams'); search().catch(failed); });
+
+// --- one exam ---
+
+function info(dl, pairs) {
+  dl.replaceChildren();
+  for (const [k, v] of pairs) {
+    if (!v) continue;
+    dl.append(element('dt', k), element('dd', v));
+  }
+}
+
+function fillExam(exam) {
+  const receipt = exam.querySelector('receipt');
+  $('#exam-title').textContent = 'Exam ' + exam.getAttribute('code');
+  info($('#exam-info'), [
+    ['State', exam.getAttribute('state')], ['Clinic', exam.getAttribute('clinic')],
+    ['Patient id', exam.getAttribute('patient-id')], ['Patient', patientName(exam.getAttribute('patient-name'))],
+    ['Study date', niceDate(exam.getAttribute('study-date'))], ['Accession', exam.getAttribute('accession')],
+    ['Received', niceDate(receipt?.getAttribute('received-date'))], ['Due', niceDate(receipt?.getAttribute('due-date'))],
+    ['Notes', receipt?.getAttribute('notes')], ['Updated', exam.getAttribute('updated')],
+  ]);
+  info($('#fields'), [...exam.querySelectorAll(':scope > field')].map((f) => [f.getAttribute('name'), f.getAttribute('value')]));
+}
+
+async function openExam(code) {
+  show('Loading exam ' + code + ' …', 'info');
+  document.body.dataset.state = 'loading';
+  const started = performance.now();
+  const doc = await request(`<exam-manifest${attrs({ exam: code })}/>`);
+  const manifest = doc.querySelector('manifest');
+  if (!manifest) throw new ApiError(500, 'internal', 'The server answered without a manifest.');
+  const exam = manifest.querySelector(':scope > exam');
+  const files = new Map([...manifest.querySelectorAll(':scope > file')].map((f) => [f.getAttribute('name'),
+    { size: Number(f.getAttribute('size')), sha256: f.getAttribute('sha256') }]));
+  current = { code, files, measurementsXml: null };
+  screen('exam');
+  fillExam(exam);
+  const attention = $('#attention');
+  attention.replaceChildren();
+  if (exam.getAttribute('attention')) attention.append(element('p', 'Attention: ' + exam.getAttribute('attention'), 'warning'));
+  for (const m of manifest.querySelectorAll(':scope > missing'))
+    attention.append(element('p', `Missing ${m.getAttribute('output')}${m.getAttribute('arch') ? ' (' + m.getAttribute('arch') + ')' : ''}: ` +
+      `${m.getAttribute('stage')} — ${m.getAttribute('reason')}`, 'warning'));
+  fillFiles();
+  fillMeasurementTable(manifest);
+  if (!files.size) {
+    show(`Exam ${code} is ${exam.getAttribute('state')}: nothing to show yet.`, 'info');
+    document.body.dataset.state = 'empty';
+    return;
+  }
+  await loadModel();
+  document.body.dataset.firstFrameMs = String(Math.round(performance.now() - started));
+  document.body.dataset.state = 'ready';
+  show('');
+  fillGallery().catch(failed);
+  loadLandmarks().catch(failed);
+}
+
+async function loadModel() {
+  const has = (n) => current.files.has(n);
+  const transforms = {};
+  if (has('occlusion.xml')) {
+    const xml = new DOMParser().parseFromString(await fileText(current.code, 'occlusion.xml'), 'application/xml');
+    for (const arch of ARCHES) {
+      const t = xml.querySelector(arch + '-transform');
+      if (t) transforms[arch] = matrixFromRows(t.getAttribute('rows'));
+    }
+  }
+  const arches = {};
+  await Promise.all(ARCHES.map(async (arch) => {
+    if (!has(arch + '.ply')) return;
+    const [ply, teeth] = await Promise.all([
+      fileBytes(current.code, arch + '.ply').then((b) => parsePly(b, arch + '.ply')),
+      has(`teeth/${arch}-teeth.ply`) ? fileBytes(current.code, `teeth/${arch}-teeth.ply`).then((b) => parsePly(b, `teeth/${arch}-teeth.ply`)) : null,
+    ]);
+    arches[arch] = { ply, teeth, occlusion: transforms[arch] || identityMatrix() };
+  }));
+  if (!Object.keys(arches).length) throw new ApiError(404, 'not-found', `Exam ${current.code} has no arch model (maxillary.ply, mandible.ply).`);
+  if (!scene) scene = new Scene3D($('#view'));
+  else for (const a of Object.values(scene.arches)) scene.scene.remove(a.group);
+  scene.arches = {};
+  scene.clearMarkers();
+  scene.setModel(arches);
+  setShow(arches.maxillary && arches.mandible ? 'both' : Object.keys(arches)[0]);
+  fillTeeth();
+  window.divitorTest = {
+    project: (arch, x, y, z) => scene.project(arch, x, y, z),
+    mmPerPixel: () => scene.mmPerPixel(),
+    markers: () => scene.markers.children.filter((m) => m.type === 'Mesh').length,
+    frames: () => scene.frames,
+    render: () => scene.render(),
+  };
+}
+
+function setShow(which) {
+  scene.setShow(which);
+  for (const b of document.querySelectorAll('[data-show]')) b.classList.toggle('on', b.dataset.show === which);
+}
+
+function fillTeeth() {
+  const box = $('#teeth');
+  box.replaceChildren();
+  for (const arch of ARCHES) {
+    const a = scene.arches[arch];
+    if (!a) continue;
+    for (const fdi of a.teeth.keys()) {
+      const label = element('label', '', 'tooth');
+      const check = element('input');
+      check.type = 'checkbox';
+      check.checked = true;
+      check.dataset.tooth = fdi;
+      check.addEventListener('change', () => scene.setTooth(arch, fdi, check.checked));
+      const swatch = element('span', String(fdi), 'swatch');
+      swatch.style.backgroundColor = '#' + toothColour(fdi).getHexString();
+      label.append(check, swatch);
+      box.append(label);
+    }
+  }
+}
+
+function fillFiles() {
+  const list = $('#files');
+  list.replaceChildren();
+  for (const [name, f] of current.files) {
+    const li = element('li');
+    const b = element('button', name, 'link');
+    b.addEventListener('click', () => fileBlob(current.code, name).then((blob) => saveBlob(blob, name.replaceAll('/', '_'))).catch(failed));
+    li.append(b, element('span', ` ${(f.size / 1024).toFixed(1)} KiB`, 'size'));
+    list.append(li);
+  }
+}
+$('#zip').addEventListener('click', () => zipBlob(current.code).then((b) => saveBlob(b, current.code + '.zip')).catch(failed));
+
+async function fillGallery() {
+  const box = $('#gallery');
+  box.replaceChildren();
+  for (const name of [...current.files.keys()].filter((n) => n.startsWith('snapshots/') && n.endsWith('.png'))) {
+    const blob = await fileBlob(current.code, name);
+    const img = element('img');
+    img.alt = name;
+    img.title = name;
+    img.src = URL.createObjectURL(blob);
+    box.append(img);
+  }
+}
+
+// --- measurements ---
+
+function fillMeasurementTable(manifest) {
+  const body = $('#measurements tbody');
+  body.replaceChildren();
+  for (const m of manifest.querySelectorAll(':scope > measurement')) {
+    const tr = element('tr');
+    const value = m.getAttribute('value') ? `${m.getAttribute('value')} ${m.getAttribute('unit')}` : `absent: ${m.getAttribute('absent')}`;
+    for (const c of [m.getAttribute('name'), m.getAttribute('arch'), m.getAttribute('tooth') || '', value]) tr.append(element('td', c));
+    tr.dataset.name = m.getAttribute('name');
+    tr.dataset.arch = m.getAttribute('arch') || '';
+    tr.dataset.tooth = m.getAttribute('tooth') || '0';
+    tr.addEventListener('click', () => highlight(tr));
+    body.append(tr);
+  }
+}
+
+async function loadLandmarks() {
+  if (!current.files.has('measurements.xml')) return;
+  current.measurementsXml = new DOMParser().parseFromString(await fileText(current.code, 'measurements.xml'), 'application/xml');
+}
+
+// The landmarks of the row's measurement (measurements.xml, in its arch's frame), marked.
+function highlight(tr) {
+  for (const r of document.querySelectorAll('#measurements tr.selected')) r.classList.remove('selected');
+  tr.classList.add('selected');
+  scene.clearMarkers();
+  const xml = current.measurementsXml;
+  if (!xml) return show('This exam has no measurements.xml: no landmarks to show.', 'info');
+  const points = [];
+  for (const arch of xml.querySelectorAll('arch')) {
+    const name = arch.getAttribute('name');
+    if (tr.dataset.arch && tr.dataset.arch !== 'both' && tr.dataset.arch !== name) continue;
+    if (!scene.arches[name]) continue;
+    for (const m of arch.querySelectorAll(':scope > measurement')) {
+      if (m.getAttribute('name') !== tr.dataset.name || (m.getAttribute('tooth') || '0') !== tr.dataset.tooth) continue;
+      for (const l of m.querySelectorAll('landmark'))
+        points.push(scene.toWorld(name, Number(l.getAttribute('x')), Number(l.getAttribute('y')), Number(l.getAttribute('z'))));
+    }
+  }
+  if (!points.length) return show(`No landmarks recorded for ${tr.dataset.name}.`, 'info');
+  show('');
+  scene.mark(points, { line: true });
+}
+
+// --- view controls ---
+
+for (const b of document.querySelectorAll('[data-view]')) b.addEventListener('click', () => scene.view(b.dataset.view));
+for (const b of document.querySelectorAll('[data-show]')) b.addEventListener('click', () => setShow(b.dataset.show));
+$('#reset').addEventListener('click', () => {
+  for (const f of document.querySelectorAll('#arch-controls fieldset')) {
+    f.querySelector('[data-opacity]').value = 1;
+    f.querySelector('[data-open]').value = 0;
+    f.querySelector('[data-turn]').value = 0;
+  }
+  for (const c of document.querySelectorAll('#teeth input')) c.checked = true;
+  scene.clearMarkers();
+  scene.reset();
+});
+for (const f of document.querySelectorAll('#arch-controls fieldset')) {
+  const arch = f.dataset.arch;
+  f.querySelector('[data-opacity]').addEventListener('input', (e) => scene.setOpacity(arch, Number(e.target.value)));
+  f.querySelector('[data-open]').addEventListener('input', (e) => scene.move(arch, { open: Number(e.target.value) }));
+  f.querySelector('[data-turn]').addEventListener('input', (e) => scene.move(arch, { turn: Number(e.target.value) }));
+  f.querySelector('[data-home]').addEventListener('click', () => {
+    f.querySelector('[data-open]').value = 0;
+    f.querySelector('[data-turn]').value = 0;
+    scene.move(arch, { open: 0, turn: 0 });
+  });
+}
+
+// The ruler: two clicks on the surface; the 3D distance and its projection on the
+// occlusal plane (the occlusion frame's x-y plane: its z is the occlusal axis).
+$('#ruler').addEventListener('click', () => {
+  rulerOn = !rulerOn;
+  rulerPoints = [];
+  $('#ruler').classList.toggle('on', rulerOn);
+  $('#ruler-out').textContent = rulerOn ? 'click two points' : '';
+  scene.clearMarkers();
+});
+let down = null;
+$('#view').addEventListener('pointerdown', (e) => { down = { x: e.clientX, y: e.clientY }; });
+$('#view').addEventListener('pointerup', (e) => {
+  if (!rulerOn || !down || Math.hypot(e.clientX - down.x, e.clientY - down.y) > 3) return;
+  const hit = scene.pick(e.clientX, e.clientY);
+  if (!hit) return;
+  if (rulerPoints.length === 2) { rulerPoints = []; scene.clearMarkers(); }
+  rulerPoints.push(hit.point);
+  scene.mark([hit.point], { colour: 0x1060d0 });
+  if (rulerPoints.length === 2) {
+    const [a, b] = rulerPoints;
+    const d = a.distanceTo(b), flat = Math.hypot(a.x - b.x, a.y - b.y);
+    scene.mark([a, b], { line: true, colour: 0x1060d0 });
+    const out = $('#ruler-out');
+    out.textContent = `${d.toFixed(2)} mm (occlusal plane ${flat.toFixed(2)} mm)`;
+    out.dataset.mm = String(d);
+    out.dataset.flatMm = String(flat);
+  }
+});
+$('#view').addEventListener('pointermove', (e) => {
+  const tip = $('#tooltip');
+  if (!scene || e.buttons) return (tip.hidden = true);
+  const hit = scene.pick(e.clientX, e.clientY);
+  tip.hidden = !hit || !hit.fdi;
+  if (hit && hit.fdi) {
+    tip.textContent = 'tooth ' + hit.fdi;
+    const rect = $('#view').getBoundingClientRect();
+    tip.style.left = `${e.clientX - rect.left + 12}px`;
+    tip.style.top = `${e.clientY - rect.top + 12}px`;
+  }
+});
+
+// --- a picture of the view: the exam code and a 10 mm (or fitting) scale bar drawn on it ---
+
+$('#save-png').addEventListener('click', () => {
+  scene.render();
+  const gl = scene.renderer.domElement;
+  const c = document.createElement('canvas');
+  c.width = gl.width;
+  c.height = gl.height;
+  const g = c.getContext('2d');
+  g.drawImage(gl, 0, 0);
+  const mmPerPx = scene.mmPerPixel();
+  const mm = [1, 2, 5, 10, 20, 50].find((m) => m / mmPerPx >= c.width / 8) || 50;
+  const px = mm / mmPerPx, x = 20, y = c.height - 24;
+  g.fillStyle = '#111';
+  g.fillRect(x, y, px, 5);
+  g.font = '16px sans-serif';
+  g.fillText(`${mm} mm`, x, y - 6);
+  g.fillText(`Exam ${current.code}`, 20, 28);
+  c.toBlob((blob) => saveBlob(blob, `${current.code}-view.png`), 'image/png');
+});
+
+// --- start ---
+screen(session.key() ? 'exams' : 'sign-in');
+if (session.key()) search().catch(failed);
