@@ -34,22 +34,26 @@ bool plainName(const std::string& name) {
 
 }  // namespace
 
+StaticFiles::File StaticFiles::describe(const fs::path& path) {
+  File f;
+  f.path = path;
+  f.time = fs::last_write_time(path);
+  f.size = fs::file_size(path);
+  f.contentType = contentTypeOf(path);
+  f.sha256 = archive::sha256FileHex(path);
+  fs::path gz = path;
+  gz += ".gz";
+  std::error_code ec;
+  if (fs::is_regular_file(gz, ec)) {
+    f.gzip = gz;
+    f.gzipSize = fs::file_size(gz);
+    f.gzipTime = fs::last_write_time(gz);
+  }
+  return f;
+}
+
 StaticFiles::StaticFiles(fs::path dir) {
-  auto add = [&](const std::string& url, const fs::path& path) {
-    File f;
-    f.path = path;
-    f.size = fs::file_size(path);
-    f.contentType = contentTypeOf(path);
-    f.sha256 = archive::sha256FileHex(path);
-    fs::path gz = path;
-    gz += ".gz";
-    std::error_code ec;
-    if (fs::is_regular_file(gz, ec)) {
-      f.gzip = gz;
-      f.gzipSize = fs::file_size(gz);
-    }
-    files_[url] = std::move(f);
-  };
+  auto add = [&](const std::string& url, const fs::path& path) { files_[url] = describe(path); };
   std::error_code ec;
   if (!fs::is_regular_file(dir / "index.html", ec))
     throwIo((dir / "index.html").string(), "the viewer's folder (<query web>) has no index.html; build the web target");
@@ -76,9 +80,28 @@ HttpReply StaticFiles::get(const HttpRequestView& request, std::string_view path
     reply.headers.emplace_back("Allow", "GET, HEAD");
     return reply;
   }
-  const auto found = files_.find(path);
-  if (found == files_.end()) return QueryRouter::errorReply(protocol::ErrorCode::NotFound, "no such resource");
-  const File& f = found->second;
+  File f;
+  {
+    std::lock_guard lock(mutex_);
+    const auto found = files_.find(path);
+    if (found == files_.end()) return QueryRouter::errorReply(protocol::ErrorCode::NotFound, "no such resource");
+    std::error_code ec, gzEc;
+    const auto time = fs::last_write_time(found->second.path, ec);
+    const auto size = fs::file_size(found->second.path, ec);
+    bool changed = ec || time != found->second.time || size != found->second.size;
+    if (!found->second.gzip.empty()) {
+      changed = changed || fs::last_write_time(found->second.gzip, gzEc) != found->second.gzipTime ||
+                fs::file_size(found->second.gzip, gzEc) != found->second.gzipSize || gzEc;
+    }
+    if (changed) {
+      if (ec) {
+        spdlog::error("query: the viewer's file {} is gone: {}", found->second.path.string(), ec.message());
+        return QueryRouter::errorReply(protocol::ErrorCode::Internal, "the viewer's file could not be read");
+      }
+      found->second = describe(found->second.path);
+    }
+    f = found->second;
+  }
   HttpReply reply;
   reply.contentType = f.contentType;
   reply.headOnly = request.method == "HEAD";

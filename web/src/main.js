@@ -1,6 +1,6 @@
 // The clinic's viewer: sign-in, the exam list, one exam's 3D view, measurements, pictures
 // and downloads, all through the query protocol (api.js). docs/viewer.md describes it.
-import { ApiError, attrs, fileBlob, fileBytes, fileText, request, session, zipBlob } from './api.js';
+import { ApiError, attrs, escapeAttr, fileBlob, fileBytes, fileText, request, session, zipBlob } from './api.js';
 import { parsePly } from './ply.js';
 import { ARCHES, Scene3D, identityMatrix, matrixFromRows, toothColour } from './scene.js';
 
@@ -143,6 +143,22 @@ function fillExam(exam) {
   info($('#fields'), [...exam.querySelectorAll(':scope > field')].map((f) => [f.getAttribute('name'), f.getAttribute('value')]));
 }
 
+// Lab keys set supplementary fields (an empty value removes one); a clinic key gets the
+// server's refusal as the message.
+$('#set-field').addEventListener('submit', (event) => {
+  event.preventDefault();
+  const f = new FormData(event.target);
+  const field = `<field name="${escapeAttr(f.get('name'))}" value="${escapeAttr(f.get('value'))}"/>`;
+  request(`<set-fields${attrs({ exam: current.code })}>${field}</set-fields>`)
+    .then((doc) => {
+      const exam = doc.querySelector('fields-set > exam');
+      if (!exam) throw new ApiError(500, 'internal', 'The server answered without the exam.');
+      fillExam(exam);
+      show(`Field ${f.get('name')} set.`, 'info');
+    })
+    .catch(failed);
+});
+
 async function openExam(code) {
   show('Loading exam ' + code + ' …', 'info');
   document.body.dataset.state = 'loading';
@@ -170,6 +186,7 @@ async function openExam(code) {
     return;
   }
   await loadModel();
+  scene.renderNow();
   document.body.dataset.firstFrameMs = String(Math.round(performance.now() - started));
   document.body.dataset.state = 'ready';
   show('');
@@ -209,7 +226,7 @@ async function loadModel() {
     mmPerPixel: () => scene.mmPerPixel(),
     markers: () => scene.markers.children.filter((m) => m.type === 'Mesh').length,
     frames: () => scene.frames,
-    render: () => scene.render(),
+    render: () => scene.renderNow(),
   };
 }
 
@@ -380,7 +397,7 @@ $('#view').addEventListener('pointermove', (e) => {
 // --- a picture of the view: the exam code and a 10 mm (or fitting) scale bar drawn on it ---
 
 $('#save-png').addEventListener('click', () => {
-  scene.render();
+  scene.renderNow();
   const gl = scene.renderer.domElement;
   const c = document.createElement('canvas');
   c.width = gl.width;

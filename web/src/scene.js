@@ -78,7 +78,7 @@ export class Scene3D {
       group.matrixAutoUpdate = false;
       const base = new THREE.Mesh(geometryOf(a.ply), new THREE.MeshStandardMaterial({
         color: name === 'maxillary' ? 0xe8dcc4 : 0xd8d0c0, roughness: 0.7, metalness: 0,
-        polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1, transparent: true,
+        polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
       }));
       base.userData = { arch: name };
       group.add(base);
@@ -87,7 +87,7 @@ export class Scene3D {
         const labels = a.teeth.labels;
         for (const fdi of [...new Set(labels)].filter((l) => l > 0).sort((p, q) => p - q)) {
           const mesh = new THREE.Mesh(geometryOf(a.teeth, (v) => labels[v] === fdi),
-            new THREE.MeshStandardMaterial({ color: toothColour(fdi), roughness: 0.5, transparent: true }));
+            new THREE.MeshStandardMaterial({ color: toothColour(fdi), roughness: 0.5 }));
           mesh.userData = { arch: name, fdi };
           teeth.set(fdi, mesh);
           group.add(mesh);
@@ -129,7 +129,9 @@ export class Scene3D {
     a.opacity = value;
     for (const m of [a.base, ...a.teeth.values()]) {
       m.material.opacity = value;
+      m.material.transparent = value < 0.999;  // opaque otherwise: markers are drawn after the transparent
       m.material.depthWrite = value >= 0.999;
+      m.material.needsUpdate = true;
     }
     this.render();
   }
@@ -199,7 +201,15 @@ export class Scene3D {
     return (this.camera.top - this.camera.bottom) / this.camera.zoom / this.renderer.domElement.height;
   }
 
+  // Renders at the next animation frame, once however many changes asked for it (a
+  // software-rendered frame of a big model costs tens of milliseconds).
   render() {
+    if (this.pending) return;
+    this.pending = requestAnimationFrame(() => this.renderNow());
+  }
+  renderNow() {
+    if (this.pending) cancelAnimationFrame(this.pending);
+    this.pending = 0;
     this.renderer.render(this.scene, this.camera);
     this.frames += 1;
   }
@@ -244,13 +254,13 @@ export class Scene3D {
   mark(points, { line = false, colour = 0xd01010 } = {}) {
     const radius = Math.max(0.25, this.mmPerPixel() * 4);
     for (const p of points) {
-      const s = new THREE.Mesh(new THREE.SphereGeometry(radius, 16, 12), new THREE.MeshBasicMaterial({ color: colour, depthTest: false }));
+      const s = new THREE.Mesh(new THREE.SphereGeometry(radius, 16, 12), new THREE.MeshBasicMaterial({ color: colour, depthTest: false, transparent: true }));
       s.position.copy(p);
       s.renderOrder = 10;
       this.markers.add(s);
     }
     if (line && points.length >= 2) {
-      const l = new THREE.Line(new THREE.BufferGeometry().setFromPoints(points), new THREE.LineBasicMaterial({ color: colour, depthTest: false }));
+      const l = new THREE.Line(new THREE.BufferGeometry().setFromPoints(points), new THREE.LineBasicMaterial({ color: colour, depthTest: false, transparent: true }));
       l.renderOrder = 10;
       this.markers.add(l);
     }
