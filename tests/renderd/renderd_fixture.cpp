@@ -29,7 +29,7 @@ RenderdArchive::RenderdArchive(const RenderdOptions& o) {
   if (o.query) {
     queryPort_ = freeLoopbackPort();
     query = "  <scp aet=\"DIVITOR\" bind=\"127.0.0.1\" port=\"" + std::to_string(freeLoopbackPort()) +
-            "\"/>\n  <query bind=\"127.0.0.1\" port=\"" + std::to_string(queryPort_) + "\"/>\n";
+            "\"/>\n  <query bind=\"127.0.0.1\" port=\"" + std::to_string(queryPort_) + "\" " + o.queryAttributes + "/>\n";
   }
   writeFile(config(), "<divitor>\n  <archive root=\"archive\"/>\n  <renderd workers=\"" + std::to_string(o.workers) +
                           "\" window=\"" + o.window + "\" job-timeout=\"" + o.jobTimeout + "\" retries=\"" +

@@ -24,6 +24,7 @@ struct RenderdOptions {
   std::string jobTimeout = "120s";
   std::string lease = "5s";
   bool query = false;  // also configure divitor-scp's query endpoint (startQuery)
+  std::string queryAttributes = {};  // more attributes of <query>, e.g. web="..."
 };
 
 // divitor-scp serving the archive's query endpoint on a free loopback port, stopped when destroyed.
@@ -59,6 +60,7 @@ class RenderdArchive {
   // With options.query: a clinic key made by `divitor clinic add`, and the endpoint.
   std::string addClinicKey(const std::string& clinic) const;
   std::unique_ptr<QueryServer> startQuery() const;
+  std::string queryUrl() const { return "http://127.0.0.1:" + std::to_string(queryPort_); }
 
  private:
   TempDir dir_{"divitor-renderd"};
