@@ -185,8 +185,13 @@ async function openExam(code) {
     document.body.dataset.state = 'empty';
     return;
   }
-  await loadModel();
+  const phases = { manifest: performance.now() - started };
+  await loadModel(phases);
+  const beforeFrame = performance.now();
   scene.renderNow();
+  scene.renderer.getContext().readPixels(0, 0, 1, 1, 0x1908, 0x1401, new Uint8Array(4));  // RGBA bytes: the frame is done
+  phases.frame = performance.now() - beforeFrame;
+  document.body.dataset.phases = JSON.stringify(Object.fromEntries(Object.entries(phases).map(([k, v]) => [k, Math.round(v)])));
   document.body.dataset.firstFrameMs = String(Math.round(performance.now() - started));
   document.body.dataset.state = 'ready';
   show('');
@@ -194,7 +199,9 @@ async function openExam(code) {
   loadLandmarks().catch(failed);
 }
 
-async function loadModel() {
+// phases: milliseconds of the downloads (with parsing) and of building the scene, for bench/viewer.
+async function loadModel(phases = {}) {
+  const t0 = performance.now();
   const has = (n) => current.files.has(n);
   const transforms = {};
   if (has('occlusion.xml')) {
@@ -213,6 +220,8 @@ async function loadModel() {
     ]);
     arches[arch] = { ply, teeth, occlusion: transforms[arch] || identityMatrix() };
   }));
+  phases.download = performance.now() - t0;
+  const t1 = performance.now();
   if (!Object.keys(arches).length) throw new ApiError(404, 'not-found', `Exam ${current.code} has no arch model (maxillary.ply, mandible.ply).`);
   if (!scene) scene = new Scene3D($('#view'));
   else for (const a of Object.values(scene.arches)) scene.scene.remove(a.group);
@@ -221,12 +230,16 @@ async function loadModel() {
   scene.setModel(arches);
   setShow(arches.maxillary && arches.mandible ? 'both' : Object.keys(arches)[0]);
   fillTeeth();
+  phases.build = performance.now() - t1;
   window.divitorTest = {
     project: (arch, x, y, z) => scene.project(arch, x, y, z),
     mmPerPixel: () => scene.mmPerPixel(),
     markers: () => scene.markers.children.filter((m) => m.type === 'Mesh').length,
     frames: () => scene.frames,
     render: () => scene.renderNow(),
+    // bench/viewer: one frame turned by deg about the view's up axis, finished by the GPU (or SwiftShader).
+    orbit: (deg) => scene.orbit(deg),
+    triangles: () => { let n = 0; scene.scene.traverse((o) => { if (o.isMesh && o.visible && o.geometry.index) n += o.geometry.index.count / 3; }); return n; },
   };
 }
 

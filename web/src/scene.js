@@ -214,6 +214,17 @@ export class Scene3D {
     this.frames += 1;
   }
 
+  // Turns the camera by deg about its up axis through the target and renders at once.
+  orbit(deg) {
+    const offset = this.camera.position.clone().sub(this.controls.target);
+    offset.applyAxisAngle(this.camera.up.clone().normalize(), THREE.MathUtils.degToRad(deg));
+    this.camera.position.copy(this.controls.target).add(offset);
+    this.camera.lookAt(this.controls.target);
+    this.renderNow();
+    const gl = this.renderer.getContext();
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));  // waits for the frame
+  }
+
   // The first surface under client point (x, y): { point (occlusion frame), arch, fdi } or null.
   pick(clientX, clientY) {
     const rect = this.canvas.getBoundingClientRect();
