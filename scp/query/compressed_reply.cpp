@@ -44,7 +44,7 @@ std::string gzipBytes(const std::filesystem::path& path, std::uint64_t size) {
   if (!out) throwIo(path.string(), "cannot open a memory stream to compress it");
   std::unique_ptr<char, void (*)(void*)> owned(nullptr, &std::free);
   try {
-    writeGzip(data, out, path.string(), GzipOptions{.level = 6, .threads = 1});
+    writeGzip(data, out, path.string(), GzipOptions{.level = 1, .threads = 1});
   } catch (...) {
     std::fclose(out);
     owned.reset(buffer);

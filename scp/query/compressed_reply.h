@@ -20,7 +20,8 @@ HttpReply notModified(HttpReply reply);
 // Accept-Encoding allows gzip (a q=0 refuses it).
 bool acceptsGzip(std::string_view acceptEncoding);
 // Replaces reply's file by its gzip bytes when the client accepts gzip and the file is a
-// mesh or text (.ply .stl .obj .xml .csv) of at most kMaxGzipBytes; ETag "<sha>.gz".
+// mesh or text (.ply .stl .obj .xml .csv) of at most kMaxGzipBytes (level 1: the fastest,
+// compression runs on the request's I/O thread); ETag "<sha>.gz".
 void gzipIfAccepted(const HttpRequestView& request, const protocol::ArtifactFile& file, HttpReply& reply);
 
 }  // namespace divitor::scp

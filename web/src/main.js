@@ -240,6 +240,7 @@ async function loadModel(phases = {}) {
     // bench/viewer: one frame turned by deg about the view's up axis, finished by the GPU (or SwiftShader).
     orbit: (deg) => scene.orbit(deg),
     triangles: () => { let n = 0; scene.scene.traverse((o) => { if (o.isMesh && o.visible && o.geometry.index) n += o.geometry.index.count / 3; }); return n; },
+    teethDrawn: (arch) => [...scene.arches[arch].teeth.values()].filter((m) => m.visible).length,
   };
 }
 
@@ -396,7 +397,7 @@ $('#view').addEventListener('pointerup', (e) => {
 });
 $('#view').addEventListener('pointermove', (e) => {
   const tip = $('#tooltip');
-  if (!scene || e.buttons) return (tip.hidden = true);
+  if (!scene || e.buttons || document.body.dataset.state !== 'ready') return (tip.hidden = true);
   const hit = scene.pick(e.clientX, e.clientY);
   tip.hidden = !hit || !hit.fdi;
   if (hit && hit.fdi) {

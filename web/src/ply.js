@@ -53,7 +53,21 @@ export function parsePly(buffer, name = 'PLY') {
     fields.push({ name: p.name, type: p.type, at });
     at += SIZES[p.type];
   }
-  for (let i = 0; i < n; ++i, offset += stride) {
+  const common = fields.length >= 3 && fields.slice(0, 3).every((f, k) => f.name === 'xyz'[k] && f.type.startsWith('float') && SIZES[f.type] === 4);
+  const labelField = fields.find((f) => f.name === 'label' && SIZES[f.type] === 4 && f.type.startsWith('int'));
+  if (common && (fields.length === 3 || (fields.length === 4 && labelField))) {
+    // DIVITOR's own layouts (float x y z [int label]): read through one aligned copy.
+    const copy = new Uint8Array(n * stride);
+    copy.set(bytes.subarray(offset, offset + n * stride));
+    const words = stride / 4, f32 = new Float32Array(copy.buffer), i32 = new Int32Array(copy.buffer);
+    for (let i = 0; i < n; ++i) {
+      positions[3 * i] = f32[i * words];
+      positions[3 * i + 1] = f32[i * words + 1];
+      positions[3 * i + 2] = f32[i * words + 2];
+      if (labels) labels[i] = i32[i * words + 3];
+    }
+    offset += n * stride;
+  } else for (let i = 0; i < n; ++i, offset += stride) {
     for (const f of fields) {
       const v = readScalar(view, offset + f.at, f.type);
       if (f.name === 'x') positions[3 * i] = v;
@@ -66,6 +80,19 @@ export function parsePly(buffer, name = 'PLY') {
   if (face.props.length !== 1 || !list.list) throw new Error(`${name}: the face element must be one index list`);
   const index = new Uint32Array(face.count * 3);
   const cs = SIZES[list.countType], is = SIZES[list.type];
+  if (list.countType.endsWith('char') && cs === 1 && is === 4 && list.type.startsWith('int')) {
+    // uchar 3 + int32 x 3, 13 bytes a face (DIVITOR's): no per-value type switch.
+    if (offset + face.count * 13 > buffer.byteLength) throw new Error(`${name}: truncated in the faces`);
+    for (let f = 0; f < face.count; ++f, offset += 13) {
+      if (bytes[offset] !== 3) throw new Error(`${name}: face ${f} has ${bytes[offset]} corners, not 3`);
+      for (let c = 0; c < 3; ++c) {
+        const v = view.getInt32(offset + 1 + 4 * c, true);
+        if (v < 0 || v >= n) throw new Error(`${name}: face ${f} indexes vertex ${v} of ${n}`);
+        index[3 * f + c] = v;
+      }
+    }
+    return { positions, index, labels };
+  }
   for (let f = 0; f < face.count; ++f) {
     if (offset + cs > buffer.byteLength) throw new Error(`${name}: truncated at face ${f}`);
     const corners = readScalar(view, offset, list.countType);

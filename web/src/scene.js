@@ -19,20 +19,39 @@ export function toothColour(fdi) {
   return new THREE.Color().setHSL(hue, 0.65, quadrant <= 2 ? 0.55 : 0.45);
 }
 
-function geometryOf(ply, triangleFilter) {
+function geometryOf(positions, index) {
   const g = new THREE.BufferGeometry();
-  g.setAttribute('position', new THREE.BufferAttribute(ply.positions, 3));
-  let index = ply.index;
-  if (triangleFilter) {
-    const kept = [];
-    for (let t = 0; t < index.length; t += 3) if (triangleFilter(index[t])) kept.push(index[t], index[t + 1], index[t + 2]);
-    index = new Uint32Array(kept);
-  }
+  g.setAttribute('position', new THREE.BufferAttribute(positions, 3));
   g.setIndex(new THREE.BufferAttribute(index, 1));
   g.computeVertexNormals();
   g.computeBoundingBox();
-  g.computeBoundsTree();
-  return g;
+  return g;  // its BVH is built on the first pick: the first frame does not wait for it
+}
+
+// The labelled teeth as ONE geometry (one buffer, one draw list, one BVH): its triangles
+// sorted by FDI label into one group per tooth, each group its own material (colour,
+// visibility). Returns the geometry and the FDI numbers in group order.
+function teethGeometry(ply) {
+  const { index, labels } = ply;
+  const byTooth = new Map();
+  for (let t = 0; t < index.length; t += 3) {
+    const fdi = labels[index[t]];
+    if (fdi <= 0) continue;
+    if (!byTooth.has(fdi)) byTooth.set(fdi, []);
+    byTooth.get(fdi).push(t);
+  }
+  const fdis = [...byTooth.keys()].sort((p, q) => p - q);
+  const sorted = new Uint32Array(3 * fdis.reduce((n, f) => n + byTooth.get(f).length, 0));
+  const groups = [];
+  let at = 0;
+  fdis.forEach((fdi, material) => {
+    const start = at;
+    for (const t of byTooth.get(fdi)) sorted.set(index.subarray(t, t + 3), (at += 3) - 3);
+    groups.push([start, at - start, material]);
+  });
+  const g = geometryOf(ply.positions, sorted);
+  for (const [start, count, material] of groups) g.addGroup(start, count, material);
+  return { geometry: g, fdis };
 }
 
 export const identityMatrix = () => new THREE.Matrix4();
@@ -76,26 +95,25 @@ export class Scene3D {
       if (!a) continue;
       const group = new THREE.Group();
       group.matrixAutoUpdate = false;
-      const base = new THREE.Mesh(geometryOf(a.ply), new THREE.MeshStandardMaterial({
+      const base = new THREE.Mesh(geometryOf(a.ply.positions, a.ply.index), new THREE.MeshStandardMaterial({
         color: name === 'maxillary' ? 0xe8dcc4 : 0xd8d0c0, roughness: 0.7, metalness: 0,
         polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
       }));
       base.userData = { arch: name };
       group.add(base);
-      const teeth = new Map();
+      const teeth = new Map();  // FDI → its material
+      let teethMesh = null;
       if (a.teeth && a.teeth.labels) {
-        const labels = a.teeth.labels;
-        for (const fdi of [...new Set(labels)].filter((l) => l > 0).sort((p, q) => p - q)) {
-          const mesh = new THREE.Mesh(geometryOf(a.teeth, (v) => labels[v] === fdi),
-            new THREE.MeshStandardMaterial({ color: toothColour(fdi), roughness: 0.5 }));
-          mesh.userData = { arch: name, fdi };
-          teeth.set(fdi, mesh);
-          group.add(mesh);
-        }
+        const { geometry, fdis } = teethGeometry(a.teeth);
+        const materials = fdis.map((fdi) => new THREE.MeshStandardMaterial({ color: toothColour(fdi), roughness: 0.5 }));
+        fdis.forEach((fdi, i) => teeth.set(fdi, materials[i]));
+        teethMesh = new THREE.Mesh(geometry, materials);
+        teethMesh.userData = { arch: name, labels: a.teeth.labels, teeth };
+        group.add(teethMesh);
       }
       this.scene.add(group);
       const box = new THREE.Box3().setFromBufferAttribute(base.geometry.getAttribute('position'));
-      this.arches[name] = { group, base, teeth, occlusion: a.occlusion, box, open: 0, turn: 0, opacity: 1 };
+      this.arches[name] = { group, base, teeth, teethMesh, occlusion: a.occlusion, box, open: 0, turn: 0, opacity: 1 };
       this.place(name);
     }
     this.resize();
@@ -127,17 +145,17 @@ export class Scene3D {
     const a = this.arches[name];
     if (!a) return;
     a.opacity = value;
-    for (const m of [a.base, ...a.teeth.values()]) {
-      m.material.opacity = value;
-      m.material.transparent = value < 0.999;  // opaque otherwise: markers are drawn after the transparent
-      m.material.depthWrite = value >= 0.999;
-      m.material.needsUpdate = true;
+    for (const material of [a.base.material, ...a.teeth.values()]) {
+      material.opacity = value;
+      material.transparent = value < 0.999;  // opaque otherwise: markers are drawn after the transparent
+      material.depthWrite = value >= 0.999;
+      material.needsUpdate = true;
     }
     this.render();
   }
   setTooth(name, fdi, visible) {
-    const m = this.arches[name]?.teeth.get(fdi);
-    if (m) m.visible = visible;
+    const material = this.arches[name]?.teeth.get(fdi);
+    if (material) material.visible = visible;
     this.render();
   }
   setShow(show) {
@@ -181,7 +199,7 @@ export class Scene3D {
   }
   reset() {
     for (const name of ARCHES) if (this.arches[name]) { this.move(name, { open: 0, turn: 0 }); this.setOpacity(name, 1); }
-    for (const a of Object.values(this.arches)) for (const m of a.teeth.values()) m.visible = true;
+    for (const a of Object.values(this.arches)) for (const material of a.teeth.values()) material.visible = true;
     this.view('occlusal');
   }
 
@@ -227,24 +245,30 @@ export class Scene3D {
 
   // The first surface under client point (x, y): { point (occlusion frame), arch, fdi } or null.
   pick(clientX, clientY) {
+    this.scene.updateMatrixWorld();  // the camera or an arch may have moved since the last frame
     const rect = this.canvas.getBoundingClientRect();
     const ndc = new THREE.Vector2(((clientX - rect.left) / rect.width) * 2 - 1, -((clientY - rect.top) / rect.height) * 2 + 1);
     const ray = new THREE.Raycaster();
-    ray.firstHitOnly = true;
     ray.setFromCamera(ndc, this.camera);
     const targets = [];
-    for (const a of Object.values(this.arches)) if (a.group.visible) targets.push(a.base, ...[...a.teeth.values()].filter((m) => m.visible));
-    const hits = ray.intersectObjects(targets, false);
+    for (const a of Object.values(this.arches)) if (a.group.visible) targets.push(a.base, ...(a.teethMesh ? [a.teethMesh] : []));
+    for (const m of targets) if (!m.geometry.boundsTree) m.geometry.computeBoundsTree();
+    // Every hit (a raycast ignores a hidden group's material), nearest first; a hidden
+    // tooth's hits are dropped.
+    const fdiOf = (h) => (h.object.userData.labels ? h.object.userData.labels[h.face.a] : 0);
+    const hits = ray.intersectObjects(targets, false)
+      .filter((h) => !h.object.userData.teeth || h.object.userData.teeth.get(fdiOf(h))?.visible);
     if (!hits.length) return null;
     // A tooth coincides with its arch's surface: prefer it at the same depth.
     const first = hits[0];
-    const tooth = hits.find((h) => h.object.userData.fdi && h.distance - first.distance < 0.05);
+    const tooth = hits.find((h) => fdiOf(h) > 0 && h.distance - first.distance < 0.05);
     const hit = tooth || first;
-    return { point: hit.point.clone(), arch: hit.object.userData.arch, fdi: hit.object.userData.fdi || 0 };
+    return { point: hit.point.clone(), arch: hit.object.userData.arch, fdi: fdiOf(hit) };
   }
 
   // A point of an arch's file frame (PLY, measurements.xml) in client pixels.
   project(arch, x, y, z) {
+    this.scene.updateMatrixWorld();
     const a = this.arches[arch];
     const p = new THREE.Vector3(x, y, z).applyMatrix4(a.group.matrix).project(this.camera);
     const rect = this.canvas.getBoundingClientRect();

@@ -185,6 +185,12 @@ try {
   const [i1, i2] = [lowest(1), lowest(-1)];
   const v = (i) => [maxillary.positions[3 * i], maxillary.positions[3 * i + 1], maxillary.positions[3 * i + 2]];
   const truth = Math.hypot(...v(i1).map((c, k) => c - v(i2)[k]));
+  // Hovering a cusp tip names its tooth.
+  const tip = await page.evaluate(([x, y, z]) => window.divitorTest.project('maxillary', x, y, z), v(i1));
+  await page.mouse.move(tip.x, tip.y);
+  await page.waitForSelector('#tooltip:not([hidden])', { timeout: 5000 }).catch(() => {});
+  const tipText = await page.textContent('#tooltip');
+  check(await page.isVisible('#tooltip') && /^tooth (1[1-8]|2[1-8])$/.test(tipText), `hovering the left cusp tip shows its tooth number ("${tipText}")`);
   await page.click('#ruler');
   for (const i of [i1, i2]) {
     const p = await page.evaluate(([x, y, z]) => window.divitorTest.project('maxillary', x, y, z), v(i));
