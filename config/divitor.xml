@@ -75,7 +75,8 @@
        against hostile clients; max-connections: at once (beyond: 503); max-connections-per-host:
        from one address (beyond: 503); max-pending-headers: connections still sending their
        request header (beyond: 503); page-size: default page of a query,
-       max-page-size: the largest a client may ask for. -->
+       max-page-size: the largest a client may ask for; web="PATH" (the web target's
+       BUILD/web/site, docs/viewer.md) also serves the clinic's viewer at / (absent: no viewer). -->
   <query enabled="true" bind="127.0.0.1" port="8080" threads="2" max-body="1MiB" max-headers="64"
          max-header-bytes="16KiB" request-timeout="10s" max-connections="256"
          max-connections-per-host="32" max-pending-headers="64" page-size="100"
