@@ -21,7 +21,7 @@ namespace divitor::scp {
 
 struct HttpRequestView {
   std::string_view method, target, authorization, range, remote;  // remote: "ip:port" for logs
-  std::string_view acceptEncoding, ifNoneMatch;
+  std::string_view acceptEncoding, ifNoneMatch;  // gzip of files, 304 for a known ETag
   std::string_view body;
 };
 

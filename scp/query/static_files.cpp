@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cctype>
+
 #include "core/archive/sha256.h"
 #include "core/error/error.h"
 #include "scp/query/compressed_reply.h"
@@ -105,11 +107,13 @@ HttpReply StaticFiles::get(const HttpRequestView& request, std::string_view path
   HttpReply reply;
   reply.contentType = f.contentType;
   reply.headOnly = request.method == "HEAD";
-  reply.headers.emplace_back("ETag", "\"" + f.sha256 + "\"");
+  // The gzip bytes are another representation: their own ETag (either matches below).
+  const bool gzip = !f.gzip.empty() && acceptsGzip(request.acceptEncoding);
+  reply.headers.emplace_back("ETag", "\"" + f.sha256 + (gzip ? ".gz" : "") + "\"");
   reply.headers.emplace_back("Cache-Control", "no-cache");
   reply.headers.emplace_back("Vary", "Accept-Encoding");
   if (matchesEtag(request.ifNoneMatch, f.sha256)) return notModified(std::move(reply));
-  if (!f.gzip.empty() && acceptsGzip(request.acceptEncoding)) {
+  if (gzip) {
     reply.headers.emplace_back("Content-Encoding", "gzip");
     reply.file = FileSlice{f.gzip, 0, f.gzipSize};
   } else {
