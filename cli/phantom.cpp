@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -69,7 +70,46 @@ The cast family (README, "Cast family"); --variety draws all of them from one se
   --needles in-base|in-air   needles set into the base (default) or held by the box in air
   --needle-lean DEG          both needles lean from the box axis (0..10)
   --extra-metal              a metal screw of the box beside each cast (not a mark)
+  --tip FDI:MD:BL,...        crowns tipped distally (MD > 0) and buccally (BL > 0), degrees (|..| <= 10)
+  --third-molars FDI,...     third molars present (18, 28, 38, 48)
+  --deciduous FDI,...        deciduous teeth (51..55, 61..65, 71..75, 81..85) in place of the permanent ones
+  --base-form NAME           flat (default), trimmed (back and heel cuts), rounded or chamfered back edges
+  --base-edge MM             heel cut legs (trimmed, 1..6) or edge radius / chamfer legs (0.5..3)
+  --metal-streaks HU         peak of the metal streak artefacts (0..1500, default 0: none)
+  --streak-count N           streak lines through each metal cross-section (0..16, default 4)
 )";
+
+// A comma-separated list of two-digit FDI numbers (the option named in the error).
+std::set<int> parseFdiList(const std::string& option, const std::string& list) {
+  std::set<int> out;
+  size_t start = 0;
+  while (start <= list.size()) {
+    const size_t comma = std::min(list.find(',', start), list.size());
+    const std::string item = list.substr(start, comma - start);
+    if (item.empty() || item.find_first_not_of("0123456789") != std::string::npos || item.size() != 2)
+      throwUsage("option --" + option + ": '" + item + "' is not an FDI number");
+    out.insert(std::stoi(item));
+    start = comma + 1;
+  }
+  return out;
+}
+
+// --tip FDI:MD:BL,...
+void parseTips(const std::string& list, phantom::CastVariation& cv) {
+  size_t start = 0;
+  while (start <= list.size()) {
+    const size_t comma = std::min(list.find(',', start), list.size());
+    const std::string item = list.substr(start, comma - start);
+    int fdi = 0;
+    double md = 0, bl = 0;
+    char tail = 0;
+    if (std::sscanf(item.c_str(), "%d:%lf:%lf%c", &fdi, &md, &bl, &tail) != 3 || item.find(':') != 2)
+      throwUsage("option --tip: '" + item + "' is not FDI:MD:BL");
+    cv.teeth[fdi].tipMesiodistalDeg = md;
+    cv.teeth[fdi].tipBuccolingualDeg = bl;
+    start = comma + 1;
+  }
+}
 
 phantom::Jaw parseJaw(const std::string& v) {
   if (v == "maxillary") return phantom::Jaw::Maxillary;
@@ -82,7 +122,8 @@ int runPhantom(const std::vector<std::string>& argv) {
   const Args args(argv,
                   {"jaw", "out", "size", "slices", "spacing", "tilt-x", "tilt-y", "shift-x", "shift-y", "gap", "seed",
                    "noise", "surface-spacing", "threads", "transfer-syntax", "variety", "slice-spacing", "ridge", "base",
-                   "missing", "needles", "needle-lean"},
+                   "missing", "needles", "needle-lean", "tip", "third-molars", "deciduous", "base-form", "base-edge",
+                   "metal-streaks", "streak-count"},
                   {"pair", "single-series", "acr-nema", "help", "maxillary-below", "extra-metal"});
   if (args.has("help")) {
     std::fputs(kHelp, stdout);
@@ -121,18 +162,20 @@ int runPhantom(const std::vector<std::string>& argv) {
   phantom::CastVariation& cv = e.variation;
   cv.ridgeHeight = args.number("ridge", cv.ridgeHeight);
   cv.baseThickness = args.number("base", cv.baseThickness);
-  if (auto list = args.value("missing")) {
-    cv.missing.clear();
-    size_t start = 0;
-    while (start <= list->size()) {
-      const size_t comma = std::min(list->find(',', start), list->size());
-      const std::string item = list->substr(start, comma - start);
-      if (item.empty() || item.find_first_not_of("0123456789") != std::string::npos || item.size() != 2)
-        throwUsage("option --missing: '" + item + "' is not an FDI number");
-      cv.missing.insert(std::stoi(item));
-      start = comma + 1;
-    }
+  if (auto list = args.value("missing")) cv.missing = parseFdiList("missing", *list);
+  if (auto list = args.value("third-molars")) cv.thirdMolars = parseFdiList("third-molars", *list);
+  if (auto list = args.value("deciduous")) cv.deciduous = parseFdiList("deciduous", *list);
+  if (auto list = args.value("tip")) parseTips(*list, cv);
+  if (auto form = args.value("base-form")) {  // a form given alone takes its default edge
+    cv.baseForm = phantom::baseFormFromName(*form);
+    cv.baseEdge = cv.baseForm == phantom::BaseForm::Flat ? 0.0 : cv.baseForm == phantom::BaseForm::Trimmed ? 4.0 : 2.0;
   }
+  cv.baseEdge = args.number("base-edge", cv.baseEdge);
+  if (args.value("metal-streaks")) {
+    cv.metalStreakHu = args.number("metal-streaks", 0);
+    if (cv.metalStreakCount == 0) cv.metalStreakCount = 4;
+  }
+  cv.metalStreakCount = args.integer("streak-count", cv.metalStreakCount);
   if (args.has("maxillary-below")) cv.maxillaryBelow = true;
   if (auto m = args.value("needles")) {
     if (*m == "in-base") cv.needleMount = phantom::NeedleMount::InBase;

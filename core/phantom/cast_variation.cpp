@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "core/error/error.h"
 #include "core/phantom/random_stream.h"
 
 namespace divitor::phantom {
@@ -25,6 +26,22 @@ constexpr int kQuadrants[4] = {1, 2, 3, 4};
 
 const char* needleMountName(NeedleMount m) { return m == NeedleMount::InBase ? "in-base" : "in-air"; }
 
+const char* baseFormName(BaseForm f) {
+  switch (f) {
+    case BaseForm::Flat: return "flat";
+    case BaseForm::Trimmed: return "trimmed";
+    case BaseForm::Rounded: return "rounded";
+    case BaseForm::Chamfered: return "chamfered";
+  }
+  return "flat";
+}
+
+BaseForm baseFormFromName(const std::string& name) {
+  for (BaseForm f : {BaseForm::Flat, BaseForm::Trimmed, BaseForm::Rounded, BaseForm::Chamfered})
+    if (name == baseFormName(f)) return f;
+  throwUsage("option --base-form: '" + name + "' is not flat, trimmed, rounded or chamfered");
+}
+
 const ToothVariation& CastVariation::tooth(int fdi) const {
   const auto it = teeth.find(fdi);
   return it == teeth.end() ? kDefaultTooth : it->second;
@@ -44,6 +61,19 @@ std::string CastVariation::canonical() const {
   s << ";faults=" << baseBubbles << "," << crownBubbles << "," << nodules << ";box=" << maxillaryBelow << ","
     << needleMountName(needleMount) << "," << num(needleLeanDeg[0]) << "," << num(needleLeanDeg[1]) << ","
     << num(needleLeanAzimuth[0]) << "," << num(needleLeanAzimuth[1]) << "," << extraMetal;
+  // The later parameters add to the text only when set, so earlier casts keep their UIDs.
+  std::ostringstream tips;
+  for (const auto& [fdi, t] : teeth)
+    if (t.tipMesiodistalDeg != 0 || t.tipBuccolingualDeg != 0)
+      tips << fdi << ":" << num(t.tipMesiodistalDeg) << "," << num(t.tipBuccolingualDeg) << "/";
+  if (!tips.str().empty()) s << ";tips=" << tips.str();
+  if (!thirdMolars.empty() || !deciduous.empty()) {
+    s << ";dentition=";
+    for (int f : thirdMolars) s << f << ",";
+    for (int f : deciduous) s << f << ",";
+  }
+  if (baseForm != BaseForm::Flat) s << ";baseform=" << baseFormName(baseForm) << "," << num(baseEdge);
+  if (metalStreakHu > 0) s << ";streaks=" << num(metalStreakHu) << "," << metalStreakCount;
   return s.str();
 }
 
@@ -70,6 +100,20 @@ std::vector<std::string> CastVariation::describe() const {
   out.push_back(std::string("box: maxillary ") + (maxillaryBelow ? "below" : "above") + ", needles " +
                 needleMountName(needleMount) + ", lean " + num(needleLeanDeg[0]) + "/" + num(needleLeanDeg[1]) +
                 " deg, extra metal " + (extraMetal ? "yes" : "no"));
+  std::string tips = "tipped teeth (mesiodistal/buccolingual deg):";
+  for (const auto& [fdi, t] : teeth)
+    if (t.tipMesiodistalDeg != 0 || t.tipBuccolingualDeg != 0)
+      tips += " " + std::to_string(fdi) + ":" + num(t.tipMesiodistalDeg) + "/" + num(t.tipBuccolingualDeg);
+  out.push_back(tips);
+  std::string dentition = "third molars:";
+  for (int f : thirdMolars) dentition += " " + std::to_string(f);
+  if (thirdMolars.empty()) dentition += " none";
+  dentition += "; deciduous teeth:";
+  for (int f : deciduous) dentition += " " + std::to_string(f);
+  if (deciduous.empty()) dentition += " none";
+  out.push_back(dentition);
+  out.push_back(std::string("base form ") + baseFormName(baseForm) + (baseForm == BaseForm::Flat ? "" : " " + num(baseEdge) + " mm") +
+                ", metal streaks " + (metalStreakHu > 0 ? num(metalStreakHu) + " HU x " + std::to_string(metalStreakCount) + " lines" : "none"));
   return out;
 }
 
@@ -119,6 +163,44 @@ Variety drawVariety(uint64_t seed) {
   s.noiseHu = r.uniform(10, 60);
   s.tiltX = r.uniform() < 0.5 ? 0.0 : r.uniform(-5, 5);
   s.tiltY = r.uniform() < 0.5 ? 0.0 : r.uniform(-5, 5);
+
+  // Drawn after everything above, so each seed keeps the parameters it drew before these
+  // existed. The base's form and the scan's metal streaks.
+  const double form = r.uniform();
+  c.baseForm = form < 0.4 ? BaseForm::Flat : form < 0.6 ? BaseForm::Trimmed : form < 0.8 ? BaseForm::Rounded : BaseForm::Chamfered;
+  c.baseEdge = c.baseForm == BaseForm::Flat ? 0.0 : c.baseForm == BaseForm::Trimmed ? r.uniform(3, 6) : r.uniform(1, 3);
+  if (r.uniform() < 0.4) {
+    c.metalStreakHu = r.uniform(100, 800);
+    c.metalStreakCount = 2 + static_cast<int>(r.uniform() * 7);  // 2..8
+  }
+  // Dentition: a child's mixed dentition (deciduous canines and molars, in the earliest
+  // casts the incisors too, a few already exchanged), else an adult's third molars.
+  const bool mixed = r.uniform() < 0.12;
+  const int firstDeciduous = r.uniform() < 0.3 ? 1 : 3;
+  const bool thirdMolars = !mixed && r.uniform() < 0.2;
+  for (int q : kQuadrants) {
+    RandomStream d(seed, "variety-dentition", static_cast<uint64_t>(q));
+    for (int p = firstDeciduous; p <= 5; ++p)
+      if (d.uniform() < 0.85 && mixed) c.deciduous.insert((q + 4) * 10 + p);
+    if (d.uniform() < 0.75 && thirdMolars) c.thirdMolars.insert(q * 10 + 8);
+  }
+  // The added teeth's own variation, then every tooth's tip (a quarter of them tipped).
+  std::vector<int> added(c.thirdMolars.begin(), c.thirdMolars.end());
+  added.insert(added.end(), c.deciduous.begin(), c.deciduous.end());
+  for (int fdi : added) {
+    RandomStream t(seed, "variety-tooth-added", static_cast<uint64_t>(fdi));
+    ToothVariation tv;
+    tv.mesialOverlap = t.uniform(0.0, 0.3);
+    tv.rotationDeg = t.uniform(-5, 5);
+    for (double& z : tv.sizeZ) z = std::clamp(t.normal(), -2.0, 2.0);
+    c.teeth[fdi] = tv;
+  }
+  for (auto& [fdi, tv] : c.teeth) {
+    RandomStream t(seed, "variety-tip", static_cast<uint64_t>(fdi));
+    if (t.uniform() >= 0.25) continue;
+    tv.tipMesiodistalDeg = t.uniform(-10, 10);
+    tv.tipBuccolingualDeg = t.uniform(-10, 10);
+  }
   return v;
 }
 

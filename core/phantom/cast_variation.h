@@ -18,12 +18,21 @@ namespace divitor::phantom {
 enum class NeedleMount { InBase, InAir };
 const char* needleMountName(NeedleMount m);  // "in-base" | "in-air"
 
+// The base's form (README, "Cast family"): the flat horseshoe slab, the trimmed art portion
+// (a back cut square to the midline and a heel cut at each back corner), or the horseshoe
+// with its back edges rounded or chamfered.
+enum class BaseForm { Flat, Trimmed, Rounded, Chamfered };
+const char* baseFormName(BaseForm f);  // "flat" | "trimmed" | "rounded" | "chamfered"
+BaseForm baseFormFromName(const std::string& name);  // throws Usage naming --base-form
+
 struct ToothVariation {
   double mesialOverlap = 0.1;  // mm the crown overlaps its mesial neighbour: > 0 crowding, < 0 a diastema
   double rotationDeg = 0;      // about the vertical axis through the footprint centre
   double sizeZ[3] = {0, 0, 0}; // MD, VL, height in standard deviations of the size tables (|z| <= 2)
   bool worn = false;           // cusps worn flat
   int brokenCusp = -1;         // index of a missing cusp (premolars 0..1, molars 0..3), -1 none
+  double tipMesiodistalDeg = 0;   // crown tipped distally (> 0) about its gum line, |deg| <= 10
+  double tipBuccolingualDeg = 0;  // crown tipped buccally (> 0), |deg| <= 10
 };
 
 struct CastVariation {
@@ -37,6 +46,10 @@ struct CastVariation {
   std::set<int> missing;           // FDI numbers not on the cast (their place stays a gap)
   std::map<int, ToothVariation> teeth;  // by FDI; absent: the default tooth
   double sizeSdMm = 0;             // one standard deviation of tooth size (0: the fixed ±0.2 mm jitter)
+  std::set<int> thirdMolars;       // of 18, 28, 38, 48: present behind the second molar
+  std::set<int> deciduous;         // FDI 51..85: each stands in its permanent successor's place (mixed dentition)
+  BaseForm baseForm = BaseForm::Flat;
+  double baseEdge = 0;             // mm: heel cut legs (trimmed), edge radius (rounded) or chamfer legs
   // Casting faults.
   int baseBubbles = 12;
   int crownBubbles = 0;
@@ -47,6 +60,10 @@ struct CastVariation {
   double needleLeanDeg[2] = {0, 0};     // maxillary, mandible: lean of each needle from the box axis
   double needleLeanAzimuth[2] = {0, 0}; // degrees, direction of the lean in the occlusal plane
   bool extraMetal = false;         // a metal screw of the box beside each cast, not a mark
+  // The scan's metal streak artefacts (core/phantom/metal_streaks.h): peak HU (0: none)
+  // and lines per metal cross-section.
+  double metalStreakHu = 0;
+  int metalStreakCount = 0;
 
   const ToothVariation& tooth(int fdi) const;
   bool isDefault() const;

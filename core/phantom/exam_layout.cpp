@@ -54,8 +54,26 @@ void ExamOptions::validate() const {
                "ridge half width..14 mm");
   for (double lean : v.needleLeanDeg) requireRange(lean >= 0 && lean <= 10, "needle-lean", text(lean), "0..10 degrees");
   for (int fdi : v.missing)
-    requireRange(fdi % 10 >= 1 && fdi % 10 <= 7 && fdi / 10 >= 1 && fdi / 10 <= 4, "missing", std::to_string(fdi),
-                 "FDI 11..17, 21..27, 31..37, 41..47");
+    requireRange((fdi % 10 >= 1 && fdi % 10 <= 8 && fdi / 10 >= 1 && fdi / 10 <= 4) ||
+                     (fdi % 10 >= 1 && fdi % 10 <= 5 && fdi / 10 >= 5 && fdi / 10 <= 8),
+                 "missing", std::to_string(fdi), "FDI 11..18, 21..28, 31..38, 41..48, 51..55, 61..65, 71..75, 81..85");
+  for (int fdi : v.thirdMolars)
+    requireRange(fdi % 10 == 8 && fdi / 10 >= 1 && fdi / 10 <= 4, "third-molars", std::to_string(fdi), "18, 28, 38, 48");
+  for (int fdi : v.deciduous)
+    requireRange(fdi % 10 >= 1 && fdi % 10 <= 5 && fdi / 10 >= 5 && fdi / 10 <= 8, "deciduous", std::to_string(fdi),
+                 "FDI 51..55, 61..65, 71..75, 81..85");
+  for (const auto& [fdi, t] : v.teeth)
+    requireRange(std::fabs(t.tipMesiodistalDeg) <= 10 && std::fabs(t.tipBuccolingualDeg) <= 10, "tip",
+                 text(t.tipMesiodistalDeg) + "/" + text(t.tipBuccolingualDeg), "-10..10 degrees");
+  // Trimmed: heel cuts up to 6 mm stay clear of the last crowns and the mark (README,
+  // "Cast family"); a rounded or chamfered back edge of up to 3 mm stays within the
+  // base's half width (>= 3) and half its thickness (>= 8).
+  if (v.baseForm == BaseForm::Trimmed)
+    requireRange(v.baseEdge >= 1 && v.baseEdge <= 6, "base-edge", text(v.baseEdge), "1..6 mm for a trimmed base");
+  else if (v.baseForm != BaseForm::Flat)
+    requireRange(v.baseEdge >= 0.5 && v.baseEdge <= 3, "base-edge", text(v.baseEdge), "0.5..3 mm rounded or chamfered");
+  requireRange(v.metalStreakHu >= 0 && v.metalStreakHu <= 1500, "metal-streaks", text(v.metalStreakHu), "0..1500 HU");
+  requireRange(v.metalStreakCount >= 0 && v.metalStreakCount <= 16, "streak-count", std::to_string(v.metalStreakCount), "0..16");
 }
 
 std::string ExamOptions::canonical() const {

@@ -38,9 +38,15 @@ const ToothModel* tooth(const CastModel& c, int fdi) {
   return nullptr;
 }
 
+// The canine of a quadrant, permanent or (mixed dentition) deciduous.
+const ToothModel* canine(const CastModel& c, int quadrant) {
+  const ToothModel* t = tooth(c, quadrant * 10 + 3);
+  return t ? t : tooth(c, (quadrant + 4) * 10 + 3);
+}
+
 json toothJson(const ToothModel& t, const RigidTransform& P) {
   json j{{"fdi", t.spec.fdi},
-         {"type", toothTypeName(t.spec.type)},
+         {"type", toothTypeName(t.spec.type, t.spec.deciduous)},
          {"mesiodistalWidth", t.spec.mesiodistal},
          {"vestibulolingualWidth", t.spec.vestibulolingual},
          {"crownHeight", t.spec.crownHeight},
@@ -49,9 +55,11 @@ json toothJson(const ToothModel& t, const RigidTransform& P) {
          {"mesialContact", vec(P.apply(t.mesialContact))},
          {"distalContact", vec(P.apply(t.distalContact))},
          {"tip", vec(P.apply(t.tip))},
-         {"distalDirection", vec(P.applyToVector({t.placement.distal.x, t.placement.distal.y, 0}))},
-         {"buccalDirection", vec(P.applyToVector({t.placement.buccal.x, t.placement.buccal.y, 0}))},
-         {"crownDirection", vec(P.applyToVector({0, 0, t.up}))}};
+         {"distalDirection", vec(P.applyToVector(t.distalDirection))},
+         {"buccalDirection", vec(P.applyToVector(t.buccalDirection))},
+         {"crownDirection", vec(P.applyToVector(t.crownDirection))}};
+  if (t.spec.tipMesiodistalDeg != 0 || t.spec.tipBuccolingualDeg != 0)
+    j["tipDeg"] = {{"mesiodistal", t.spec.tipMesiodistalDeg}, {"buccolingual", t.spec.tipBuccolingualDeg}};
   if (t.mesiobuccalCuspTip) j["mesiobuccalCuspTip"] = vec(P.apply(*t.mesiobuccalCuspTip));
   if (t.buccalCuspTip) j["buccalCuspTip"] = vec(P.apply(*t.buccalCuspTip));
   return j;
@@ -63,7 +71,7 @@ json castJson(const PlacedCast& pc, const GroundTruthInputs& in) {
   json teeth = json::array();
   for (const ToothModel& t : c.teeth) teeth.push_back(toothJson(t, P));
   const bool upper = c.jaw == Jaw::Maxillary;
-  const ToothModel *cr = tooth(c, upper ? 13 : 43), *cl = tooth(c, upper ? 23 : 33);
+  const ToothModel *cr = canine(c, upper ? 1 : 4), *cl = canine(c, upper ? 2 : 3);
   const ToothModel *mr = tooth(c, upper ? 16 : 46), *ml = tooth(c, upper ? 26 : 36);
   // Arch widths need both teeth of the pair; a missing one leaves the width out.
   json landmarks = json::object();
@@ -79,7 +87,7 @@ json castJson(const PlacedCast& pc, const GroundTruthInputs& in) {
   }
   json missing = json::array();
   for (int fdi : c.variation.missing)
-    if ((fdi / 10 <= 2) == upper) missing.push_back(fdi);
+    if (isMaxillaryFdi(fdi) == upper) missing.push_back(fdi);
   json bubbles = json::array();
   for (const Sphere& b : c.bubbles) bubbles.push_back({{"centre", vec(P.apply(b.centre))}, {"radius", b.radius}});
   const Cylinder& n = c.mark.needle;

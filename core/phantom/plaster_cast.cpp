@@ -48,6 +48,24 @@ double ridgeEnd(const std::vector<ToothModel>& teeth, const Parabola& curve) {
   return std::min(x, curve.xEnd);
 }
 
+// The base's form on its back (table) side: rounded or chamfered edges, or the trimmed
+// art portion's back cut, square to the midline where the centre line ends, and a heel
+// cut across each back corner with legs baseEdge along the back and the side.
+void shapeBase(ArchBand& base, const CastVariation& v, bool backHigh) {
+  base.backHigh = backHigh;
+  if (v.baseForm == BaseForm::Rounded || v.baseForm == BaseForm::Chamfered) {
+    base.edge = v.baseForm == BaseForm::Rounded ? BandEdge::Rounded : BandEdge::Chamfered;
+    base.edgeSize = v.baseEdge;
+  } else if (v.baseForm == BaseForm::Trimmed) {
+    const Parabola& c = base.curve;
+    const double yEnd = c.y0 + c.c * c.xEnd * c.xEnd, corner = c.xEnd + base.halfWidth;
+    const double r = std::sqrt(0.5);
+    base.cuts.push_back({{0, 1}, yEnd});
+    base.cuts.push_back({{r, r}, r * (corner + yEnd - v.baseEdge)});
+    base.cuts.push_back({{-r, r}, r * (corner + yEnd - v.baseEdge)});
+  }
+}
+
 }  // namespace
 
 CastModel buildCast(const ArchLayout& arch, Vec2 markPosition, uint64_t seed, const CastVariation& v) {
@@ -63,6 +81,7 @@ CastModel buildCast(const ArchLayout& arch, Vec2 markPosition, uint64_t seed, co
   curve.xEnd = std::sqrt((markPosition.y + 4.0 - curve.y0) / curve.c);
   const double face = p.faceZ, ridgeFoot = face - p.up * v.ridgeHeight, back = ridgeFoot - p.up * v.baseThickness;
   cast.base = ArchBand{curve, v.baseHalfWidth, std::min(ridgeFoot, back), std::max(ridgeFoot, back)};
+  shapeBase(cast.base, v, back > ridgeFoot);
   if (v.ridgeHeight > 0) {
     Parabola ridgeCurve = curve;
     ridgeCurve.xEnd = ridgeEnd(cast.teeth, curve);

@@ -83,6 +83,35 @@ std::vector<Vec2> resample(const std::vector<Vec2>& line, double step) {
   return out;
 }
 
+// The outlines of a band at distance rho from its curve: both offset curves and the end
+// circles, each point kept where the band's own distance says it is at rho (which also
+// trims the inner offset where it folds), with its outward normal in the plane.
+void bandOutline(const Parabola& curve, double rho, double step, std::vector<std::pair<Vec2, Vec2>>& out) {
+  std::vector<std::vector<Vec2>> outlines;
+  for (double side : {-1.0, 1.0}) {
+    std::vector<Vec2> line;
+    const int n = 4000;
+    for (int i = 0; i <= n; ++i) {
+      const double x = -curve.xEnd + 2 * curve.xEnd * i / n;
+      const Vec2 t = curve.tangent(x);
+      line.push_back(curve.at(x) + Vec2{-t.y, t.x} * (side * rho));
+    }
+    outlines.push_back(resample(line, step));
+  }
+  for (double endX : {-curve.xEnd, curve.xEnd}) {
+    std::vector<Vec2> circle;
+    for (double t : ellipseParameters(rho, rho, step)) circle.push_back(curve.at(endX) + Vec2{std::cos(t), std::sin(t)} * rho);
+    outlines.push_back(circle);
+  }
+  for (const auto& outline : outlines)
+    for (const Vec2& q : outline) {
+      const Vec2 foot = curve.at(curve.nearestX(q));
+      const Vec2 d = q - foot;
+      if (std::fabs(norm(d) - rho) > 1e-6 * rho + 1e-9) continue;
+      out.push_back({q, Parabola::normalized2(d)});
+    }
+}
+
 void sampleBand(const ArchBand& s, double step, std::vector<SurfacePoint>& out) {
   const Box3 b = box(Solid{s});
   auto inBand = [&](double x, double y) {
@@ -91,35 +120,67 @@ void sampleBand(const ArchBand& s, double step, std::vector<SurfacePoint>& out) 
   };
   sampleFace(b, s.zHigh, 1, step, inBand, out);
   sampleFace(b, s.zLow, -1, step, inBand, out);
-
-  // Walls: both offset curves and the end circles, kept where the band's own distance
-  // says they are on its boundary (which also trims the inner offset where it folds).
-  std::vector<std::vector<Vec2>> outlines;
-  for (double side : {-1.0, 1.0}) {
-    std::vector<Vec2> line;
-    const int n = 4000;
-    for (int i = 0; i <= n; ++i) {
-      const double x = -s.curve.xEnd + 2 * s.curve.xEnd * i / n;
-      const Vec2 t = s.curve.tangent(x);
-      line.push_back(s.curve.at(x) + Vec2{-t.y, t.x} * (side * s.halfWidth));
-    }
-    outlines.push_back(resample(line, step));
-  }
-  for (double endX : {-s.curve.xEnd, s.curve.xEnd}) {
-    std::vector<Vec2> circle;
-    for (double t : ellipseParameters(s.halfWidth, s.halfWidth, step))
-      circle.push_back(s.curve.at(endX) + Vec2{std::cos(t), std::sin(t)} * s.halfWidth);
-    outlines.push_back(circle);
-  }
+  std::vector<std::pair<Vec2, Vec2>> wall;
+  bandOutline(s.curve, s.halfWidth, step, wall);
   const std::vector<double> zs = levels(s.zLow, s.zHigh, step);
-  for (const auto& outline : outlines)
-    for (const Vec2& q : outline) {
-      const Vec2 foot = s.curve.at(s.curve.nearestX(q));
-      const Vec2 d = q - foot;
-      if (std::fabs(norm(d) - s.halfWidth) > 1e-6 * s.halfWidth + 1e-9) continue;
-      const Vec2 n = Parabola::normalized2(d);
-      for (double z : zs) out.push_back({{q.x, q.y, z}, {n.x, n.y, 0}});
+  for (const auto& [q, n] : wall)
+    for (double z : zs) out.push_back({{q.x, q.y, z}, {n.x, n.y, 0}});
+}
+
+// A band with a formed back edge or cuts: its faces, its cross-section's outer profile
+// swept along the outline at each profile point's distance, and each cut's plane face.
+void sampleShapedBand(const ArchBand& s, double step, std::vector<SurfacePoint>& out) {
+  const Box3 b = box(Solid{s});
+  const double e = s.edge == BandEdge::Square ? 0.0 : s.edgeSize;
+  const double back = s.backHigh ? s.zHigh : s.zLow, front = s.backHigh ? s.zLow : s.zHigh, sb = s.backHigh ? 1.0 : -1.0;
+  auto keptByCuts = [&](Vec2 q, const VerticalCut* except) {
+    for (const VerticalCut& c : s.cuts)
+      if (&c != except && dot(c.normal, q) > c.offset + 1e-9) return false;
+    return true;
+  };
+  auto rhoOf = [&](Vec2 q) { return norm(q - s.curve.at(s.curve.nearestX(q))); };
+  sampleFace(b, front, -sb, step, [&](double x, double y) { return rhoOf({x, y}) <= s.halfWidth && keptByCuts({x, y}, nullptr); }, out);
+  sampleFace(b, back, sb, step, [&](double x, double y) { return rhoOf({x, y}) <= s.halfWidth - e && keptByCuts({x, y}, nullptr); }, out);
+  // The profile from the front face's rim to the back face's: (rho, z, normal across, normal z).
+  struct ProfilePoint { double rho, z, nr, nz; };
+  std::vector<ProfilePoint> profile;
+  for (double z : levels(std::min(front, back - sb * e), std::max(front, back - sb * e), step)) profile.push_back({s.halfWidth, z, 1, 0});
+  if (e > 0) {
+    const int n = std::max(1, static_cast<int>(std::ceil(e * (s.edge == BandEdge::Rounded ? kPi / 2 : std::sqrt(2.0)) / step)));
+    for (int i = 1; i <= n; ++i) {
+      const double f = static_cast<double>(i) / n;
+      if (s.edge == BandEdge::Rounded) {
+        const double phi = f * kPi / 2;
+        profile.push_back({s.halfWidth - e + e * std::cos(phi), back - sb * e + sb * e * std::sin(phi), std::cos(phi), sb * std::sin(phi)});
+      } else {
+        profile.push_back({s.halfWidth - e * f, back - sb * e * (1 - f), 1 / std::sqrt(2.0), sb / std::sqrt(2.0)});
+      }
     }
+  }
+  for (const ProfilePoint& pp : profile) {
+    if (pp.rho <= 0) continue;
+    std::vector<std::pair<Vec2, Vec2>> ring;
+    bandOutline(s.curve, pp.rho, step, ring);
+    for (const auto& [q, n] : ring)
+      if (keptByCuts(q, nullptr)) out.push_back({{q.x, q.y, pp.z}, normalized(Vec3{n.x * pp.nr, n.y * pp.nr, pp.nz})});
+  }
+  // Each cut's face: along its line inside the outline and the other cuts, over the
+  // cross-section's height at that distance from the curve.
+  const double reach = norm(b.hi - b.lo);
+  for (const VerticalCut& c : s.cuts) {
+    const Vec2 along{-c.normal.y, c.normal.x}, origin = c.normal * c.offset;
+    for (double t = -reach; t <= reach; t += step) {
+      const Vec2 q = origin + along * t;
+      const double rho = rhoOf(q);
+      if (rho > s.halfWidth || !keptByCuts(q, &c)) continue;
+      double backAt = back;  // the back face's height at rho, lowered on the formed edge
+      if (e > 0 && rho > s.halfWidth - e) {
+        const double u = rho - (s.halfWidth - e);
+        backAt = back - sb * (s.edge == BandEdge::Rounded ? e - std::sqrt(std::max(0.0, e * e - u * u)) : u);
+      }
+      for (double z : levels(std::min(front, backAt), std::max(front, backAt), step)) out.push_back({{q.x, q.y, z}, {c.normal.x, c.normal.y, 0}});
+    }
+  }
 }
 
 void sampleColumn(const EllipticColumn& s, double step, std::vector<SurfacePoint>& out) {
@@ -232,7 +293,22 @@ double Parabola::nearestX(Vec2 q) const {
 double bound(const ArchBand& s, Vec3 p) {
   const Vec2 q{p.x, p.y};
   const double dxy = norm(q - s.curve.at(s.curve.nearestX(q))) - s.halfWidth;
-  return prismSlab(dxy, slabDistance(p.z, s.zLow, s.zHigh));
+  double d = prismSlab(dxy, slabDistance(p.z, s.zLow, s.zHigh));
+  if (s.plain()) return d;
+  // p -> (rho, z) moves no point further than p moves, so the cross-section's distance
+  // bounds the solid's. In the back corner's quadrant (u, v > 0) the rounded corner's
+  // distance is exact; a chamfer and the cuts are half-planes (a lower bound outside).
+  if (s.edge != BandEdge::Square && s.edgeSize > 0) {
+    const double e = s.edgeSize, back = s.backHigh ? s.zHigh : s.zLow, sb = s.backHigh ? 1.0 : -1.0;
+    const double u = dxy + e, v = sb * (p.z - back) + e;
+    if (s.edge == BandEdge::Rounded) {
+      if (u > 0 && v > 0) d = std::hypot(u, v) - e;
+    } else {
+      d = std::max(d, (u + v - e) / std::sqrt(2.0));
+    }
+  }
+  for (const VerticalCut& c : s.cuts) d = std::max(d, dot(c.normal, q) - c.offset);
+  return d;
 }
 
 double bound(const EllipticColumn& s, Vec3 p) {
@@ -259,6 +335,8 @@ double bound(const VerticalCylinder& s, Vec3 p) {
 }
 
 double bound(const Sphere& s, Vec3 p) { return norm(p - s.centre) - s.radius; }
+
+double bound(const Posed& s, Vec3 p) { return bound(*s.solid, s.pivot + s.rotation.transposed() * (p - s.pivot)); }
 
 double bound(const Solid& s, Vec3 p) {
   return std::visit([&](const auto& shape) { return bound(shape, p); }, s);
@@ -293,6 +371,16 @@ Box3 box(const Solid& solid) {
       const Vec3 r{s.radius, s.radius, s.radius};
       return {s.centre - r, s.centre + r};
     }
+    Box3 operator()(const Posed& s) const {  // the turned corners of the solid's own box
+      const Box3 inner = box(*s.solid);
+      Box3 out{{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
+      for (int k = 0; k < 8; ++k) {
+        const Vec3 c{k & 1 ? inner.hi.x : inner.lo.x, k & 2 ? inner.hi.y : inner.lo.y, k & 4 ? inner.hi.z : inner.lo.z};
+        const Vec3 q = s.pivot + s.rotation * (c - s.pivot);
+        out.extend({q, q});
+      }
+      return out;
+    }
   };
   return std::visit(Visitor{}, solid);
 }
@@ -301,12 +389,17 @@ void sampleSurface(const Solid& solid, double step, std::vector<SurfacePoint>& o
   struct Visitor {
     double step;
     std::vector<SurfacePoint>& out;
-    void operator()(const ArchBand& s) const { sampleBand(s, step, out); }
+    void operator()(const ArchBand& s) const { s.plain() ? sampleBand(s, step, out) : sampleShapedBand(s, step, out); }
     void operator()(const EllipticColumn& s) const { sampleColumn(s, step, out); }
     void operator()(const Ellipsoid& s) const { sampleEllipsoid(s, step, out); }
     void operator()(const VerticalCylinder& s) const { sampleCylinder(s, step, out); }
     void operator()(const Cylinder& s) const { sampleTiltedCylinder(s, step, out); }
     void operator()(const Sphere& s) const { sampleSphere(s, step, out); }
+    void operator()(const Posed& s) const {
+      std::vector<SurfacePoint> local;
+      sampleSurface(*s.solid, step, local);
+      for (const SurfacePoint& q : local) out.push_back({s.pivot + s.rotation * (q.position - s.pivot), s.rotation * q.normal});
+    }
   };
   std::visit(Visitor{step, out}, solid);
 }

@@ -5,6 +5,7 @@
 //    radius around p is entirely inside or outside: the voxeliser's culling rests on it);
 //  - box(): an axis-aligned box holding the solid;
 //  - sampleSurface(step): points on its surface about `step` mm apart, outward normals.
+#include <memory>
 #include <variant>
 #include <vector>
 
@@ -38,10 +39,28 @@ struct Parabola {
   }
 };
 
+// How the edges of a band's back face (the face it stands on the table with) are formed.
+enum class BandEdge { Square, Rounded, Chamfered };
+
+// A vertical cut of a band: the points with normal·(x, y) <= offset stay (normal unit).
+struct VerticalCut {
+  Vec2 normal;
+  double offset = 0;
+};
+
 // Horseshoe slab: points within halfWidth of the parabola segment, zLow <= z <= zHigh.
+// Its cross-section across the curve (distance rho from it, z) is a rectangle whose two
+// back corners (at zHigh when backHigh, else zLow) may be rounded by a radius or cut at
+// 45 degrees with legs `edgeSize`; vertical cuts may trim its outline (a lab's trimmed
+// art portion: back cut and heel cuts).
 struct ArchBand {
   Parabola curve;
   double halfWidth = 8, zLow = 0, zHigh = 12;
+  BandEdge edge = BandEdge::Square;
+  double edgeSize = 0;  // mm; pre: < halfWidth and < zHigh - zLow
+  bool backHigh = false;
+  std::vector<VerticalCut> cuts{};
+  bool plain() const { return (edge == BandEdge::Square || edgeSize <= 0) && cuts.empty(); }
 };
 
 // Vertical elliptic column: footprint ellipse (centre, MD axis at angle `angle` from +x,
@@ -77,7 +96,16 @@ struct Cylinder {
   Vec3 end() const { return base + axis * length; }
 };
 
-using Solid = std::variant<ArchBand, EllipticColumn, Ellipsoid, VerticalCylinder, Sphere, Cylinder>;
+struct Posed;
+using Solid = std::variant<ArchBand, EllipticColumn, Ellipsoid, VerticalCylinder, Sphere, Cylinder, Posed>;
+
+// A solid turned rigidly about a pivot (a tipped crown): p = pivot + rotation·(q − pivot)
+// for q in the solid. A rigid motion keeps distances, so the solid's bound stays exact.
+struct Posed {
+  std::shared_ptr<const Solid> solid;
+  Vec3 pivot{};
+  Mat3 rotation;
+};
 
 double bound(const ArchBand& s, Vec3 p);
 double bound(const EllipticColumn& s, Vec3 p);
@@ -85,6 +113,7 @@ double bound(const Ellipsoid& s, Vec3 p);
 double bound(const VerticalCylinder& s, Vec3 p);
 double bound(const Sphere& s, Vec3 p);
 double bound(const Cylinder& s, Vec3 p);
+double bound(const Posed& s, Vec3 p);
 double bound(const Solid& s, Vec3 p);
 
 Box3 box(const Solid& s);

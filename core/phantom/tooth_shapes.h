@@ -1,6 +1,7 @@
 #pragma once
-// The 14 teeth of a phantom arch (FDI ISO 3950: 11–17, 21–27 upper; 31–37, 41–47 lower;
-// third molars absent) and the analytic crown of each, in the occlusal frame.
+// The teeth of a phantom arch (FDI ISO 3950: 11–17, 21–27 upper; 31–37, 41–47 lower; with
+// the cast family also third molars 18, 28, 38, 48 and deciduous teeth 51–55, 61–65, 71–75,
+// 81–85 in place of permanent ones) and the analytic crown of each, in the occlusal frame.
 //
 // A crown stands on the base's face: a vertical elliptic column (mesiodistal semi-axis
 // a, vestibulolingual b) sunk 1 mm into the base, capped by a half-ellipsoid of the
@@ -21,8 +22,14 @@ namespace divitor::phantom {
 enum class Jaw { Maxillary, Mandible };
 const char* jawName(Jaw jaw);  // "maxillary" | "mandible"
 
-enum class ToothType { CentralIncisor, LateralIncisor, Canine, FirstPremolar, SecondPremolar, FirstMolar, SecondMolar };
-const char* toothTypeName(ToothType type);
+enum class ToothType { CentralIncisor, LateralIncisor, Canine, FirstPremolar, SecondPremolar, FirstMolar, SecondMolar, ThirdMolar };
+// Deciduous teeth take the shape of the type at their place's analogue: incisors and
+// canines as such, the first and second deciduous molars as (four-cusped) molars.
+const char* toothTypeName(ToothType type, bool deciduous = false);  // "canine", "deciduous-first-molar", ...
+
+// FDI quadrant helpers: 1, 2, 5, 6 are maxillary; 5–8 deciduous.
+bool isMaxillaryFdi(int fdi);
+bool isDeciduousFdi(int fdi);
 
 struct ToothSpec {
   int fdi = 0;
@@ -32,9 +39,12 @@ struct ToothSpec {
   double rotationDeg = 0;      // the crown turned about its vertical axis
   bool worn = false;           // cusps worn flat
   int brokenCusp = -1;         // the cusp left out, -1 none
+  bool deciduous = false;      // a primary tooth (FDI 51..85)
+  double tipMesiodistalDeg = 0, tipBuccolingualDeg = 0;  // crown tipped distally / buccally about the gum line
 };
 
-// Quadrant's teeth from the central incisor to the second molar, typical sizes jittered by
+// Quadrant's teeth from the central incisor to the second molar (the third molar too when
+// the variation has it; deciduous teeth in place of the permanent ones it lists), typical sizes jittered by
 // up to ±0.2 mm from the seed (each tooth its own stream, so left and right differ), or,
 // with variation.sizeSdMm > 0, drawn at the variation's z-scores of that SD.
 // quadrant: 1, 2 (maxillary) or 3, 4 (mandible).
@@ -58,6 +68,7 @@ struct ToothModel {
   Vec3 mesialContact, distalContact;       // extreme points of the footprint along the arch, at contact height
   Vec3 centre;                             // footprint centre at half crown height
   double contactHeight = 0;                // above the face
+  Vec3 distalDirection, buccalDirection, crownDirection;  // the crown's own axes (tipped with it)
 };
 
 // Pre: placement directions are unit and perpendicular.

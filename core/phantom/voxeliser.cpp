@@ -5,6 +5,7 @@
 #include <cmath>
 #include <thread>
 
+#include "core/phantom/metal_streaks.h"
 #include "core/phantom/scanner_noise.h"
 
 namespace divitor::phantom {
@@ -172,6 +173,7 @@ Volume voxelise(const VoxelGrid& grid, const std::vector<PlacedCast>& casts, con
     std::vector<float> slice(v.sliceVoxels());
     for (int k = next++; k < grid.size[2]; k = next++) {
       slicer.run(k, slice.data());
+      addMetalStreaks(slice, grid, metalStreakLines(grid, k, casts, options.seed));
       addScannerNoise(slice, options.noiseSigma, options.seed, options.noiseLabel, k);
       int16_t* out = v.slice(k);
       for (size_t i = 0; i < slice.size(); ++i)
