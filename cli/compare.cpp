@@ -19,7 +19,7 @@ const char* kUsage =
     "usage: divitor compare A B [--samples N] [--seed S]\n"
     "  A, B: a mesh (.stl, .ply with faces, .obj) or a point cloud (.ply without faces,\n"
     "        optionally with nx ny nz normals). Prints the distance from A to B, from B to\n"
-    "        A, and symmetric mean, 95th percentile and maximum, in mm.\n"
+    "        A, and symmetric mean, 95th and 99th percentiles and maximum, in mm.\n"
     "  --samples N  points drawn uniformly on each mesh's surface (default 200000)\n"
     "  --seed S     random seed of the sampling (default 1)\n";
 
@@ -32,6 +32,7 @@ std::string describe(const SurfaceData& s) {
 void printDirection(const char* name, const DistanceStatistics& s) {
   std::printf("%s: mean %.4f mm, p95 %.4f mm, max %.4f mm, rms %.4f mm (%zu samples)\n", name, s.mean, s.p95, s.max,
               s.rms, s.samples);
+  std::printf("%s p99: %.4f mm\n", name, s.p99);
 }
 
 int runCompare(const std::vector<std::string>& argv) {
@@ -61,6 +62,7 @@ int runCompare(const std::vector<std::string>& argv) {
   printDirection("B to A", d.bToA);
   std::printf("symmetric mean: %.4f mm\n", d.symmetric.mean);
   std::printf("symmetric p95: %.4f mm\n", d.symmetric.p95);
+  std::printf("symmetric p99: %.4f mm\n", d.symmetric.p99);
   std::printf("symmetric max: %.4f mm\n", d.symmetric.max);
   std::printf("time: %.2f s\n", seconds);
   return 0;

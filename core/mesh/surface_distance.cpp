@@ -25,7 +25,11 @@ DistanceStatistics summarizeDistances(std::vector<double> d) {
   const size_t k = std::clamp<size_t>(rank, 1, d.size()) - 1;
   std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
   s.p95 = d[k];
-  s.max = *std::max_element(d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
+  // Everything after k is at least d[k]: the 99th percentile is found among those.
+  const size_t k99 = std::clamp<size_t>(static_cast<size_t>(std::ceil(0.99 * static_cast<double>(d.size()))), 1, d.size()) - 1;
+  std::nth_element(d.begin() + static_cast<std::ptrdiff_t>(k), d.begin() + static_cast<std::ptrdiff_t>(k99), d.end());
+  s.p99 = d[k99];
+  s.max = *std::max_element(d.begin() + static_cast<std::ptrdiff_t>(k99), d.end());
   return s;
 }
 

@@ -12,10 +12,10 @@ namespace divitor {
 
 struct DistanceStatistics {
   size_t samples = 0;
-  double mean = 0, rms = 0, p95 = 0, max = 0;  // mm
+  double mean = 0, rms = 0, p95 = 0, p99 = 0, max = 0;  // mm
 };
 
-// Mean, rms, 95th percentile (nearest rank) and maximum of a list of distances.
+// Mean, rms, 95th and 99th percentiles (nearest rank) and maximum of a list of distances.
 DistanceStatistics summarizeDistances(std::vector<double> distances);
 
 struct SurfaceDistance {

@@ -128,8 +128,16 @@ TEST(SurfaceDistance, Statistics) {
   const DistanceStatistics s = summarizeDistances(v);
   EXPECT_DOUBLE_EQ(s.mean, 50.5);
   EXPECT_DOUBLE_EQ(s.p95, 95);
+  EXPECT_DOUBLE_EQ(s.p99, 99);
   EXPECT_DOUBLE_EQ(s.max, 100);
   EXPECT_EQ(s.samples, 100u);
+  // In any order: 1000 values, the largest first.
+  std::vector<double> w;
+  for (int i = 1000; i >= 1; --i) w.push_back(i);
+  const DistanceStatistics t = summarizeDistances(w);
+  EXPECT_DOUBLE_EQ(t.p95, 950);
+  EXPECT_DOUBLE_EQ(t.p99, 990);
+  EXPECT_DOUBLE_EQ(t.max, 1000);
   EXPECT_THROW(surfaceDistance(Mesh{}, makeBox({0, 0, 0}, {1, 1, 1})), Error);
 }
 
