@@ -126,6 +126,10 @@ json castJson(const PlacedCast& pc, const GroundTruthInputs& in) {
            {"hu", in.hu.metal}}},
          {"otherMetal", otherMetal},
          {"bubbles", bubbles}};
+  if (c.variation.baseForm != BaseForm::Flat) {  // only then, so the classic truth keeps its bytes
+    j["arch"]["baseForm"] = baseFormName(c.variation.baseForm);
+    j["arch"]["baseEdge"] = c.variation.baseEdge;
+  }
   if (auto it = in.trueSurfaceFile.find(c.jaw); it != in.trueSurfaceFile.end()) j["trueSurface"] = it->second;
   if (auto it = in.trueSurfacePoints.find(c.jaw); it != in.trueSurfacePoints.end()) j["trueSurfacePoints"] = it->second;
   return j;

@@ -122,7 +122,8 @@ TEST(CastFamily, DiastemasCrowdingAndRotationsSetTheContacts) {
   o.variation.teeth[12].mesialOverlap = -2.5;  // a diastema between 11 and 12
   o.variation.teeth[13].mesialOverlap = 1.2;   // 13 crowds 12
   o.variation.teeth[15].rotationDeg = 25;
-  const CastModel& c = castOf(layoutExam(o), Jaw::Maxillary).cast;
+  const ExamLayout l = layoutExam(o);  // held: the cast is a reference into it
+  const CastModel& c = castOf(l, Jaw::Maxillary).cast;
   auto tooth = [&](int fdi) { return *std::find_if(c.teeth.begin(), c.teeth.end(), [&](const ToothModel& t) { return t.spec.fdi == fdi; }); };
   // Along the line of the centres: the footprints' gap (negative: overlap).
   auto gapBetween = [&](int a, int b) {
@@ -235,6 +236,13 @@ TEST(CastFamily, VariationsOutOfRangeAreUsageErrors) {
   EXPECT_TRUE(refused([](ExamOptions& o) { o.variation.needleLeanDeg[1] = 11; }));
   EXPECT_TRUE(refused([](ExamOptions& o) { o.variation.missing = {19}; }));
   EXPECT_TRUE(refused([](ExamOptions& o) { o.sliceSpacing = 2.5; }));
+  EXPECT_TRUE(refused([](ExamOptions& o) { o.variation.teeth[21].tipBuccolingualDeg = -10.5; }));
+  EXPECT_TRUE(refused([](ExamOptions& o) { o.variation.thirdMolars = {17}; }));
+  EXPECT_TRUE(refused([](ExamOptions& o) { o.variation.deciduous = {56}; }));
+  EXPECT_TRUE(refused([](ExamOptions& o) { o.variation.baseForm = BaseForm::Trimmed, o.variation.baseEdge = 7; }));
+  EXPECT_TRUE(refused([](ExamOptions& o) { o.variation.baseForm = BaseForm::Rounded, o.variation.baseEdge = 0; }));
+  EXPECT_TRUE(refused([](ExamOptions& o) { o.variation.metalStreakHu = 2000; }));
+  EXPECT_FALSE(refused([](ExamOptions& o) { o.variation.missing = {18, 54}; }));
 }
 
 }  // namespace
