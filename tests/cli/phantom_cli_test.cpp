@@ -57,6 +57,14 @@ TEST(PhantomCli, BadOptionsExitTwoWithAMessageNamingThem) {
       {{"--jaw", "maxillary", "--needle-lean", "12", "--out", out}, "--needle-lean"},
       {{"--jaw", "maxillary", "--slice-spacing", "0", "--out", out}, "--slice-spacing"},
       {{"--jaw", "maxillary", "--variety", "-3", "--out", out}, "--variety"},
+      {{"--jaw", "maxillary", "--tip", "11:5", "--out", out}, "--tip"},
+      {{"--jaw", "maxillary", "--tip", "11:5:12", "--out", out}, "--tip"},
+      {{"--jaw", "maxillary", "--third-molars", "17", "--out", out}, "--third-molars"},
+      {{"--jaw", "maxillary", "--deciduous", "56", "--out", out}, "--deciduous"},
+      {{"--jaw", "maxillary", "--base-form", "oval", "--out", out}, "--base-form"},
+      {{"--jaw", "maxillary", "--base-form", "trimmed", "--base-edge", "9", "--out", out}, "--base-edge"},
+      {{"--jaw", "maxillary", "--metal-streaks", "2000", "--out", out}, "--metal-streaks"},
+      {{"--jaw", "maxillary", "--metal-streaks", "300", "--streak-count", "40", "--out", out}, "--streak-count"},
   };
   for (const auto& [args, named] : cases) {
     const auto r = phantom(args);
