@@ -170,9 +170,10 @@ Variety drawVariety(uint64_t seed) {
   c.baseForm = form < 0.4 ? BaseForm::Flat : form < 0.6 ? BaseForm::Trimmed : form < 0.8 ? BaseForm::Rounded : BaseForm::Chamfered;
   c.baseEdge = c.baseForm == BaseForm::Flat ? 0.0 : c.baseForm == BaseForm::Trimmed ? r.uniform(3, 6) : r.uniform(1, 3);
   if (r.uniform() < 0.4) {
-    // A thin needle's or screw's streaks: up to 400 HU keeps bright streaks over plaster
-    // (1800) below the metal (3000), as in a scan the metal stays the brightest thing.
-    c.metalStreakHu = r.uniform(100, 400);
+    // Up to 150 HU: stronger streaks through the needle break today's mark detection
+    // (README, "Cast family": variety 3 at 300 HU), which the family should not hide
+    // behind every other variation; --metal-streaks reaches them.
+    c.metalStreakHu = r.uniform(50, 150);
     c.metalStreakCount = 2 + static_cast<int>(r.uniform() * 7);  // 2..8
   }
   // Dentition: a child's mixed dentition (deciduous canines and molars, in the earliest

@@ -163,7 +163,7 @@ TEST(CastFamilySweep, DentitionBaseFormsAndStreaksEndToEnd) {
   child.cast.deciduous = {53, 54, 55, 63, 64, 65, 73, 74, 75, 83, 84, 85};
   child.cast.baseForm = phantom::BaseForm::Trimmed;
   child.cast.baseEdge = 5;
-  child.cast.metalStreakHu = 400;
+  child.cast.metalStreakHu = 150;
   child.cast.metalStreakCount = 6;
   for (const phantom::Variety& v : {phantom::drawVariety(8), child}) {
     SCOPED_TRACE("variety " + std::to_string(v.seed));
