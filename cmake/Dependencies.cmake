@@ -21,6 +21,7 @@ find_package(GTest REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)  # ground-truth.json of the phantom
 pkg_check_modules(OPENJPEG REQUIRED IMPORTED_TARGET libopenjp2)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)  # instance fingerprints (XXH3-128)
+pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)  # the PostgreSQL archive index
 
 # Debian's DCMTK CMake config lists targets that are not all installed; link its
 # libraries by name instead, in dependency order.

@@ -7,8 +7,11 @@
 <divitor>
   <!-- root: the archive folder (incoming/, dicom/, exams/, spool/pending/, index.sqlite).
        sync: normal (SQLite commits survive a process crash; the DICOM files are always
-       fsynced and the index is reconciled with them at start) or full (fsync every commit). -->
-  <archive root="archive" sync="normal"/>
+       fsynced and the index is reconciled with them at start) or full (fsync every commit).
+       index: sqlite (index.sqlite in the root) or postgresql, then connection (a libpq
+       connection string, e.g. postgresql:///divitor?host=/run/postgresql) and optionally
+       password-file (its first line; else PGPASSWORD or ~/.pgpass) - docs/postgresql.md. -->
+  <archive root="archive" sync="normal" index="sqlite"/>
 
   <!-- The DICOM Storage SCP.
        aet: our AE title (called AE checked); bind/port: numeric listen address;

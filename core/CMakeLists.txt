@@ -6,7 +6,7 @@ divitor_module(dicom DEPS divitor_image DCMTK::debian PkgConfig::OPENJPEG pugixm
 divitor_module(phantom DEPS divitor_dicom divitor_mesh nlohmann_json::nlohmann_json)
 divitor_module(config DEPS divitor_error divitor_batch pugixml::pugixml)
 divitor_module(batch DEPS divitor_error pugixml::pugixml)
-divitor_module(archive DEPS divitor_dicom divitor_batch SQLite::SQLite3 OpenSSL::Crypto)
+divitor_module(archive DEPS divitor_dicom divitor_batch divitor_config SQLite::SQLite3 PkgConfig::LIBPQ OpenSSL::Crypto)
 divitor_module(contour DEPS divitor_image opencv_core opencv_imgproc)
 divitor_module(mesh DEPS divitor_geometry opencv_core opencv_imgcodecs)
 divitor_module(surface DEPS divitor_contour divitor_mesh)

@@ -1,7 +1,7 @@
 #pragma once
 // The archive index: what the SCP, renderd and the query endpoint need from the
-// database, behind an interface (SqliteIndex is the embedded one; PostgreSQL could serve
-// a lab that outgrows one machine). Every operation is atomic on its own.
+// database, behind an interface (SqliteIndex is the embedded one; PgIndex serves a lab
+// with several nodes on one PostgreSQL database; open_index.h picks by the config). Every operation is atomic on its own.
 // Errors: Io for database failures, BadInput for violated preconditions named below.
 #include <optional>
 #include <string>
@@ -10,6 +10,9 @@
 #include "core/archive/records.h"
 
 namespace divitor::archive {
+
+// The index schema's version, the same on every backend (sqlite_schema.h, pg_schema.h).
+inline constexpr int kSchemaVersion = 4;
 
 enum class DuplicateAction {
   Keep,     // an existing SOP Instance UID is left as it is (outcome Duplicate)

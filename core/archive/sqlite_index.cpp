@@ -4,159 +4,13 @@
 #include <limits>
 #include <mutex>
 
+#include "core/archive/index_rows.h"
+#include "core/archive/index_rules.h"
 #include "core/archive/sqlite_connection.h"
 #include "core/archive/sqlite_schema.h"
-#include "core/batch/exam_code.h"
 #include "core/error/error.h"
 
 namespace divitor::archive {
-
-namespace {
-
-constexpr std::size_t kMaxErrorText = 4000;
-
-const char* kSeriesColumns =
-    "SELECT s.id, s.study_id, s.exam_id, s.series_uid, st.study_uid, p.patient_id, s.modality, s.description, "
-    "s.protocol_name, s.body_part, s.number, s.state, s.arch, s.directory, s.header_path, s.error, "
-    "s.instance_count, s.first_arrival, s.last_arrival "
-    "FROM series s JOIN studies st ON st.id = s.study_id JOIN patients p ON p.id = st.patient_id ";
-
-const char* kInstanceColumns =
-    "SELECT i.id, i.series_id, s.series_uid, i.sop_uid, i.sop_class, i.transfer_syntax, i.path, i.fingerprint, "
-    "i.calling_ae, i.size, i.received_at FROM instances i JOIN series s ON s.id = i.series_id ";
-
-const char* kExamColumns =
-    "SELECT e.id, e.code, e.accession, e.patient_id, e.patient_name, e.study_date, e.study_uid, e.state, e.clinic, "
-    "e.receipt_at, e.receipt_patient_id, e.receipt_patient_name, e.receipt_received_date, e.receipt_due_date, "
-    "e.receipt_notes, e.created_at, e.updated_at, e.attention FROM exams e ";
-
-const char* kJobColumns =
-    "SELECT j.id, e.code, j.batch_path, j.state, j.attempts, j.lease_owner, j.lease_expiry, j.not_before, "
-    "j.last_error, j.created_at, j.updated_at, j.started_at, j.finished_at, j.attention, j.reason "
-    "FROM render_jobs j JOIN exams e ON e.id = j.exam_id ";
-
-const char* kClinicColumns = "SELECT id, name, role, revoked, created_at, revoked_at FROM clinics ";
-
-std::string sql(const char* columns, const char* rest) { return std::string(columns) + rest; }
-
-SeriesRecord readSeries(const Statement& q) {
-  SeriesRecord r;
-  r.id = q.int64(0);
-  r.studyId = q.int64(1);
-  r.examId = q.optionalInt64(2);
-  r.seriesUid = q.text(3);
-  r.studyUid = q.text(4);
-  r.patientId = q.text(5);
-  r.modality = q.text(6);
-  r.description = q.text(7);
-  r.protocolName = q.text(8);
-  r.bodyPartExamined = q.text(9);
-  if (auto n = q.optionalInt64(10)) r.number = static_cast<int>(*n);
-  r.state = seriesStateFromName(q.text(11)).value_or(SeriesState::Failed);
-  if (auto arch = q.optionalText(12)) r.arch = batch::archFromName(*arch);
-  r.directory = q.text(13);
-  r.headerPath = q.text(14);
-  r.error = q.text(15);
-  r.instanceCount = q.int64(16);
-  r.firstArrival = q.int64(17);
-  r.lastArrival = q.int64(18);
-  return r;
-}
-
-InstanceRecord readInstance(const Statement& q) {
-  InstanceRecord r;
-  r.id = q.int64(0);
-  r.seriesId = q.int64(1);
-  r.seriesUid = q.text(2);
-  r.sopInstanceUid = q.text(3);
-  r.sopClassUid = q.text(4);
-  r.transferSyntaxUid = q.text(5);
-  r.path = q.text(6);
-  r.fingerprint = q.text(7);
-  r.callingAe = q.text(8);
-  r.size = q.int64(9);
-  r.receivedAt = q.int64(10);
-  return r;
-}
-
-ExamRecord readExam(const Statement& q) {
-  ExamRecord r;
-  r.id = q.int64(0);
-  r.code = q.text(1);
-  r.accessionNumber = q.text(2);
-  r.patientId = q.text(3);
-  r.patientName = q.text(4);
-  r.studyDate = q.text(5);
-  r.studyUid = q.text(6);
-  r.state = examStateFromName(q.text(7)).value_or(ExamState::Failed);
-  r.clinic = q.optionalText(8);
-  r.receiptAt = q.int64(9);
-  if (r.receiptAt != 0)
-    r.receipt = Receipt{r.clinic.value_or(""), q.text(10), q.text(11), q.text(12), q.text(13), q.text(14)};
-  r.createdAt = q.int64(15);
-  r.updatedAt = q.int64(16);
-  r.attention = q.text(17);
-  return r;
-}
-
-RenderJob readJob(const Statement& q) {
-  RenderJob r;
-  r.id = q.int64(0);
-  r.examCode = q.text(1);
-  r.batchPath = q.text(2);
-  r.state = jobStateFromName(q.text(3)).value_or(JobState::Failed);
-  r.attempts = q.int32(4);
-  r.leaseOwner = q.text(5);
-  r.leaseExpiry = q.int64(6);
-  r.notBefore = q.int64(7);
-  r.lastError = q.text(8);
-  r.createdAt = q.int64(9);
-  r.updatedAt = q.int64(10);
-  r.startedAt = q.int64(11);
-  r.finishedAt = q.int64(12);
-  r.attention = q.text(13);
-  r.reason = q.text(14);
-  return r;
-}
-
-ClinicRecord readClinic(const Statement& q) {
-  ClinicRecord r;
-  r.id = q.int64(0);
-  r.name = q.text(1);
-  r.role = clinicRoleFromName(q.text(2)).value_or(ClinicRole::Clinic);
-  r.revoked = q.int64(3) != 0;
-  r.createdAt = q.int64(4);
-  r.revokedAt = q.int64(5);
-  return r;
-}
-
-bool isPlainText(std::string_view text, std::size_t maxSize) {
-  return !text.empty() && text.size() <= maxSize &&
-         std::none_of(text.begin(), text.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20; });
-}
-
-bool isHexDigest(std::string_view text) {
-  return text.size() == 64 &&
-         std::all_of(text.begin(), text.end(), [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
-}
-
-void requireExamCode(const std::string& code) {
-  if (!batch::isValidExamCode(code)) throwBadInput("exam " + code, "not a valid exam code");
-}
-
-std::int64_t leaseEnd(Timestamp now, std::chrono::milliseconds lease) { return now + lease.count(); }
-
-// now + backoff * 2^(attempts-1), saturating instead of overflowing.
-Timestamp backoffUntil(Timestamp now, std::chrono::milliseconds backoff, int attempts) {
-  const int doublings = std::clamp(attempts - 1, 0, 40);
-  const long double delay = static_cast<long double>(backoff.count()) * static_cast<long double>(1ull << doublings);
-  const long double limit = static_cast<long double>(std::numeric_limits<Timestamp>::max() - now);
-  return delay >= limit ? std::numeric_limits<Timestamp>::max() : now + static_cast<Timestamp>(delay);
-}
-
-std::string clip(const std::string& text) { return text.size() <= kMaxErrorText ? text : text.substr(0, kMaxErrorText); }
-
-}  // namespace
 
 struct SqliteIndex::Impl {
   std::mutex mutex;
@@ -665,12 +519,7 @@ ExamPage SqliteIndex::queryExams(const ExamQuery& query) {
   filter(query.code, " AND e.code = ?");
   filter(query.patientId, " AND e.patient_id = ?");
   if (query.patientName) {
-    std::string pattern = "%";
-    for (char c : *query.patientName) {
-      if (c == '%' || c == '_' || c == '\\') pattern += '\\';
-      pattern += c;
-    }
-    filter(pattern + "%", " AND e.patient_name LIKE ? ESCAPE '\\'");
+    filter(likeSubstringPattern(*query.patientName), " AND e.patient_name LIKE ? ESCAPE '\\'");
   }
   filter(query.dateFrom, " AND e.study_date >= ?");
   if (query.dateTo) filter(query.dateTo, " AND e.study_date <> '' AND e.study_date <= ?");

@@ -12,8 +12,6 @@
 
 namespace divitor::archive {
 
-inline constexpr int kSchemaVersion = 4;
-
 struct SqliteOptions {
   bool fullSync = false;  // synchronous=FULL (fsync each commit) instead of NORMAL
   std::chrono::milliseconds busyTimeout{10000};

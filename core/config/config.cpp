@@ -108,11 +108,22 @@ class Reader {
 };
 
 void readArchive(const Reader& r, pugi::xml_node n, ArchiveConfig& a) {
-  r.xml().allowOnly(n, {"root", "sync"});
+  r.xml().allowOnly(n, {"root", "sync", "index", "connection", "password-file"});
   r.path(n, "root", a.root);
   const std::string sync = r.xml().text(n, "sync").value_or("normal");
   if (sync != "normal" && sync != "full") r.xml().failAttribute(n, "sync", "expected normal or full");
   a.fullSync = sync == "full";
+  const std::string index = r.xml().text(n, "index").value_or("sqlite");
+  if (index != "sqlite" && index != "postgresql") r.xml().failAttribute(n, "index", "expected sqlite or postgresql");
+  a.index = index == "postgresql" ? IndexKind::Postgresql : IndexKind::Sqlite;
+  r.text(n, "connection", a.connection);
+  r.path(n, "password-file", a.passwordFile);
+  if (a.index == IndexKind::Postgresql && a.connection.empty())
+    r.xml().failAttribute(n, "index", "index=\"postgresql\" needs a connection attribute");
+  if (a.index == IndexKind::Sqlite && n.attribute("connection"))
+    r.xml().failAttribute(n, "connection", "only with index=\"postgresql\"");
+  if (a.index == IndexKind::Sqlite && n.attribute("password-file"))
+    r.xml().failAttribute(n, "password-file", "only with index=\"postgresql\"");
 }
 
 void readScp(const Reader& r, pugi::xml_node n, ScpConfig& s) {

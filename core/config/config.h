@@ -14,10 +14,18 @@
 
 namespace divitor::config {
 
+enum class IndexKind { Sqlite, Postgresql };  // index="sqlite" | "postgresql"
+
 struct ArchiveConfig {
   // <archive root="archive" sync="normal"/>: a relative root is relative to the config file's folder.
   std::filesystem::path root;  // always absolute after loading
   bool fullSync = false;       // sync="full": SQLite fsyncs every commit (files are always fsynced)
+  // index="postgresql" connection="postgresql:///divitor?host=/run/postgresql"
+  // password-file="FILE": the index on a PostgreSQL database shared by several nodes
+  // (root then a folder they share); connection and password-file only with postgresql.
+  IndexKind index = IndexKind::Sqlite;
+  std::string connection;              // a libpq connection string or URI
+  std::filesystem::path passwordFile;  // empty: libpq's PGPASSWORD / ~/.pgpass
   std::filesystem::path incomingDir() const { return root / "incoming"; }
   std::filesystem::path dicomDir() const { return root / "dicom"; }
   std::filesystem::path examsDir() const { return root / "exams"; }

@@ -1,0 +1,81 @@
+#pragma once
+// The archive index on PostgreSQL, for a lab with several SCP nodes and render hosts on
+// one database: the same tables and schema versions as SqliteIndex (pg_schema.h), the
+// same semantics for every method. Unique constraints decide duplicates between nodes
+// (INSERT ... ON CONFLICT); a claim takes its job with SELECT ... FOR UPDATE SKIP LOCKED;
+// exam creation is serialised by an advisory lock, so two nodes completing series of one
+// study find one exam. A pending job notifies channel divitor_jobs (PgJobSignal).
+// Thread-safety: one PgIndex is one connection guarded by a mutex.
+#include <chrono>
+#include <memory>
+
+#include "core/archive/archive_index.h"
+#include "core/archive/pg_connection.h"
+
+namespace divitor::archive {
+
+struct PgOptions {
+  int migrateTo = 0;  // 0: the latest version; tests build older schemas
+};
+
+class PgIndex final : public ArchiveIndex {
+ public:
+  // Connects and migrates; Io when it cannot connect, BadInput when the database is not an
+  // index or its schema is newer than this build knows.
+  explicit PgIndex(const PgSettings& settings, const PgOptions& options = {});
+  ~PgIndex() override;
+  PgIndex(const PgIndex&) = delete;
+  PgIndex& operator=(const PgIndex&) = delete;
+
+  int schemaVersion();
+
+  ArrivalResult recordArrival(const InstanceArrival& arrival, DuplicateAction onDuplicate) override;
+  std::optional<InstanceRecord> findInstance(const std::string& sopInstanceUid) override;
+  std::vector<InstanceRecord> listSeriesInstances(const std::string& seriesUid) override;
+  std::vector<InstanceRecord> listInstances(RowId afterId, int limit) override;
+  bool removeInstance(const std::string& sopInstanceUid) override;
+  std::optional<SeriesRecord> findSeries(const std::string& seriesUid) override;
+  std::optional<StudyRecord> findStudy(const std::string& studyUid) override;
+  std::optional<PatientRecord> findPatient(const std::string& patientId) override;
+  bool touchSeries(const std::string& seriesUid, Timestamp at) override;
+  std::vector<SeriesRecord> listStableSeries(Timestamp cutoff) override;
+  void markSeriesComplete(const std::string& seriesUid, const std::string& headerPath) override;
+  void markSeriesFailed(const std::string& seriesUid, const std::string& reason) override;
+  void setSeriesArch(const std::string& seriesUid, std::optional<batch::Arch> arch) override;
+  void attachSeriesToExam(const std::string& seriesUid, const std::string& examCode) override;
+  std::vector<SeriesRecord> listExamSeries(const std::string& examCode) override;
+
+  ExamRecord upsertExamForStudy(const ExamMatch& match, Timestamp now) override;
+  std::optional<ExamRecord> findExam(const std::string& code) override;
+  void setExamState(const std::string& code, ExamState state, Timestamp now) override;
+  ExamRecord registerReceipt(const std::string& code, const Receipt& receipt, Timestamp now) override;
+  void setExamFields(const std::string& code, const std::map<std::string, std::string>& fields,
+                     Timestamp now) override;
+  ExamPage queryExams(const ExamQuery& query) override;
+
+  RowId addRenderJob(const std::string& examCode, const std::string& batchPath, Timestamp now,
+                     const std::string& reason = "") override;
+  std::optional<RenderJob> claimRenderJob(const std::string& owner, Timestamp now,
+                                          std::chrono::milliseconds lease) override;
+  bool renewLease(RowId job, const std::string& owner, Timestamp now, std::chrono::milliseconds lease) override;
+  bool finishRenderJob(RowId job, const std::string& owner, Timestamp now, const std::string& attention = "") override;
+  std::vector<ExamVersion> listExamVersions(const std::string& examCode) override;
+  std::optional<JobState> failRenderJob(RowId job, const std::string& owner, const std::string& error, Timestamp now,
+                                        const RetryPolicy& policy) override;
+  int requeueExpiredJobs(Timestamp now) override;
+  int requeueJobsOf(const std::string& owner, Timestamp now) override;
+  bool retryExam(const std::string& examCode, Timestamp now) override;
+  std::optional<RenderJob> findRenderJob(RowId job) override;
+  std::vector<RenderJob> listRenderJobs(std::optional<JobState> state) override;
+
+  ClinicRecord addClinic(const std::string& name, ClinicRole role, const std::string& keyHash, Timestamp now) override;
+  bool revokeClinic(const std::string& name, Timestamp now) override;
+  std::optional<ClinicRecord> findClinicByKeyHash(const std::string& keyHash) override;
+  std::vector<ClinicRecord> listClinics() override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace divitor::archive
