@@ -1,8 +1,8 @@
 include(GoogleTest)
 
-add_library(divitor_testing STATIC testing/testing.cpp)
+add_library(divitor_testing STATIC testing/testing.cpp testing/postgres_cluster.cpp)
 target_include_directories(divitor_testing PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(divitor_testing PUBLIC GTest::gtest)
+target_link_libraries(divitor_testing PUBLIC GTest::gtest PkgConfig::LIBPQ)
 target_compile_definitions(divitor_testing PRIVATE
   DIVITOR_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}" DIVITOR_BINARY_DIR_DEFAULT="${PROJECT_BINARY_DIR}")
 

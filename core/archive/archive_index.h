@@ -30,6 +30,9 @@ class ArchiveIndex {
  public:
   virtual ~ArchiveIndex() = default;
 
+  // The schema version of the database (kSchemaVersion once opened by this build).
+  virtual int schemaVersion() = 0;
+
   // --- instances and series (SCP) ---
   // Upserts patient (by patient ID), study (by UID), series (by UID), adds the instance,
   // sets the series' lastArrival = max(lastArrival, receivedAt), instanceCount, and puts a

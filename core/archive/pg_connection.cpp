@@ -157,6 +157,11 @@ void PgConnection::reconnectIfLost() {
 }
 
 PgResult PgConnection::exec(const std::string& sql, const PgParams& params) {
+  // PostgreSQL text cannot hold a NUL byte (libpq would cut the value there): refused
+  // rather than stored shortened.
+  for (std::size_t i = 0; i < params.values().size(); ++i)
+    if (const auto& v = params.values()[i]; v && v->find('\0') != std::string::npos)
+      throwBadInput(description_, "value $" + std::to_string(i + 1) + " holds a NUL byte, which PostgreSQL text cannot store");
   if (!transaction_) reconnectIfLost();
   auto it = prepared_.find(sql);
   if (it == prepared_.end()) {

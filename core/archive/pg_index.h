@@ -27,7 +27,7 @@ class PgIndex final : public ArchiveIndex {
   PgIndex(const PgIndex&) = delete;
   PgIndex& operator=(const PgIndex&) = delete;
 
-  int schemaVersion();
+  int schemaVersion() override;
 
   ArrivalResult recordArrival(const InstanceArrival& arrival, DuplicateAction onDuplicate) override;
   std::optional<InstanceRecord> findInstance(const std::string& sopInstanceUid) override;

@@ -28,7 +28,7 @@ class SqliteIndex final : public ArchiveIndex {
   SqliteIndex(const SqliteIndex&) = delete;
   SqliteIndex& operator=(const SqliteIndex&) = delete;
 
-  int schemaVersion();
+  int schemaVersion() override;
 
   ArrivalResult recordArrival(const InstanceArrival& arrival, DuplicateAction onDuplicate) override;
   std::optional<InstanceRecord> findInstance(const std::string& sopInstanceUid) override;

@@ -1,12 +1,45 @@
 #pragma once
-// Shared by the archive tests: a fresh index in a temporary folder and arrivals to feed it.
+// Shared by the archive tests: a fresh index of either backend (a temporary SQLite file or
+// a fresh database on the test process's PostgreSQL cluster) and arrivals to feed it. The
+// suites are value-parameterised on the backend: every test runs on both.
 #include <memory>
 #include <string>
 
+#include "core/archive/pg_index.h"
 #include "core/archive/sqlite_index.h"
+#include "tests/testing/postgres_cluster.h"
 #include "tests/testing/testing.h"
 
 namespace divitor::archive {
+
+enum class Backend { Sqlite, Postgresql };
+
+inline std::string backendName(const ::testing::TestParamInfo<Backend>& info) {
+  return info.param == Backend::Sqlite ? "Sqlite" : "Postgresql";
+}
+
+// Where one test's index lives; open() gives a new connection to it each time.
+class IndexStore {
+ public:
+  explicit IndexStore(Backend backend) : backend_(backend) {
+    if (backend_ == Backend::Postgresql) database_ = testing::PostgresCluster::shared().createDatabase();
+  }
+  std::unique_ptr<ArchiveIndex> open() const {
+    if (backend_ == Backend::Sqlite) return std::make_unique<SqliteIndex>(dir_ / "index.sqlite");
+    return std::make_unique<PgIndex>(settings());
+  }
+  PgSettings settings() const { return {testing::PostgresCluster::shared().connection(database_), {}}; }
+  const std::string& database() const { return database_; }
+  const testing::TempDir& dir() const { return dir_; }
+
+ private:
+  Backend backend_;
+  testing::TempDir dir_{"divitor-index"};
+  std::string database_;
+};
+
+#define DIVITOR_ON_BOTH_BACKENDS(Suite) \
+  INSTANTIATE_TEST_SUITE_P(Backends, Suite, ::testing::Values(Backend::Sqlite, Backend::Postgresql), backendName)
 
 inline InstanceArrival makeArrival(const std::string& study, const std::string& series, const std::string& sop,
                                    Timestamp at) {
@@ -36,15 +69,16 @@ inline InstanceArrival makeArrival(const std::string& study, const std::string& 
   return a;
 }
 
-class IndexTest : public ::testing::Test {
+class IndexTest : public ::testing::TestWithParam<Backend> {
  protected:
-  testing::TempDir dir{"divitor-index"};
-  std::filesystem::path path = dir / "index.sqlite";
-  std::unique_ptr<SqliteIndex> index = std::make_unique<SqliteIndex>(path);
+  IndexStore store{GetParam()};
+  std::unique_ptr<ArchiveIndex> index = store.open();
 
+  // Another connection to the same index (as another daemon or node would have).
+  std::unique_ptr<ArchiveIndex> openAnother() const { return store.open(); }
   void reopen() {
     index.reset();
-    index = std::make_unique<SqliteIndex>(path);
+    index = store.open();
   }
 };
 

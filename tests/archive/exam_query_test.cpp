@@ -29,12 +29,12 @@ class QueryTest : public IndexTest {
   using V = std::vector<std::string>;
 };
 
-TEST_F(QueryTest, StableOrderNewestFirstThenCode) {
+TEST_P(QueryTest, StableOrderNewestFirstThenCode) {
   EXPECT_EQ(codes({}), (V{"E4", "E1", "E3", "E5", "E2"}));
   EXPECT_EQ(index->queryExams({}).total, 5);
 }
 
-TEST_F(QueryTest, Filters) {
+TEST_P(QueryTest, Filters) {
   ExamQuery q;
   q.code = "E2";
   EXPECT_EQ(codes(q), V{"E2"});
@@ -64,7 +64,7 @@ TEST_F(QueryTest, Filters) {
   EXPECT_EQ(codes(q), V{"E1"});
 }
 
-TEST_F(QueryTest, LikeWildcardsInANameAreLiteral) {
+TEST_P(QueryTest, LikeWildcardsInANameAreLiteral) {
   ExamQuery q;
   q.patientName = "%";
   EXPECT_EQ(codes(q), V{"E5"});
@@ -74,7 +74,7 @@ TEST_F(QueryTest, LikeWildcardsInANameAreLiteral) {
   EXPECT_EQ(codes(q), V{"E4"});
 }
 
-TEST_F(QueryTest, Paging) {
+TEST_P(QueryTest, Paging) {
   ExamQuery q;
   q.limit = 2;
   const auto first = index->queryExams(q);
@@ -96,7 +96,7 @@ TEST_F(QueryTest, Paging) {
   EXPECT_THROW(index->queryExams(q), Error);
 }
 
-TEST_F(QueryTest, ResultsCarryReceiptAndFields) {
+TEST_P(QueryTest, ResultsCarryReceiptAndFields) {
   index->setExamFields("E1", {{"box", "12"}}, 5);
   ExamQuery q;
   q.code = "E1";
@@ -108,6 +108,8 @@ TEST_F(QueryTest, ResultsCarryReceiptAndFields) {
   EXPECT_EQ(page.exams[0].supplementary.at("box"), "12");
   EXPECT_EQ(page.exams[0], *index->findExam("E1"));
 }
+
+DIVITOR_ON_BOTH_BACKENDS(QueryTest);
 
 }  // namespace
 }  // namespace divitor::archive

@@ -18,7 +18,7 @@ const std::vector<std::string> kHostile = {
     std::string(100000, 'A'),
 };
 
-TEST_F(IndexTest, InjectionStringsAreStoredVerbatim) {
+TEST_P(IndexTest, InjectionStringsAreStoredVerbatim) {
   int n = 0;
   for (const std::string& s : kHostile) {
     ++n;
@@ -30,6 +30,12 @@ TEST_F(IndexTest, InjectionStringsAreStoredVerbatim) {
     a.callingAe = s;
     a.studyUid = "1.2." + std::to_string(n);
     a.seriesUid = "1.2.3." + std::to_string(n) + ".9";
+    if (GetParam() == Backend::Postgresql && s.find('\0') != std::string::npos) {
+      // PostgreSQL text has no NUL byte: refused, never stored cut short.
+      EXPECT_THROW(index->recordArrival(a, DuplicateAction::Keep), Error);
+      EXPECT_FALSE(index->findInstance(a.sopInstanceUid));
+      continue;
+    }
     const auto r = index->recordArrival(a, DuplicateAction::Keep);
     EXPECT_EQ(r.instance.path, s);
     EXPECT_EQ(r.instance.callingAe, s);
@@ -39,16 +45,33 @@ TEST_F(IndexTest, InjectionStringsAreStoredVerbatim) {
   }
   reopen();
   n = 0;
-  for (const std::string& s : kHostile) EXPECT_EQ(index->findInstance("1.2.3." + std::to_string(++n))->path, s);
-  EXPECT_EQ(index->listInstances(0, 100).size(), kHostile.size());  // nothing dropped or deleted
+  std::size_t stored = 0;
+  for (const std::string& s : kHostile) {
+    const auto found = index->findInstance("1.2.3." + std::to_string(++n));
+    if (!found) continue;
+    ++stored;
+    EXPECT_EQ(found->path, s);
+  }
+  EXPECT_EQ(stored, GetParam() == Backend::Postgresql ? kHostile.size() - 1 : kHostile.size());
+  EXPECT_EQ(index->listInstances(0, 100).size(), stored);  // nothing dropped or deleted
 }
 
-TEST_F(IndexTest, InjectionStringsInQueriesMatchOnlyThemselves) {
+TEST_P(IndexTest, InjectionStringsInQueriesMatchOnlyThemselves) {
   index->upsertExamForStudy({"E1", "E1", "P1", "Doe", "20260101", "1.1"}, 0);
   index->upsertExamForStudy({"E2", "E2", "P2", "x' OR '1'='1", "20260101", "1.2"}, 0);
   index->registerReceipt("E1", {"North", "", "", "", "", ""}, 0);
   for (const std::string& s : kHostile) {
     ExamQuery q;
+    if (GetParam() == Backend::Postgresql && s.find('\0') != std::string::npos) {
+      q.clinic = s;  // refused as bad input (a 400 at the endpoint), as when storing it
+      try {
+        index->queryExams(q);
+        ADD_FAILURE() << "a NUL byte in a PostgreSQL query value was accepted";
+      } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::BadInput) << e.what();
+      }
+      continue;
+    }
     q.clinic = s;
     EXPECT_EQ(index->queryExams(q).total, 0) << s.substr(0, 40);
     q = {};
@@ -66,10 +89,16 @@ TEST_F(IndexTest, InjectionStringsInQueriesMatchOnlyThemselves) {
   EXPECT_EQ(page.exams[0].code, "E2");
 }
 
-TEST_F(IndexTest, HostileFieldsAndReceipts) {
+TEST_P(IndexTest, HostileFieldsAndReceipts) {
   index->upsertExamForStudy({"E1", "E1", "P1", "", "20260101", "1.1"}, 0);
   std::map<std::string, std::string> fields;
-  for (std::size_t i = 0; i + 1 < kHostile.size(); ++i) fields["f" + std::to_string(i)] = kHostile[i];
+  for (std::size_t i = 0; i + 1 < kHostile.size(); ++i) {
+    if (GetParam() == Backend::Postgresql && kHostile[i].find('\0') != std::string::npos) {
+      EXPECT_THROW(index->setExamFields("E1", {{"nul", kHostile[i]}}, 1), Error);  // see above
+      continue;
+    }
+    fields["f" + std::to_string(i)] = kHostile[i];
+  }
   index->setExamFields("E1", fields, 1);
   EXPECT_EQ(index->findExam("E1")->supplementary, fields);
   const Receipt r{"Clinic'; --", kHostile[0], kHostile[1], "", "", kHostile[7]};
@@ -78,7 +107,7 @@ TEST_F(IndexTest, HostileFieldsAndReceipts) {
   EXPECT_THROW(index->setExamFields("E1", {{"a\nb", "x"}}, 3), Error);
 }
 
-TEST_F(IndexTest, HostileExamCodesNeverBecomeRows) {
+TEST_P(IndexTest, HostileExamCodesNeverBecomeRows) {
   for (const char* code : {"../../etc/passwd", "a/b", "", ".hidden", "-rf", "E1;DROP", "x y", "\xc3\xa9"}) {
     EXPECT_THROW(index->upsertExamForStudy({code, "", "P", "", "20260101", "1.1"}, 0), Error) << code;
     EXPECT_THROW(index->registerReceipt(code, {}, 0), Error) << code;
@@ -86,13 +115,15 @@ TEST_F(IndexTest, HostileExamCodesNeverBecomeRows) {
   EXPECT_EQ(index->queryExams({}).total, 0);
 }
 
-TEST_F(IndexTest, LongErrorTextsAreClipped) {
+TEST_P(IndexTest, LongErrorTextsAreClipped) {
   index->upsertExamForStudy({"E1", "E1", "P1", "", "20260101", "1.1"}, 0);
   const RowId id = index->addRenderJob("E1", "b", 0);
   ASSERT_TRUE(index->claimRenderJob("w", 0, std::chrono::milliseconds(10)));
   index->failRenderJob(id, "w", std::string(1 << 20, 'e'), 1, {0, std::chrono::milliseconds(0)});
   EXPECT_EQ(index->findRenderJob(id)->lastError.size(), 4000u);
 }
+
+// (IndexTest is instantiated on both backends in index_test.cpp.)
 
 }  // namespace
 }  // namespace divitor::archive

@@ -20,7 +20,7 @@ class JobsTest : public IndexTest {
   }
 };
 
-TEST_F(JobsTest, APartialExamFinishesWithAttentionOnJobAndExamUntilItIsRenderedAgain) {
+TEST_P(JobsTest, APartialExamFinishesWithAttentionOnJobAndExamUntilItIsRenderedAgain) {
   const RowId id = index->addRenderJob("E1", "spool/taken/E1.render.xml", 100);
   ASSERT_TRUE(index->claimRenderJob("host:1", 200, milliseconds(5000)));
   const std::string why = "missing occluded-model (maxillary/marks failed: found 0 marks)";
@@ -48,7 +48,7 @@ TEST_F(JobsTest, APartialExamFinishesWithAttentionOnJobAndExamUntilItIsRenderedA
   EXPECT_TRUE(index->listExamVersions("E2").empty());
 }
 
-TEST_F(JobsTest, AddClaimFinish) {
+TEST_P(JobsTest, AddClaimFinish) {
   const RowId id = index->addRenderJob("E1", "spool/pending/E1.render.xml", 100);
   EXPECT_EQ(index->findExam("E1")->state, ExamState::Queued);
   auto job = index->findRenderJob(id);
@@ -82,7 +82,7 @@ TEST_F(JobsTest, AddClaimFinish) {
   EXPECT_THROW(index->claimRenderJob("", 1, milliseconds(1)), Error);
 }
 
-TEST_F(JobsTest, ClaimsInOrderAndOneJobPerPendingExam) {
+TEST_P(JobsTest, ClaimsInOrderAndOneJobPerPendingExam) {
   const RowId a = index->addRenderJob("E1", "a1", 1);
   const RowId again = index->addRenderJob("E1", "a2", 2);  // a new batch for the same exam replaces the pending one
   EXPECT_EQ(again, a);
@@ -95,7 +95,7 @@ TEST_F(JobsTest, ClaimsInOrderAndOneJobPerPendingExam) {
   EXPECT_TRUE(index->listRenderJobs(JobState::Pending).empty());
 }
 
-TEST_F(JobsTest, AnExamIsNeverRenderedTwiceAtOnce) {
+TEST_P(JobsTest, AnExamIsNeverRenderedTwiceAtOnce) {
   const RowId first = index->addRenderJob("E1", "a1", 1);
   ASSERT_EQ(index->claimRenderJob("w1", 10, milliseconds(1000))->id, first);
   const RowId second = index->addRenderJob("E1", "a2", 20);  // new data while rendering
@@ -105,7 +105,7 @@ TEST_F(JobsTest, AnExamIsNeverRenderedTwiceAtOnce) {
   EXPECT_EQ(index->claimRenderJob("w2", 50, milliseconds(1000))->id, second);
 }
 
-TEST_F(JobsTest, FailRetriesWithBackoffThenFailsForGood) {
+TEST_P(JobsTest, FailRetriesWithBackoffThenFailsForGood) {
   const RowId id = index->addRenderJob("E1", "a", 0);
   const RetryPolicy policy{2, milliseconds(1000)};
   ASSERT_TRUE(index->claimRenderJob("w", 0, milliseconds(100)));
@@ -130,13 +130,13 @@ TEST_F(JobsTest, FailRetriesWithBackoffThenFailsForGood) {
   EXPECT_FALSE(index->failRenderJob(id, "w", "again", 5000, policy));  // not running
 }
 
-TEST_F(JobsTest, NoRetriesFailsAtOnce) {
+TEST_P(JobsTest, NoRetriesFailsAtOnce) {
   const RowId id = index->addRenderJob("E1", "a", 0);
   ASSERT_TRUE(index->claimRenderJob("w", 0, milliseconds(100)));
   EXPECT_EQ(index->failRenderJob(id, "w", "x", 1, {0, milliseconds(1000)}), JobState::Failed);
 }
 
-TEST_F(JobsTest, HugeBackoffSaturates) {
+TEST_P(JobsTest, HugeBackoffSaturates) {
   const RowId id = index->addRenderJob("E1", "a", 0);
   ASSERT_TRUE(index->claimRenderJob("w", 0, milliseconds(100)));
   EXPECT_EQ(index->failRenderJob(id, "w", "x", 1, {100, milliseconds::max()}),
@@ -144,7 +144,7 @@ TEST_F(JobsTest, HugeBackoffSaturates) {
   EXPECT_EQ(index->findRenderJob(id)->notBefore, std::numeric_limits<Timestamp>::max());
 }
 
-TEST_F(JobsTest, LeaseRenewalAndExpiry) {
+TEST_P(JobsTest, LeaseRenewalAndExpiry) {
   const RowId id = index->addRenderJob("E1", "a", 0);
   ASSERT_TRUE(index->claimRenderJob("w1", 0, milliseconds(1000)));
   EXPECT_TRUE(index->renewLease(id, "w1", 900, milliseconds(1000)));
@@ -164,7 +164,7 @@ TEST_F(JobsTest, LeaseRenewalAndExpiry) {
   EXPECT_TRUE(index->finishRenderJob(id, "w2", 2100));
 }
 
-TEST_F(JobsTest, RequeueJobsOfARestartedDaemon) {
+TEST_P(JobsTest, RequeueJobsOfARestartedDaemon) {
   index->addRenderJob("E1", "a", 0);
   index->addRenderJob("E2", "b", 0);
   index->addRenderJob("E3", "c", 0);
@@ -178,7 +178,7 @@ TEST_F(JobsTest, RequeueJobsOfARestartedDaemon) {
   EXPECT_EQ(index->listRenderJobs(JobState::Running)[0].leaseOwner, "hostB");
 }
 
-TEST_F(JobsTest, RetryExam) {
+TEST_P(JobsTest, RetryExam) {
   const RowId id = index->addRenderJob("E1", "a", 0);
   EXPECT_FALSE(index->retryExam("E1", 1));  // pending: nothing to retry
   ASSERT_TRUE(index->claimRenderJob("w", 0, milliseconds(100)));
@@ -195,7 +195,7 @@ TEST_F(JobsTest, RetryExam) {
 }
 
 // Two connections (as two daemons on one index) race for the jobs: each is claimed once.
-TEST_F(JobsTest, ConcurrentClaimsTakeEachJobOnce) {
+TEST_P(JobsTest, ConcurrentClaimsTakeEachJobOnce) {
   constexpr int kJobs = 60;
   for (int i = 0; i < kJobs; ++i) {
     const std::string code = "C" + std::to_string(i);
@@ -208,11 +208,11 @@ TEST_F(JobsTest, ConcurrentClaimsTakeEachJobOnce) {
   for (int t = 0; t < 4; ++t) {
     threads.emplace_back([&, t] {
       try {
-        SqliteIndex own(path);  // its own connection
+        auto own = openAnother();  // its own connection
         const std::string owner = "daemon" + std::to_string(t);
-        while (auto job = own.claimRenderJob(owner, 1, milliseconds(60000))) {
+        while (auto job = own->claimRenderJob(owner, 1, milliseconds(60000))) {
           claimed[t].push_back(job->id);
-          if (!own.finishRenderJob(job->id, owner, 2)) failed = true;
+          if (!own->finishRenderJob(job->id, owner, 2)) failed = true;
         }
       } catch (const std::exception& e) {
         ADD_FAILURE() << e.what();
@@ -229,8 +229,8 @@ TEST_F(JobsTest, ConcurrentClaimsTakeEachJobOnce) {
   EXPECT_EQ(index->listRenderJobs(JobState::Finished).size(), static_cast<std::size_t>(kJobs));
 }
 
-// One SqliteIndex shared by threads (its mutex) while another connection writes.
-TEST_F(JobsTest, SharedConnectionUnderConcurrentArrivals) {
+// One index connection shared by threads (its mutex) while another connection writes.
+TEST_P(JobsTest, SharedConnectionUnderConcurrentArrivals) {
   std::vector<std::thread> threads;
   for (int t = 0; t < 4; ++t) {
     threads.emplace_back([&, t] {
@@ -241,9 +241,9 @@ TEST_F(JobsTest, SharedConnectionUnderConcurrentArrivals) {
     });
   }
   std::thread other([&] {
-    SqliteIndex own(path);
+    auto own = openAnother();
     for (int i = 0; i < 50; ++i)
-      own.recordArrival(makeArrival("1.8", "1.8.1", "1.8.1." + std::to_string(i), i), DuplicateAction::Keep);
+      own->recordArrival(makeArrival("1.8", "1.8.1", "1.8.1." + std::to_string(i), i), DuplicateAction::Keep);
   });
   for (auto& th : threads) th.join();
   other.join();
@@ -251,6 +251,8 @@ TEST_F(JobsTest, SharedConnectionUnderConcurrentArrivals) {
   EXPECT_EQ(index->findSeries("1.8.1")->instanceCount, 50);
   EXPECT_EQ(index->listInstances(0, 1000).size(), 250u);
 }
+
+DIVITOR_ON_BOTH_BACKENDS(JobsTest);
 
 }  // namespace
 }  // namespace divitor::archive

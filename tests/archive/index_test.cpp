@@ -1,4 +1,4 @@
-#include "core/archive/sqlite_index.h"
+#include "core/archive/archive_index.h"
 
 #include <gtest/gtest.h>
 
@@ -10,9 +10,9 @@ namespace {
 
 using batch::Arch;
 
-TEST_F(IndexTest, FreshIndexIsAtTheLatestSchema) { EXPECT_EQ(index->schemaVersion(), kSchemaVersion); }
+TEST_P(IndexTest, FreshIndexIsAtTheLatestSchema) { EXPECT_EQ(index->schemaVersion(), kSchemaVersion); }
 
-TEST_F(IndexTest, RecordArrivalCreatesPatientStudySeriesInstance) {
+TEST_P(IndexTest, RecordArrivalCreatesPatientStudySeriesInstance) {
   const auto r = index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.1", 1000), DuplicateAction::Keep);
   EXPECT_EQ(r.outcome, ArrivalResult::Inserted);
   EXPECT_TRUE(r.seriesCreated);
@@ -47,7 +47,7 @@ TEST_F(IndexTest, RecordArrivalCreatesPatientStudySeriesInstance) {
   EXPECT_FALSE(index->findSeries("9.9"));
 }
 
-TEST_F(IndexTest, ArrivalsTouchTheSeries) {
+TEST_P(IndexTest, ArrivalsTouchTheSeries) {
   index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.1", 1000), DuplicateAction::Keep);
   const auto r = index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.2", 5000), DuplicateAction::Keep);
   EXPECT_FALSE(r.seriesCreated);
@@ -69,7 +69,7 @@ TEST_F(IndexTest, ArrivalsTouchTheSeries) {
   EXPECT_EQ(list[2].sopInstanceUid, "1.2.3.3");
 }
 
-TEST_F(IndexTest, DuplicateKeptOrReplaced) {
+TEST_P(IndexTest, DuplicateKeptOrReplaced) {
   index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.1", 1000), DuplicateAction::Keep);
   auto again = makeArrival("1.2", "1.2.3", "1.2.3.1", 2000);
   again.fingerprint = "xxh3-128:" + std::string(32, 'b');
@@ -89,7 +89,7 @@ TEST_F(IndexTest, DuplicateKeptOrReplaced) {
   EXPECT_EQ(index->findInstance("1.2.3.1")->fingerprint, "xxh3-128:" + std::string(32, 'b'));
 }
 
-TEST_F(IndexTest, ReplacementMovingToAnotherSeriesFixesBothCounts) {
+TEST_P(IndexTest, ReplacementMovingToAnotherSeriesFixesBothCounts) {
   index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.1", 1000), DuplicateAction::Keep);
   index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.2", 1000), DuplicateAction::Keep);
   const auto moved = index->recordArrival(makeArrival("1.2", "1.2.4", "1.2.3.1", 2000), DuplicateAction::Replace);
@@ -98,14 +98,14 @@ TEST_F(IndexTest, ReplacementMovingToAnotherSeriesFixesBothCounts) {
   EXPECT_EQ(index->findSeries("1.2.3")->instanceCount, 1);
 }
 
-TEST_F(IndexTest, MissingUidsAreRefused) {
+TEST_P(IndexTest, MissingUidsAreRefused) {
   auto a = makeArrival("1.2", "1.2.3", "", 1);
   EXPECT_THROW(index->recordArrival(a, DuplicateAction::Keep), Error);
   a = makeArrival("", "1.2.3", "1.1", 1);
   EXPECT_THROW(index->recordArrival(a, DuplicateAction::Keep), Error);
 }
 
-TEST_F(IndexTest, StableSeriesAndCompletion) {
+TEST_P(IndexTest, StableSeriesAndCompletion) {
   index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.1", 1000), DuplicateAction::Keep);
   index->recordArrival(makeArrival("1.2", "1.2.4", "1.2.4.1", 5000), DuplicateAction::Keep);
   EXPECT_TRUE(index->listStableSeries(999).empty());
@@ -139,7 +139,7 @@ TEST_F(IndexTest, StableSeriesAndCompletion) {
   EXPECT_THROW(index->setSeriesArch("9.9", Arch::Both), Error);
 }
 
-TEST_F(IndexTest, StableStateSurvivesReopen) {
+TEST_P(IndexTest, StableStateSurvivesReopen) {
   // The restart case of issue 3: the last arrival is in the index, not in memory.
   index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.1", 1000), DuplicateAction::Keep);
   reopen();
@@ -149,7 +149,7 @@ TEST_F(IndexTest, StableStateSurvivesReopen) {
   EXPECT_EQ(index->findInstance("1.2.3.1")->path, "dicom/1.2/1.2.3/1.2.3.1.dcm");
 }
 
-TEST_F(IndexTest, ListAndRemoveInstances) {
+TEST_P(IndexTest, ListAndRemoveInstances) {
   for (int i = 1; i <= 5; ++i)
     index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3." + std::to_string(i), i), DuplicateAction::Keep);
   auto page = index->listInstances(0, 2);
@@ -164,7 +164,7 @@ TEST_F(IndexTest, ListAndRemoveInstances) {
   EXPECT_EQ(index->findSeries("1.2.3")->instanceCount, 4);
 }
 
-TEST_F(IndexTest, ExamMatchedByAccession) {
+TEST_P(IndexTest, ExamMatchedByAccession) {
   const auto a = index->upsertExamForStudy({"ACC1", "ACC1", "P1", "Doe^Jane", "20260101", "1.2"}, 100);
   EXPECT_EQ(a.code, "ACC1");
   EXPECT_EQ(a.state, ExamState::Receiving);
@@ -180,7 +180,7 @@ TEST_F(IndexTest, ExamMatchedByAccession) {
   EXPECT_EQ(b.updatedAt, 200);
 }
 
-TEST_F(IndexTest, ExamMatchedByPatientAndDate) {
+TEST_P(IndexTest, ExamMatchedByPatientAndDate) {
   const auto a = index->upsertExamForStudy({"P1-20260101", "", "P1", "", "20260101", "1.2"}, 100);
   const auto b = index->upsertExamForStudy({"P1-20260101-x", "", "P1", "Doe", "20260101", "1.3"}, 200);
   EXPECT_EQ(b.id, a.id);
@@ -197,7 +197,7 @@ TEST_F(IndexTest, ExamMatchedByPatientAndDate) {
   EXPECT_THROW(index->upsertExamForStudy({"../etc", "", "P3", "", "20260106", "1.8"}, 600), Error);
 }
 
-TEST_F(IndexTest, ReceiptBeforeTheScan) {
+TEST_P(IndexTest, ReceiptBeforeTheScan) {
   const auto registered =
       index->registerReceipt("ACC7", {"North", "P7", "Roe^Ann", "20260110", "20260120", "fragile"}, 50);
   EXPECT_EQ(registered.state, ExamState::Registered);
@@ -215,7 +215,7 @@ TEST_F(IndexTest, ReceiptBeforeTheScan) {
   EXPECT_EQ(scanned.clinic, "North");
 }
 
-TEST_F(IndexTest, ReceiptAfterTheScanSetsTheClinic) {
+TEST_P(IndexTest, ReceiptAfterTheScanSetsTheClinic) {
   index->upsertExamForStudy({"ACC1", "ACC1", "P1", "Doe^Jane", "20260101", "1.2"}, 100);
   const auto e = index->registerReceipt("ACC1", {"South", "", "", "20260102", "", ""}, 200);
   EXPECT_EQ(e.state, ExamState::Receiving);
@@ -226,7 +226,7 @@ TEST_F(IndexTest, ReceiptAfterTheScanSetsTheClinic) {
   EXPECT_THROW(index->registerReceipt("a/b", {}, 1), Error);
 }
 
-TEST_F(IndexTest, SupplementaryFields) {
+TEST_P(IndexTest, SupplementaryFields) {
   index->upsertExamForStudy({"ACC1", "ACC1", "P1", "", "20260101", "1.2"}, 100);
   index->setExamFields("ACC1", {{"box", "17"}, {"technician", "M. K."}}, 200);
   auto e = index->findExam("ACC1");
@@ -239,7 +239,7 @@ TEST_F(IndexTest, SupplementaryFields) {
   EXPECT_THROW(index->setExamFields("ACC1", {{"", "b"}}, 1), Error);
 }
 
-TEST_F(IndexTest, SeriesAttachToExams) {
+TEST_P(IndexTest, SeriesAttachToExams) {
   index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.1", 1000), DuplicateAction::Keep);
   index->recordArrival(makeArrival("1.2", "1.2.4", "1.2.4.1", 2000), DuplicateAction::Keep);
   const auto exam = index->upsertExamForStudy({"ACC1", "ACC1", "P1", "", "20260101", "1.2"}, 100);
@@ -254,7 +254,7 @@ TEST_F(IndexTest, SeriesAttachToExams) {
   EXPECT_THROW(index->attachSeriesToExam("9.9", "ACC1"), Error);
 }
 
-TEST_F(IndexTest, ExamState) {
+TEST_P(IndexTest, ExamState) {
   index->upsertExamForStudy({"ACC1", "ACC1", "P1", "", "20260101", "1.2"}, 100);
   index->setExamState("ACC1", ExamState::Finished, 500);
   EXPECT_EQ(index->findExam("ACC1")->state, ExamState::Finished);
@@ -262,7 +262,7 @@ TEST_F(IndexTest, ExamState) {
   EXPECT_FALSE(index->findExam("NOPE"));
 }
 
-TEST_F(IndexTest, Clinics) {
+TEST_P(IndexTest, Clinics) {
   const std::string keyA(64, '1'), keyB(64, '2'), keyC(64, '3');
   const auto a = index->addClinic("North", ClinicRole::Clinic, keyA, 10);
   EXPECT_EQ(a.name, "North");
@@ -298,7 +298,7 @@ TEST_F(IndexTest, Clinics) {
 namespace divitor::archive {
 namespace {
 
-TEST_F(IndexTest, KeptDuplicateUnderAnotherSeriesLeavesNoEmptySeries) {
+TEST_P(IndexTest, KeptDuplicateUnderAnotherSeriesLeavesNoEmptySeries) {
   index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.1", 1000), DuplicateAction::Keep);
   const auto r = index->recordArrival(makeArrival("1.7", "1.7.3", "1.2.3.1", 2000), DuplicateAction::Keep);
   EXPECT_EQ(r.outcome, ArrivalResult::Duplicate);
@@ -307,6 +307,8 @@ TEST_F(IndexTest, KeptDuplicateUnderAnotherSeriesLeavesNoEmptySeries) {
   EXPECT_FALSE(index->findStudy("1.7"));
   EXPECT_EQ(index->listStableSeries(100000).size(), 1u);
 }
+
+DIVITOR_ON_BOTH_BACKENDS(IndexTest);
 
 }  // namespace
 }  // namespace divitor::archive
