@@ -7,7 +7,7 @@
 #include "cli/args.h"
 #include "cli/command.h"
 #include "core/archive/api_key.h"
-#include "core/archive/sqlite_index.h"
+#include "core/archive/open_index.h"
 #include "core/config/config.h"
 #include "core/error/error.h"
 #include "core/protocol/exam_xml.h"
@@ -44,7 +44,8 @@ int runClinic(const std::vector<std::string>& argv) {
   const std::string& action = words[0];
   const config::Config cfg = config::loadConfig(args.required("config"));
   std::filesystem::create_directories(cfg.archive.root);
-  archive::SqliteIndex index(cfg.archive.indexPath());
+  const auto indexOwner = archive::openIndex(cfg.archive);
+  archive::ArchiveIndex& index = *indexOwner;
 
   if (action == "list") {
     if (words.size() != 1) throwUsage(std::string("clinic list takes no NAME\n") + kUsage);

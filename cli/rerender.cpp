@@ -7,7 +7,7 @@
 
 #include "cli/args.h"
 #include "cli/command.h"
-#include "core/archive/sqlite_index.h"
+#include "core/archive/open_index.h"
 #include "core/config/config.h"
 #include "core/error/error.h"
 #include "core/protocol/exam_xml.h"
@@ -41,7 +41,8 @@ int runRerender(const std::vector<std::string>& argv) {
   if (args.positionals().size() != 1) throwUsage(std::string("rerender needs exactly one EXAM\n") + kUsage);
   const std::string& exam = args.positionals()[0];
   const config::Config cfg = config::loadConfig(args.required("config"));
-  archive::SqliteIndex index(cfg.archive.indexPath());
+  const auto indexOwner = archive::openIndex(cfg.archive);
+  archive::ArchiveIndex& index = *indexOwner;
   if (args.has("versions")) {
     for (const archive::ExamVersion& v : index.listExamVersions(exam))
       std::printf("version %d  job %lld  published %s  reason %s%s\n", v.version, static_cast<long long>(v.job),

@@ -16,7 +16,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "core/archive/sqlite_index.h"
+#include "core/archive/open_index.h"
 #include "core/config/config.h"
 #include "core/error/error.h"
 #include "core/logging/log_setup.h"
@@ -96,10 +96,9 @@ int run(int argc, char** argv) {
   divitor::logging::setupLogging(config.log, o.worker.empty() ? "divitor-renderd" : "divitor-renderd-worker");
   if (!o.worker.empty()) return divitor::renderd::runWorker(config, o.worker, o.job, o.threads);
 
-  divitor::archive::SqliteOptions so;
-  so.fullSync = config.archive.fullSync;
   std::filesystem::create_directories(config.archive.root);
-  divitor::archive::SqliteIndex index(config.archive.indexPath(), so);
+  const auto indexOwner = divitor::archive::openIndex(config.archive);
+  divitor::archive::ArchiveIndex& index = *indexOwner;
   if (o.list) return listJobs(index);
   if (!o.retry.empty()) {
     if (!index.retryExam(o.retry, divitor::archive::systemNow())) {
@@ -118,6 +117,8 @@ int run(int argc, char** argv) {
   d.executable = std::filesystem::read_symlink("/proc/self/exe");
   d.configFile = std::filesystem::absolute(o.config);
   d.owner = hostName() + ":" + std::to_string(::getpid());
+  const std::unique_ptr<divitor::archive::JobSignal> jobSignal = divitor::archive::openJobSignal(config.archive);
+  d.jobSignal = jobSignal.get();
   divitor::renderd::RenderDaemon daemon(config, index, d);
   const int rc = daemon.run(gStop);
   spdlog::info("renderd stopped");

@@ -249,6 +249,10 @@ int RenderDaemon::run(const std::atomic<bool>& stopRequested) {
     if (open) s.claimWhileFree(now);
     s.pollWorkers(archive::systemNow());
     if (s.options.once && !s.workLeft()) break;
+    if (s.running.empty() && !s.options.once && open && s.options.jobSignal) {
+      s.options.jobSignal->wait(std::min(poll, std::chrono::milliseconds(1000)));
+      continue;
+    }
     std::this_thread::sleep_for(s.running.empty() && !s.options.once ? std::min(poll, std::chrono::milliseconds(1000))
                                                                       : std::chrono::milliseconds(50));
   }

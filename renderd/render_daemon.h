@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/archive/archive_index.h"
+#include "core/archive/job_signal.h"
 #include "core/config/config.h"
 
 namespace divitor::renderd {
@@ -18,6 +19,9 @@ struct DaemonOptions {
   std::filesystem::path executable;  // this binary, started again with --worker
   std::filesystem::path configFile;
   std::string owner;                 // "<host>:<pid>": the lease owner
+  // Idle, the loop waits on this (a PostgreSQL notification wakes it as soon as a job is
+  // pending) for at most the poll interval; nullptr: it sleeps the interval.
+  archive::JobSignal* jobSignal = nullptr;
 };
 
 class RenderDaemon {

@@ -12,7 +12,7 @@
 #include <iostream>
 #include <string>
 
-#include "core/archive/sqlite_index.h"
+#include "core/archive/open_index.h"
 #include "core/config/config.h"
 #include "core/error/error.h"
 #include "core/ingest/durable_store.h"
@@ -83,9 +83,9 @@ int run(const Arguments& args) {
   if (faults.any()) spdlog::warn("fault injection active (DIVITOR_FAULT={})", std::getenv("DIVITOR_FAULT"));
 
   std::filesystem::create_directories(cfg.archive.root);
-  archive::SqliteOptions sqlite;
-  sqlite.fullSync = cfg.archive.fullSync;
-  archive::SqliteIndex index(cfg.archive.indexPath(), sqlite);
+  const std::unique_ptr<archive::ArchiveIndex> indexOwner = archive::openIndex(cfg.archive);
+  archive::ArchiveIndex& index = *indexOwner;
+  spdlog::info("archive index: {}", archive::describeIndex(cfg.archive));
   ingest::DurableStore store(cfg.archive, index, cfg.scp.duplicatePolicy, faults);
   store.setWarningLogger([](const std::string& line) { spdlog::warn("{}", line); });
   store.setDatasetLimits({cfg.scp.maxDatasetDepth, cfg.scp.maxDatasetElements, cfg.scp.maxElementLength});

@@ -24,8 +24,8 @@ struct ArchiveConfig {
   // password-file="FILE": the index on a PostgreSQL database shared by several nodes
   // (root then a folder they share); connection and password-file only with postgresql.
   IndexKind index = IndexKind::Sqlite;
-  std::string connection;              // a libpq connection string or URI
-  std::filesystem::path passwordFile;  // empty: libpq's PGPASSWORD / ~/.pgpass
+  std::string connection{};            // a libpq connection string or URI
+  std::filesystem::path passwordFile{};  // empty: libpq's PGPASSWORD / ~/.pgpass
   std::filesystem::path incomingDir() const { return root / "incoming"; }
   std::filesystem::path dicomDir() const { return root / "dicom"; }
   std::filesystem::path examsDir() const { return root / "exams"; }

@@ -14,7 +14,7 @@
 #include <boost/beast/http.hpp>
 #include <boost/beast/ssl.hpp>
 
-#include "core/archive/sqlite_index.h"
+#include "core/archive/open_index.h"
 #include "core/error/error.h"
 #include "scp/query/burst_log.h"
 #include "scp/query/file_range_body.h"
@@ -417,8 +417,8 @@ struct QueryServer::Impl {
 };
 
 QueryServer::QueryServer(const config::QueryConfig& query, const config::ArchiveConfig& archive)
-    : QueryServer(query, archive.examsDir(), [path = archive.indexPath()]() -> std::unique_ptr<archive::ArchiveIndex> {
-        return std::make_unique<archive::SqliteIndex>(path);
+    : QueryServer(query, archive.examsDir(), [archive]() -> std::unique_ptr<archive::ArchiveIndex> {
+        return archive::openIndex(archive);
       }) {}
 
 QueryServer::QueryServer(const config::QueryConfig& query, const std::filesystem::path& examsDir,

@@ -24,7 +24,7 @@ namespace divitor::scp {
 
 class QueryServer {
  public:
-  // Opens one SqliteIndex connection on archive.indexPath() per concurrent request.
+  // Opens one index connection (archive::openIndex) per concurrent request.
   QueryServer(const config::QueryConfig& query, const config::ArchiveConfig& archive);
   // For tests: any index (port 0 in `query` binds an ephemeral port).
   QueryServer(const config::QueryConfig& query, const std::filesystem::path& examsDir, IndexPool::Factory factory);

@@ -50,6 +50,17 @@ TEST(Config, MinimalFileGivesDefaults) {
   EXPECT_EQ(parseConfig("<divitor/>", "c.xml", "/etc/divitor"), defaultConfig("/etc/divitor"));
 }
 
+TEST(Config, PostgresqlIndex) {
+  const Config c = parseConfig(
+      "<divitor><archive root=\"/srv/shared\" index=\"postgresql\" "
+      "connection=\"postgresql:///divitor?host=/run/postgresql\" password-file=\"secrets/db\"/></divitor>",
+      "c.xml", "/etc/divitor");
+  EXPECT_EQ(c.archive.index, IndexKind::Postgresql);
+  EXPECT_EQ(c.archive.connection, "postgresql:///divitor?host=/run/postgresql");
+  EXPECT_EQ(c.archive.passwordFile, "/etc/divitor/secrets/db");  // relative to the config's folder
+  EXPECT_EQ(defaultConfig("/etc/divitor").archive.index, IndexKind::Sqlite);
+}
+
 TEST(Config, FullFile) {
   const std::string xml = R"(<?xml version="1.0"?>
 <divitor>
@@ -211,6 +222,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"BadBoolean", head + "<query enabled=\"maybe\"/></divitor>", "<query enabled=\"maybe\">: expected true or false"},
         BadCase{"BadSync", head + "<archive sync=\"always\"/></divitor>", "<archive sync=\"always\">"},
         BadCase{"EmptyRoot", head + "<archive root=\"\"/></divitor>", "<archive root=\"\">: must not be empty"},
+        BadCase{"BadIndex", head + "<archive index=\"mysql\"/></divitor>", "<archive index=\"mysql\">: expected sqlite or postgresql"},
+        BadCase{"PostgresqlWithoutConnection", head + "<archive index=\"postgresql\"/></divitor>",
+                "<archive index=\"postgresql\">: index=\"postgresql\" needs a connection attribute"},
+        BadCase{"ConnectionWithSqlite", head + "<archive connection=\"dbname=x\"/></divitor>",
+                "<archive connection=\"dbname=x\">: only with index=\"postgresql\""},
+        BadCase{"PasswordFileWithSqlite", head + "<archive password-file=\"pw\"/></divitor>",
+                "<archive password-file=\"pw\">: only with index=\"postgresql\""},
         BadCase{"WrongRoot", "<config/>", "c.xml:1: <config>: expected <divitor>"},
         BadCase{"TruncatedXml", head + "<scp port=\"11112\"\n", "c.xml:2: malformed XML"},
         BadCase{"UnclosedRoot", head + "<scp/>\n", "c.xml:2: malformed XML"},

@@ -21,7 +21,6 @@ namespace divitor::testing {
 namespace {
 
 const std::filesystem::path kBin = "/usr/lib/postgresql/15/bin";
-constexpr const char* kPort = "5432";  // only names the socket file; the folder is private
 
 // PostgreSQL refuses root: run its tools as the postgres user the package creates.
 std::vector<std::string> asServerUser(std::vector<std::string> argv) {
@@ -127,12 +126,13 @@ PostgresCluster::PostgresCluster() {
       throw std::runtime_error("PostgreSQL test cluster: chown " + dir_.string() + " failed");
   }
   const std::string data = (dir_ / "data").string();
-  require(run(asServerUser({(kBin / "initdb").string(), "-D", data, "-U", "postgres", "-A", "trust", "-E", "UTF8",
+  require(run(asServerUser({(kBin / "initdb").string(), "-D", data, "-U", "postgres", "--auth-local=trust", "--auth-host=scram-sha-256", "-E", "UTF8",
                             "--locale=C", "--no-sync"}),
               std::chrono::seconds(120)),
           "initdb");
   // Durability is not under test here: fsync off makes CREATE DATABASE and commits fast.
-  const std::string options = "-c listen_addresses='' -k " + dir_.string() + " -p " + kPort +
+  tcpPort_ = freeLoopbackPort();
+  const std::string options = "-c listen_addresses=127.0.0.1 -k " + dir_.string() + " -p " + std::to_string(tcpPort_) +
                               " -c fsync=off -c synchronous_commit=off -c full_page_writes=off -c max_connections=200";
   const std::filesystem::path log = dir_ / "pg_ctl.log";
   if (runLeavingDaemon(asServerUser({(kBin / "pg_ctl").string(), "-D", data, "-l", (dir_ / "server.log").string(), "-w",
@@ -153,7 +153,7 @@ void PostgresCluster::stop() {
 }
 
 std::string PostgresCluster::connection(const std::string& name) const {
-  return "host=" + dir_.string() + " port=" + kPort + " user=postgres dbname=" + name;
+  return "host=" + dir_.string() + " port=" + std::to_string(tcpPort_) + " user=postgres dbname=" + name;
 }
 
 std::string PostgresCluster::createDatabase() {

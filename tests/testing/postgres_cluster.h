@@ -1,7 +1,8 @@
 #pragma once
 // A private PostgreSQL 15 server for one test process (Debian's postgresql-15): a fresh
-// cluster made by initdb in a temporary folder, listening only on a unix socket in that
-// folder (no TCP port), run as the `postgres` system user when the tests run as root
+// cluster made by initdb in a temporary folder, listening on a unix socket in that folder
+// (trusted: the superuser postgres) and on a free 127.0.0.1 port (passwords checked,
+// scram-sha-256, for the password tests), run as the `postgres` system user when the tests run as root
 // (PostgreSQL refuses to run as root). Started on first use, stopped and removed at exit;
 // a watchdog process stops and removes it too when the test process dies (SIGKILL, abort).
 // Each test takes a fresh database (CREATE DATABASE is fast with fsync off).
@@ -25,6 +26,7 @@ class PostgresCluster {
   // The single value of a one-row, one-column query.
   std::string scalar(const std::string& name, const std::string& sql) const;
   const std::filesystem::path& socketDir() const { return dir_; }
+  int tcpPort() const { return tcpPort_; }
 
   void stop();  // idempotent; also called at exit
 
@@ -32,6 +34,7 @@ class PostgresCluster {
   PostgresCluster();
   std::filesystem::path dir_;
   int databases_ = 0;
+  int tcpPort_ = 0;
   bool running_ = false;
 };
 
