@@ -2,6 +2,7 @@
 
 #include <mutex>
 
+#include "core/archive/open_index.h"
 #include "core/archive/sha256.h"
 #include "core/dicom/instance_file.h"
 #include "core/dicom/series.h"
@@ -31,7 +32,9 @@ RenderdArchive::RenderdArchive(const RenderdOptions& o) {
     query = "  <scp aet=\"DIVITOR\" bind=\"127.0.0.1\" port=\"" + std::to_string(freeLoopbackPort()) +
             "\"/>\n  <query bind=\"127.0.0.1\" port=\"" + std::to_string(queryPort_) + "\"/>\n";
   }
-  writeFile(config(), "<divitor>\n  <archive root=\"archive\"/>\n  <renderd workers=\"" + std::to_string(o.workers) +
+  const std::string index =
+      o.pgConnection.empty() ? "" : " index=\"postgresql\" connection=\"" + o.pgConnection + "\"";
+  writeFile(config(), "<divitor>\n  <archive root=\"archive\"" + index + "/>\n  <renderd workers=\"" + std::to_string(o.workers) +
                           "\" window=\"" + o.window + "\" job-timeout=\"" + o.jobTimeout + "\" retries=\"" +
                           std::to_string(o.retries) + "\" retry-backoff=\"0s\" lease=\"" + o.lease +
                           "\" poll=\"1s\"/>\n" + query + "  <log level=\"info\"/>\n</divitor>\n");
@@ -109,8 +112,8 @@ RunResult RenderdArchive::renderNow(const std::vector<std::string>& env) const {
   return run(daemonArgv({"--now"}), std::chrono::seconds(300), env);
 }
 
-std::unique_ptr<archive::SqliteIndex> RenderdArchive::index() const {
-  return std::make_unique<archive::SqliteIndex>(archive() / "index.sqlite");
+std::unique_ptr<archive::ArchiveIndex> RenderdArchive::index() const {
+  return archive::openIndex(config::loadConfig(config()).archive);
 }
 
 std::vector<std::string> verifyManifest(const fs::path& examDir) {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "core/archive/sqlite_index.h"
+#include "core/archive/archive_index.h"
 #include "core/batch/render_batch.h"
 #include "tests/testing/testing.h"
 
@@ -24,6 +24,7 @@ struct RenderdOptions {
   std::string jobTimeout = "120s";
   std::string lease = "5s";
   bool query = false;  // also configure divitor-scp's query endpoint (startQuery)
+  std::string pgConnection{};  // non-empty: the index on this PostgreSQL database instead of SQLite
 };
 
 // divitor-scp serving the archive's query endpoint on a free loopback port, stopped when destroyed.
@@ -55,7 +56,7 @@ class RenderdArchive {
 
   RunResult renderNow(const std::vector<std::string>& env = {}) const;
   std::vector<std::string> daemonArgv(const std::vector<std::string>& extra = {}) const;
-  std::unique_ptr<archive::SqliteIndex> index() const;
+  std::unique_ptr<archive::ArchiveIndex> index() const;  // the config's index (archive::openIndex)
   // With options.query: a clinic key made by `divitor clinic add`, and the endpoint.
   std::string addClinicKey(const std::string& clinic) const;
   std::unique_ptr<QueryServer> startQuery() const;
