@@ -1,5 +1,5 @@
 #pragma once
-// The archive index on PostgreSQL, for a lab with several SCP nodes and render hosts on
+// The archive index on PostgreSQL, for a lab with several nodes (render hosts, SCPs) on
 // one database: the same tables and schema versions as SqliteIndex (pg_schema.h), the
 // same semantics for every method. Unique constraints decide duplicates between nodes
 // (INSERT ... ON CONFLICT); a claim takes its job with SELECT ... FOR UPDATE SKIP LOCKED;
