@@ -12,8 +12,6 @@
 
 namespace divitor::archive {
 
-inline constexpr int kSchemaVersion = 4;
-
 struct SqliteOptions {
   bool fullSync = false;  // synchronous=FULL (fsync each commit) instead of NORMAL
   std::chrono::milliseconds busyTimeout{10000};
@@ -30,7 +28,7 @@ class SqliteIndex final : public ArchiveIndex {
   SqliteIndex(const SqliteIndex&) = delete;
   SqliteIndex& operator=(const SqliteIndex&) = delete;
 
-  int schemaVersion();
+  int schemaVersion() override;
 
   ArrivalResult recordArrival(const InstanceArrival& arrival, DuplicateAction onDuplicate) override;
   std::optional<InstanceRecord> findInstance(const std::string& sopInstanceUid) override;
