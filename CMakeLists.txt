@@ -25,16 +25,27 @@ if(DIVITOR_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Installed like a Debian package by default (/usr/bin, /etc/divitor, /var/lib/divitor):
+# the config path compiled into the binaries follows the prefix (cmake/Install.cmake).
+if(CMAKE_INSTALL_PREFIX_INITIALIZED_TO_DEFAULT)
+  set(CMAKE_INSTALL_PREFIX /usr CACHE PATH "" FORCE)
+endif()
+include(GNUInstallDirs)
+
 include(cmake/Dependencies.cmake)
 include(cmake/DivitorModule.cmake)
+include(cmake/Version.cmake)
 
 add_subdirectory(core)
 add_subdirectory(cli)
+add_subdirectory(daemon)
 foreach(dir scp renderd)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+include(cmake/Install.cmake)
 
 enable_testing()
 add_subdirectory(tests)

@@ -9,6 +9,7 @@
 #include "core/archive/api_key.h"
 #include "core/archive/sqlite_index.h"
 #include "core/config/config.h"
+#include "core/config/config_location.h"
 #include "core/error/error.h"
 #include "core/protocol/exam_xml.h"
 #include "core/protocol/request_xml.h"
@@ -18,9 +19,9 @@ namespace divitor::cli {
 namespace {
 
 const char* kUsage =
-    "usage: divitor clinic add [--lab] NAME --config FILE\n"
-    "       divitor clinic revoke NAME --config FILE\n"
-    "       divitor clinic list --config FILE\n"
+    "usage: divitor clinic add [--lab] NAME [--config FILE]\n"
+    "       divitor clinic revoke NAME [--config FILE]\n"
+    "       divitor clinic list [--config FILE]\n"
     "\n"
     "Manages the API keys of the exam archive query endpoint (README \"Exam archive query\n"
     "protocol\"). `add` creates the clinic (or gives an existing one a new key, ending the\n"
@@ -42,7 +43,7 @@ int runClinic(const std::vector<std::string>& argv) {
   const auto& words = args.positionals();
   if (words.empty()) throwUsage(std::string("clinic: add, revoke or list?\n") + kUsage);
   const std::string& action = words[0];
-  const config::Config cfg = config::loadConfig(args.required("config"));
+  const config::Config cfg = config::loadConfig(config::configFileOrDefault(args.value("config").value_or("")));
   std::filesystem::create_directories(cfg.archive.root);
   archive::SqliteIndex index(cfg.archive.indexPath());
 

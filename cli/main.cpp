@@ -6,6 +6,7 @@
 
 #include "cli/command.h"
 #include "core/error/error.h"
+#include "core/version/version.h"
 
 namespace divitor::cli {
 
@@ -18,7 +19,7 @@ std::vector<Command>& registry() {
 void usage(std::FILE* to) {
   std::fprintf(to, "usage: divitor VERB [ARGS...]\n\nverbs:\n");
   for (const auto& c : commands()) std::fprintf(to, "  %-16s %s\n", c.name.c_str(), c.summary.c_str());
-  std::fprintf(to, "\n'divitor VERB --help' describes a verb.\n");
+  std::fprintf(to, "\n'divitor VERB --help' describes a verb; 'divitor --version' prints the version.\n");
 }
 }  // namespace
 
@@ -35,6 +36,10 @@ int main(int argc, char** argv) {
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
     usage(argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;
+  }
+  if (std::string(argv[1]) == "--version") {
+    std::printf("%s\n", divitor::versionLine("divitor").c_str());
+    return 0;
   }
   // A verb of two words ("archive backup") is matched before a one-word verb.
   std::string verb = argv[1];

@@ -9,6 +9,7 @@
 #include "cli/command.h"
 #include "core/archive/sqlite_index.h"
 #include "core/config/config.h"
+#include "core/config/config_location.h"
 #include "core/error/error.h"
 #include "core/protocol/exam_xml.h"
 #include "core/render/spool_intake.h"
@@ -18,8 +19,8 @@ namespace divitor::cli {
 namespace {
 
 const char* kUsage =
-    "usage: divitor rerender EXAM [--batch FILE] [--reason TEXT] --config FILE\n"
-    "       divitor rerender EXAM --versions --config FILE\n"
+    "usage: divitor rerender EXAM [--batch FILE] [--reason TEXT] [--config FILE]\n"
+    "       divitor rerender EXAM --versions [--config FILE]\n"
     "\n"
     "Queues EXAM to be rendered again by divitor-renderd: with --batch, an edited batch file\n"
     "(the exam's render.xml or teeth/tooth-grid.render.xml with the marks, the tooth grid or\n"
@@ -40,7 +41,7 @@ int runRerender(const std::vector<std::string>& argv) {
   }
   if (args.positionals().size() != 1) throwUsage(std::string("rerender needs exactly one EXAM\n") + kUsage);
   const std::string& exam = args.positionals()[0];
-  const config::Config cfg = config::loadConfig(args.required("config"));
+  const config::Config cfg = config::loadConfig(config::configFileOrDefault(args.value("config").value_or("")));
   archive::SqliteIndex index(cfg.archive.indexPath());
   if (args.has("versions")) {
     for (const archive::ExamVersion& v : index.listExamVersions(exam))

@@ -20,6 +20,7 @@ endforeach()
 find_package(GTest REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)  # ground-truth.json of the phantom
 pkg_check_modules(OPENJPEG REQUIRED IMPORTED_TARGET libopenjp2)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)  # sd_notify for Type=notify units (daemon/)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)  # instance fingerprints (XXH3-128)
 
 # Debian's DCMTK CMake config lists targets that are not all installed; link its

@@ -18,24 +18,32 @@
 
 #include "core/archive/sqlite_index.h"
 #include "core/config/config.h"
+#include "core/config/config_location.h"
 #include "core/error/error.h"
 #include "core/logging/log_setup.h"
+#include "core/version/version.h"
+#include "daemon/hangup_reload.h"
+#include "daemon/service_manager.h"
 #include "renderd/render_daemon.h"
 #include "renderd/worker_main.h"
 
 namespace {
 
 std::atomic<bool> gStop{false};
+std::atomic<bool> gHangup{false};
 
 void onSignal(int) { gStop = true; }
+void onHangup(int) { gHangup = true; }
 
 const char* kUsage =
-    "usage: divitor-renderd --config FILE [--now | --list | --retry EXAM | --check-config]\n"
+    "usage: divitor-renderd [--config FILE] [--now | --list | --retry EXAM | --check-config | --version]\n"
+    "  --config FILE  the DIVITOR config (default: $DIVITOR_CONFIG, else the installed one)\n"
     "  (no mode)      daemon: render pending jobs inside the configured window\n"
     "  --now          render every pending job (with its retries) now, then exit\n"
     "  --list         print every render job: id, exam, state, attempts, last error or attention\n"
     "  --retry EXAM   make the exam's failed or finished job pending again\n"
-    "  --check-config validate the config file and exit\n";
+    "  --check-config validate the config file and exit\n"
+    "  --version      print the version and git revision\n";
 
 struct Options {
   std::string config, retry, worker;
@@ -60,12 +68,15 @@ Options parse(int argc, char** argv) {
     else if (a == "--worker") o.worker = value();
     else if (a == "--job") o.job = std::atoll(value().c_str());
     else if (a == "--threads") o.threads = std::max(1, std::atoi(value().c_str()));
-    else if (a == "--help" || a == "-h") {
+    else if (a == "--version") {
+      std::printf("%s\n", divitor::versionLine("divitor-renderd").c_str());
+      std::exit(0);
+    } else if (a == "--help" || a == "-h") {
       std::fputs(kUsage, stdout);
       std::exit(0);
     } else divitor::throwUsage("unknown option " + a);
   }
-  if (o.config.empty()) divitor::throwUsage("--config FILE is required");
+  o.config = divitor::config::configFileOrDefault(o.config).string();
   return o;
 }
 
@@ -93,7 +104,9 @@ int run(int argc, char** argv) {
     std::printf("%s: ok\n", o.config.c_str());
     return 0;
   }
-  divitor::logging::setupLogging(config.log, o.worker.empty() ? "divitor-renderd" : "divitor-renderd-worker");
+  // A worker appends to the daemon's log file; only the daemon rotates it.
+  divitor::logging::setupLogging(config.log, divitor::logging::LogTarget{
+      o.worker.empty() ? "divitor-renderd" : "divitor-renderd-worker", "divitor-renderd", o.worker.empty()});
   if (!o.worker.empty()) return divitor::renderd::runWorker(config, o.worker, o.job, o.threads);
 
   divitor::archive::SqliteOptions so;
@@ -113,13 +126,25 @@ int run(int argc, char** argv) {
   sa.sa_handler = onSignal;
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGINT, &sa, nullptr);
+  struct sigaction hup{};
+  hup.sa_handler = onHangup;
+  sigaction(SIGHUP, &hup, nullptr);
+  spdlog::info("{} config={}", divitor::versionLine("divitor-renderd"), o.config);
   divitor::renderd::DaemonOptions d;
   d.once = o.now;
   d.executable = std::filesystem::read_symlink("/proc/self/exe");
   d.configFile = std::filesystem::absolute(o.config);
   d.owner = hostName() + ":" + std::to_string(::getpid());
-  divitor::renderd::RenderDaemon daemon(config, index, d);
-  const int rc = daemon.run(gStop);
+  // Every turn of the loop (at least once a second): the watchdog, and SIGHUP's reload.
+  divitor::daemon::WatchdogPing watchdog;
+  d.onTurn = [&] {
+    watchdog();
+    if (gHangup.exchange(false)) divitor::daemon::reloadOnHangup(config);
+  };
+  d.onStarted = [] { divitor::daemon::notifyReady("rendering inside the window"); };
+  d.onStopping = [] { divitor::daemon::notifyStopping("re-queueing running jobs"); };
+  divitor::renderd::RenderDaemon renderDaemon(config, index, d);
+  const int rc = renderDaemon.run(gStop);
   spdlog::info("renderd stopped");
   return rc;
 }

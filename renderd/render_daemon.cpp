@@ -232,7 +232,9 @@ int RenderDaemon::run(const std::atomic<bool>& stopRequested) {
                s.threadsPerWorker, s.config.renderd.window.toString(), s.options.once ? " (--now: window ignored)" : "");
   const auto poll = std::chrono::milliseconds(std::chrono::duration_cast<std::chrono::milliseconds>(s.config.renderd.poll));
   auto lastIntake = std::chrono::steady_clock::time_point{};
+  if (s.options.onStarted) s.options.onStarted();
   while (!stopRequested) {
+    if (s.options.onTurn) s.options.onTurn();
     const Timestamp now = archive::systemNow();
     if (std::chrono::steady_clock::now() - lastIntake >= poll) {
       s.intake(now);
@@ -252,7 +254,10 @@ int RenderDaemon::run(const std::atomic<bool>& stopRequested) {
     std::this_thread::sleep_for(s.running.empty() && !s.options.once ? std::min(poll, std::chrono::milliseconds(1000))
                                                                       : std::chrono::milliseconds(50));
   }
-  if (stopRequested) s.stopWorkers(archive::systemNow());
+  if (stopRequested) {
+    if (s.options.onStopping) s.options.onStopping();
+    s.stopWorkers(archive::systemNow());
+  }
   const int failed = s.failed;
   s.summary();
   return s.options.once && failed > 0 ? 1 : 0;

@@ -5,6 +5,7 @@
 // progress for the night.
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -18,6 +19,9 @@ struct DaemonOptions {
   std::filesystem::path executable;  // this binary, started again with --worker
   std::filesystem::path configFile;
   std::string owner;                 // "<host>:<pid>": the lease owner
+  // Hooks of the binary (systemd notifications, SIGHUP): after start-up, on every turn of
+  // the loop (at least once a second), and when a stop was requested.
+  std::function<void()> onStarted, onTurn, onStopping;
 };
 
 class RenderDaemon {

@@ -1,4 +1,4 @@
-// divitor-scp --config FILE [--check-config]: the Storage SCP. Thin: parse arguments,
+// divitor-scp [--config FILE] [--check-config] [--version]: the Storage SCP. Thin: parse arguments,
 // load the config, wire core objects (index, durable store, series tracker) to the
 // network and the clock, run until SIGTERM/SIGINT.
 #include <signal.h>
@@ -14,10 +14,15 @@
 
 #include "core/archive/sqlite_index.h"
 #include "core/config/config.h"
+#include "core/config/config_location.h"
+#include "core/config/listeners.h"
 #include "core/error/error.h"
 #include "core/ingest/durable_store.h"
 #include "core/ingest/series_tracker.h"
 #include "core/logging/log_setup.h"
+#include "core/version/version.h"
+#include "daemon/hangup_reload.h"
+#include "daemon/service_manager.h"
 #include "scp/query/query_server.h"
 #include "scp/series_tracker_loop.h"
 #include "scp/storage_server.h"
@@ -27,9 +32,10 @@ namespace {
 using namespace divitor;
 
 constexpr const char* kUsage =
-    "usage: divitor-scp --config FILE [--check-config]\n"
-    "  --config FILE    the DIVITOR config (see README, section Storage SCP)\n"
-    "  --check-config   validate the config and exit (0: valid)\n";
+    "usage: divitor-scp [--config FILE] [--check-config] [--version]\n"
+    "  --config FILE    the DIVITOR config (default: $DIVITOR_CONFIG, else the installed one)\n"
+    "  --check-config   validate the config, say where each listener binds, and exit (0: valid)\n"
+    "  --version        print the version and git revision\n";
 
 struct Arguments {
   std::string config;
@@ -44,6 +50,9 @@ Arguments parseArguments(int argc, char** argv) {
       args.config = argv[++i];
     } else if (a == "--check-config") {
       args.checkOnly = true;
+    } else if (a == "--version") {
+      std::cout << versionLine("divitor-scp") << "\n";
+      std::exit(0);
     } else if (a == "--help" || a == "-h") {
       std::cout << kUsage;
       std::exit(0);
@@ -51,14 +60,20 @@ Arguments parseArguments(int argc, char** argv) {
       throwUsage("unknown argument '" + a + "'\n" + kUsage);
     }
   }
-  if (args.config.empty()) throwUsage(std::string("--config FILE is required\n") + kUsage);
+  args.config = config::configFileOrDefault(args.config).string();
   return args;
 }
 
-int waitForStopSignal(const sigset_t& signals) {
-  int signal = 0;
-  sigwait(&signals, &signal);
-  return signal;
+// Waits for SIGTERM/SIGINT; SIGHUP reloads meanwhile. The watchdog is pinged from here.
+int waitForStopSignal(const sigset_t& signals, const config::Config& cfg) {
+  daemon::WatchdogPing watchdog;
+  for (;;) {
+    watchdog();
+    const timespec tick{1, 0};
+    const int signal = sigtimedwait(&signals, nullptr, &tick);
+    if (signal == SIGHUP) daemon::reloadOnHangup(cfg);
+    else if (signal > 0) return signal;
+  }
 }
 
 int run(const Arguments& args) {
@@ -66,6 +81,10 @@ int run(const Arguments& args) {
   if (args.checkOnly) {
     std::cout << args.config << ": valid (AE " << cfg.scp.aet << ", port " << cfg.scp.port << ", archive "
               << cfg.archive.root.string() << ")\n";
+    for (const auto& note : config::describeListeners(cfg)) {
+      std::cout << "  " << note.line << "\n";
+      if (!note.warning.empty()) std::cout << "  warning: " << note.warning << "\n";
+    }
     return 0;
   }
   // Nagle off on every association socket: DCMTK reads TCP_NODELAY when it accepts.
@@ -75,10 +94,16 @@ int run(const Arguments& args) {
   sigemptyset(&stopSignals);
   sigaddset(&stopSignals, SIGTERM);
   sigaddset(&stopSignals, SIGINT);
+  sigaddset(&stopSignals, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &stopSignals, nullptr);
   ::signal(SIGPIPE, SIG_IGN);
 
   logging::setupLogging(cfg.log, "divitor-scp");
+  spdlog::info("{} config={}", versionLine("divitor-scp"), args.config);
+  for (const auto& note : config::describeListeners(cfg)) {
+    if (note.warning.empty()) spdlog::info("listen {}", note.line);
+    else spdlog::warn("listen {}: {}", note.line, note.warning);
+  }
   const ingest::FaultPlan faults = ingest::FaultPlan::fromEnvironment();
   if (faults.any()) spdlog::warn("fault injection active (DIVITOR_FAULT={})", std::getenv("DIVITOR_FAULT"));
 
@@ -109,8 +134,10 @@ int run(const Arguments& args) {
   scp::StorageService service(cfg.scp, store);
   scp::StorageServer server(service);
   server.start();
+  daemon::notifyReady("accepting on " + cfg.scp.bind + ":" + std::to_string(cfg.scp.port));
 
-  const int signal = waitForStopSignal(stopSignals);
+  const int signal = waitForStopSignal(stopSignals, cfg);
+  daemon::notifyStopping("finishing associations in progress");
   if (query) query->stop();
   spdlog::info("{} received: no new associations; waiting up to {} s for those in progress", strsignal(signal),
                cfg.scp.stopTimeout.count());

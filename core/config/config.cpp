@@ -34,6 +34,20 @@ bool isNumericAddress(const std::string& text) {
   return isIpv4Address(text) || ::inet_pton(AF_INET6, text.c_str(), buf) == 1;
 }
 
+}  // namespace
+
+bool isLoopbackAddress(const std::string& address) {
+  unsigned char buf[16] = {};
+  if (::inet_pton(AF_INET, address.c_str(), buf) == 1) return buf[0] == 127;
+  if (::inet_pton(AF_INET6, address.c_str(), buf) == 1) {
+    static const unsigned char loopback[16] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1};
+    return std::equal(buf, buf + 16, loopback);
+  }
+  return false;
+}
+
+namespace {
+
 bool isAeTitle(const std::string& aet) {
   if (aet.empty() || aet.size() > 16) return false;
   if (std::all_of(aet.begin(), aet.end(), [](char c) { return c == ' '; })) return false;
@@ -108,8 +122,9 @@ class Reader {
 };
 
 void readArchive(const Reader& r, pugi::xml_node n, ArchiveConfig& a) {
-  r.xml().allowOnly(n, {"root", "sync"});
+  r.xml().allowOnly(n, {"root", "sync", "min-free"});
   r.path(n, "root", a.root);
+  r.size(n, "min-free", a.minFree, 0, 1ull << 50);
   const std::string sync = r.xml().text(n, "sync").value_or("normal");
   if (sync != "normal" && sync != "full") r.xml().failAttribute(n, "sync", "expected normal or full");
   a.fullSync = sync == "full";
@@ -216,7 +231,7 @@ void readQuery(const Reader& r, pugi::xml_node n, QueryConfig& q) {
   const StrictXml& x = r.xml();
   x.allowOnly(n, {"enabled", "bind", "port", "tls-cert", "tls-key", "threads", "max-body", "max-headers",
                   "max-header-bytes", "request-timeout", "max-connections", "max-connections-per-host",
-                  "max-pending-headers", "page-size", "max-page-size"});
+                  "max-pending-headers", "page-size", "max-page-size", "allow-plain-http"});
   r.flag(n, "enabled", q.enabled);
   r.address(n, "bind", q.bind);
   r.integer(n, "port", q.port, 1, 65535);
@@ -234,6 +249,10 @@ void readQuery(const Reader& r, pugi::xml_node n, QueryConfig& q) {
   r.integer(n, "max-page-size", q.maxPageSize, 1, 100000);
   r.integer(n, "page-size", q.pageSize, 1, 100000);
   if (q.pageSize > q.maxPageSize) x.failAttribute(n, "page-size", "larger than max-page-size");
+  r.flag(n, "allow-plain-http", q.allowPlainHttp);
+  if (q.enabled && !q.tls() && !isLoopbackAddress(q.bind) && !q.allowPlainHttp)
+    x.failAttribute(n, "bind", "not a loopback address and no tls-cert/tls-key: API keys and patient data would cross "
+                               "the network in clear (give TLS, or allow-plain-http=\"true\" behind a TLS proxy)");
 }
 
 void readRenderd(const Reader& r, pugi::xml_node n, RenderdConfig& d) {
@@ -258,12 +277,14 @@ void readRenderd(const Reader& r, pugi::xml_node n, RenderdConfig& d) {
 
 void readLog(const Reader& r, pugi::xml_node n, LogConfig& l) {
   const StrictXml& x = r.xml();
-  x.allowOnly(n, {"level", "file"});
+  x.allowOnly(n, {"level", "file", "max-file-size", "max-files"});
   r.text(n, "level", l.level);
   static const char* levels[] = {"trace", "debug", "info", "warn", "error", "critical", "off"};
   if (std::none_of(std::begin(levels), std::end(levels), [&](const char* v) { return l.level == v; }))
     x.failAttribute(n, "level", "expected trace, debug, info, warn, error, critical or off");
   r.path(n, "file", l.file);
+  r.size(n, "max-file-size", l.maxFileSize, 64ull << 10, 64ull << 30);
+  r.integer(n, "max-files", l.maxFiles, 1, 1000);
 }
 
 int coreCount() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }

@@ -18,6 +18,9 @@ struct ArchiveConfig {
   // <archive root="archive" sync="normal"/>: a relative root is relative to the config file's folder.
   std::filesystem::path root;  // always absolute after loading
   bool fullSync = false;       // sync="full": SQLite fsyncs every commit (files are always fsynced)
+  // min-free: the disk floor; below it new C-STOREs are refused (A700) and renderd starts
+  // no job, until space is back. 0: no floor.
+  std::uint64_t minFree = 1ull << 30;
   std::filesystem::path incomingDir() const { return root / "incoming"; }
   std::filesystem::path dicomDir() const { return root / "dicom"; }
   std::filesystem::path examsDir() const { return root / "exams"; }
@@ -85,6 +88,9 @@ struct QueryConfig {
   int maxPendingHeaders = 64;             // max-pending-headers: connections still sending a header, 1..100000
   int pageSize = 100;                     // page-size: default page size, 1..maxPageSize
   int maxPageSize = 1000;                 // max-page-size: 1..100000
+  // allow-plain-http: a non-loopback bind without TLS is refused at load unless true
+  // (API keys and patient data would cross the network in clear).
+  bool allowPlainHttp = false;
   bool tls() const { return !tlsCert.empty(); }
   friend bool operator==(const QueryConfig&, const QueryConfig&) = default;
 };
@@ -104,7 +110,9 @@ struct RenderdConfig {
 
 struct LogConfig {
   std::string level = "info";     // trace | debug | info | warn | error | critical | off
-  std::filesystem::path file;     // empty: console only; relative to the config folder
+  std::filesystem::path file;     // empty: console only; relative to the config folder; "{program}" → the daemon's name
+  std::uint64_t maxFileSize = 64ull << 20;  // max-file-size: rotate beyond it, 64 KiB..64 GiB
+  int maxFiles = 5;               // max-files: the file and its rotated copies kept, 1..1000
   friend bool operator==(const LogConfig&, const LogConfig&) = default;
 };
 
@@ -118,6 +126,9 @@ struct Config {
   LogConfig log;
   friend bool operator==(const Config&, const Config&) = default;
 };
+
+// 127.0.0.0/8 or ::1: a listener there is reachable from this machine only.
+bool isLoopbackAddress(const std::string& address);
 
 // Every default; relative paths (archive root "archive") resolved against baseDir.
 Config defaultConfig(const std::filesystem::path& baseDir);
