@@ -1,6 +1,8 @@
 # `cmake --install` and `cpack -G DEB`: every binary, the production config, the schemas,
 # the systemd units with their sysusers.d/tmpfiles.d entries, and the docs, in FHS places
 # (prefix /usr: /usr/bin, /etc/divitor, /usr/lib/systemd/system, /usr/share/doc/divitor).
+# cpack (and the package test) installs what is built, without building "all" again.
+set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY ON)
 set(DIVITOR_STATE_DIR "${CMAKE_INSTALL_FULL_LOCALSTATEDIR}/lib/divitor")
 set(DIVITOR_LOG_DIR "${CMAKE_INSTALL_FULL_LOCALSTATEDIR}/log/divitor")
 set(DIVITOR_CONFIG_DIR "${CMAKE_INSTALL_FULL_SYSCONFDIR}/divitor")
