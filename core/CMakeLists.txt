@@ -16,6 +16,7 @@ divitor_module(ingest DEPS divitor_archive divitor_dicom divitor_config divitor_
 divitor_module(render DEPS divitor_ingest divitor_surface divitor_mesh divitor_ortho divitor_protocol divitor_image)
 divitor_module(logging DEPS divitor_config spdlog::spdlog DCMTK::debian)
 divitor_module(version)
+divitor_module(metrics DEPS divitor_error)
 target_compile_definitions(divitor_version PRIVATE DIVITOR_VERSION="${PROJECT_VERSION}"
                            DIVITOR_GIT_REVISION="${DIVITOR_GIT_REVISION}")
 # The config a daemon or verb reads without --config (core/config/config_location.h).
@@ -26,4 +27,4 @@ add_library(divitor_core INTERFACE)
 target_link_libraries(divitor_core INTERFACE
   divitor_error divitor_geometry divitor_image divitor_dicom divitor_phantom divitor_config
   divitor_batch divitor_archive divitor_contour divitor_mesh divitor_surface divitor_ortho
-  divitor_protocol divitor_ingest divitor_render divitor_logging divitor_version)
+  divitor_protocol divitor_ingest divitor_render divitor_logging divitor_version divitor_metrics)

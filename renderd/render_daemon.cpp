@@ -12,6 +12,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "core/archive/disk_floor.h"
+#include "core/archive/heartbeat.h"
 #include "core/error/error.h"
 #include "core/protocol/exam_manifest.h"
 #include "core/render/exam_pipeline.h"
@@ -73,8 +75,18 @@ struct RenderDaemon::State {
   std::vector<std::string> failures;
   std::vector<std::string> attentions;  // finished partial exams: "exam=… missing …"
   bool windowWasOpen = false;
+  archive::DiskFloor floor;
+  std::chrono::steady_clock::time_point lastHeartbeat{};
 
-  State(const config::Config& c, archive::ArchiveIndex& i, DaemonOptions o) : config(c), index(i), options(std::move(o)) {
+  State(const config::Config& c, archive::ArchiveIndex& i, DaemonOptions o)
+      : config(c), index(i), options(std::move(o)), floor(config.archive.root, config.archive.minFree) {
+    floor.setOnChange([this](const archive::DiskFloor::State& f) {
+      if (f.below)
+        spdlog::error("archive {}: {} bytes free, below the floor of {} (min-free): no job starts until space is back",
+                      config.archive.root.string(), f.free, floor.minFree());
+      else
+        spdlog::info("archive {}: {} bytes free, above the floor again: jobs start", config.archive.root.string(), f.free);
+    });
     workers = std::max(1, config.renderd.workers);
     const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     threadsPerWorker = config.renderd.threadsPerWorker > 0 ? config.renderd.threadsPerWorker : std::max(1, cores / workers);
@@ -107,6 +119,7 @@ struct RenderDaemon::State {
   }
 
   void claimWhileFree(Timestamp now) {
+    if (static_cast<int>(running.size()) >= workers || floor.check().below) return;
     const auto lease = std::chrono::duration_cast<std::chrono::milliseconds>(config.renderd.lease);
     while (static_cast<int>(running.size()) < workers) {
       auto job = index.claimRenderJob(options.owner, now, lease);
@@ -115,17 +128,42 @@ struct RenderDaemon::State {
     }
   }
 
-  void progress() {
+  struct Night {
+    int done = 0, total = 0;
+    std::optional<std::time_t> eta;  // once a job has finished: the mean job time times what is left
+  };
+  Night night() {
     const auto pending = index.listRenderJobs(JobState::Pending).size();
-    const int done = finished + failed;
-    const int total = done + static_cast<int>(running.size() + pending);
-    std::string eta = "unknown";
+    Night n;
+    n.done = finished + failed;
+    n.total = n.done + static_cast<int>(running.size() + pending);
     if (finished > 0) {
       const double perJob = renderSeconds / finished;
       const double left = perJob * static_cast<double>(running.size() + pending) / workers;
-      eta = clockTime(std::time(nullptr) + static_cast<std::time_t>(std::lround(left)));
+      n.eta = std::time(nullptr) + static_cast<std::time_t>(std::lround(left));
     }
-    spdlog::info("night: done {}/{} (finished {}, failed {}), estimated end {}", done, total, finished, failed, eta);
+    return n;
+  }
+
+  void progress() {
+    const Night n = night();
+    spdlog::info("night: done {}/{} (finished {}, failed {}), estimated end {}", n.done, n.total, finished, failed,
+                 n.eta ? clockTime(*n.eta) : "unknown");
+  }
+
+  // For GET /health and /metrics of the SCP (renderd has no network): every 5 s.
+  void heartbeat(bool open) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - lastHeartbeat < std::chrono::seconds(5)) return;
+    lastHeartbeat = now;
+    const Night n = night();
+    archive::Heartbeat beat{options.owner, archive::systemNow(), open, n.done, n.total, std::nullopt, floor.check().below};
+    if (n.eta) beat.eta = static_cast<Timestamp>(*n.eta) * 1000;
+    try {
+      archive::writeHeartbeat(archive::heartbeatPath(config.archive.root), beat);
+    } catch (const Error& e) {
+      spdlog::warn("heartbeat not written: {}", e.what());
+    }
   }
 
   void settle(Running& r, const WorkerOutcome& outcome, Timestamp now) {
@@ -250,7 +288,13 @@ int RenderDaemon::run(const std::atomic<bool>& stopRequested) {
     s.windowWasOpen = open;
     if (open) s.claimWhileFree(now);
     s.pollWorkers(archive::systemNow());
+    if (!s.options.once) s.heartbeat(open);
     if (s.options.once && !s.workLeft()) break;
+    if (s.options.once && s.running.empty() && s.floor.check().below) {
+      spdlog::error("--now: pending jobs left, but the archive's free space is below min-free: not started");
+      s.failed += static_cast<int>(s.index.listRenderJobs(JobState::Pending).size());
+      break;
+    }
     std::this_thread::sleep_for(s.running.empty() && !s.options.once ? std::min(poll, std::chrono::milliseconds(1000))
                                                                       : std::chrono::milliseconds(50));
   }

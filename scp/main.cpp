@@ -12,6 +12,7 @@
 #include <iostream>
 #include <string>
 
+#include "core/archive/disk_floor.h"
 #include "core/archive/sqlite_index.h"
 #include "core/config/config.h"
 #include "core/config/config_location.h"
@@ -20,10 +21,12 @@
 #include "core/ingest/durable_store.h"
 #include "core/ingest/series_tracker.h"
 #include "core/logging/log_setup.h"
+#include "core/metrics/registry.h"
 #include "core/version/version.h"
 #include "daemon/hangup_reload.h"
 #include "daemon/service_manager.h"
 #include "scp/query/query_server.h"
+#include "scp/scp_metrics.h"
 #include "scp/series_tracker_loop.h"
 #include "scp/storage_server.h"
 
@@ -119,19 +122,40 @@ int run(const Arguments& args) {
                cfg.archive.root.string(), recovered.incomingRemoved, recovered.rowsRemoved, recovered.filesIndexed,
                recovered.filesRefused);
 
+  metrics::Registry registry;
+  scp::ScpMetrics scpMetrics(registry);
+  // The disk floor: below it C-STOREs get A700; each crossing is logged once.
+  archive::DiskFloor floor(cfg.archive.root, cfg.archive.minFree);
+  floor.setOnChange([&cfg, &floor](const archive::DiskFloor::State& f) {
+    if (f.below)
+      spdlog::error("archive {}: {} bytes free, below the floor of {} (min-free): new C-STOREs are answered A700 "
+                    "(out of resources) until space is back; C-ECHO and queries go on",
+                    cfg.archive.root.string(), f.free, floor.minFree());
+    else
+      spdlog::info("archive {}: {} bytes free, above the floor again: storing", cfg.archive.root.string(), f.free);
+  });
+  registry.addCollector([&floor](metrics::Registry& r) {
+    const archive::DiskFloor::State f = floor.check();
+    r.gauge("divitor_disk_free_bytes", "free bytes on the archive's file system").set(static_cast<double>(f.free));
+    r.gauge("divitor_disk_min_free_bytes", "the floor (min-free) below which stores are refused")
+        .set(static_cast<double>(floor.minFree()));
+    r.gauge("divitor_disk_below_floor", "1 while free space is below min-free").set(f.below ? 1 : 0);
+  });
+
   ingest::SeriesTrackerOptions trackerOptions;
   trackerOptions.stable = cfg.scp.stable;
   trackerOptions.archive = cfg.archive;
   trackerOptions.archRules = cfg.archRules;
   trackerOptions.trustedResenders = cfg.scp.trustedResenders;
   ingest::SeriesTracker tracker(index, trackerOptions);
-  scp::SeriesTrackerLoop trackerLoop(tracker, scp::trackerInterval(cfg.scp.stable));
+  scp::SeriesTrackerLoop trackerLoop(tracker, scp::trackerInterval(cfg.scp.stable), scpMetrics);
   trackerLoop.start();
 
   // The HTTP(S) query endpoint (issue 7); nullptr when <query enabled="false">.
-  const std::unique_ptr<scp::QueryServer> query = scp::startQueryServer(cfg);
+  const scp::OpsOptions ops{cfg.archive, &registry, &floor};
+  const std::unique_ptr<scp::QueryServer> query = scp::startQueryServer(cfg, &ops);
 
-  scp::StorageService service(cfg.scp, store);
+  scp::StorageService service(cfg.scp, store, scpMetrics, floor);
   scp::StorageServer server(service);
   server.start();
   daemon::notifyReady("accepting on " + cfg.scp.bind + ":" + std::to_string(cfg.scp.port));

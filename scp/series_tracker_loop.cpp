@@ -10,8 +10,9 @@ std::chrono::milliseconds trackerInterval(std::chrono::milliseconds stable) {
   return std::clamp(stable / 4, std::chrono::milliseconds(200), std::chrono::milliseconds(5000));
 }
 
-SeriesTrackerLoop::SeriesTrackerLoop(ingest::SeriesTracker& tracker, std::chrono::milliseconds interval)
-    : tracker_(tracker), interval_(interval) {}
+SeriesTrackerLoop::SeriesTrackerLoop(ingest::SeriesTracker& tracker, std::chrono::milliseconds interval,
+                                     ScpMetrics& metrics)
+    : tracker_(tracker), interval_(interval), metrics_(metrics) {}
 
 SeriesTrackerLoop::~SeriesTrackerLoop() { stop(); }
 
@@ -33,6 +34,7 @@ void SeriesTrackerLoop::run() {
     try {
       for (const ingest::SeriesCompletion& c : tracker_.poll(archive::systemNow())) {
         for (const std::string& w : c.warnings) spdlog::warn("series {}: {}", c.seriesUid, w);
+        (c.ok ? metrics_.seriesCompleted : metrics_.seriesFailed).inc();
         if (!c.ok) {
           spdlog::error("series {}: failed: {}", c.seriesUid, c.error);
           continue;

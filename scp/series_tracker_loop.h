@@ -8,13 +8,14 @@
 #include <thread>
 
 #include "core/ingest/series_tracker.h"
+#include "scp/scp_metrics.h"
 
 namespace divitor::scp {
 
 class SeriesTrackerLoop {
  public:
   // Polls every `interval` (a quarter of stable-seconds, at most 5 s, at least 200 ms).
-  SeriesTrackerLoop(ingest::SeriesTracker& tracker, std::chrono::milliseconds interval);
+  SeriesTrackerLoop(ingest::SeriesTracker& tracker, std::chrono::milliseconds interval, ScpMetrics& metrics);
   ~SeriesTrackerLoop();
   void start();
   void stop();  // waits for a completion in progress to finish
@@ -23,6 +24,7 @@ class SeriesTrackerLoop {
   void run();
   ingest::SeriesTracker& tracker_;
   std::chrono::milliseconds interval_;
+  ScpMetrics& metrics_;
   std::thread thread_;
   std::mutex mutex_;
   std::condition_variable wake_;

@@ -24,7 +24,10 @@ StorageService& StorageService::current() {
 bool StorageService::admit() {
   int now = active_.load();
   while (now < scp_.maxAssociations) {
-    if (active_.compare_exchange_weak(now, now + 1)) return true;
+    if (active_.compare_exchange_weak(now, now + 1)) {
+      metrics_.associationsOpen.add(1);
+      return true;
+    }
   }
   return false;
 }

@@ -6,6 +6,7 @@
 #include <dcmtk/dcmnet/diutil.h>
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <filesystem>
 #include <system_error>
 
@@ -49,16 +50,19 @@ OFCondition StorageWorker::processAssociationRQ() {
   const ingest::AssociationRequest request{getCalledAETitle().c_str(), callingAe_, peer_};
   if (const auto refusal = ingest::checkAssociation(service.scp(), request)) {
     spdlog::warn("{}: association refused (permanent): {}", tag(), refusal->reason);
+    service.metrics().associationsRefused.inc();
     refuseAssociation(refuseReason(refusal->refusal));
     return EC_Normal;
   }
   if (!service.admit()) {
     spdlog::warn("{}: association refused (transient, local limit exceeded): {} associations in progress (max-associations)",
                  tag(), service.scp().maxAssociations);
+    service.metrics().associationsRefused.inc();
     refuseAssociation(DCMSCP_TOO_MANY_ASSOCIATIONS);
     return EC_Normal;
   }
   admitted_ = true;
+  service.metrics().associationsAccepted.inc();
   spdlog::info("{}: association request from '{}' to '{}'", tag(), callingAe_, request.calledAe);
   return DcmThreadSCP::processAssociationRQ();
 }
@@ -104,7 +108,21 @@ OFCondition StorageWorker::handleIncomingCommand(T_DIMSE_Message* message, const
 }
 
 OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_PresentationContextID presId) {
-  ingest::DurableStore& store = StorageService::current().store();
+  StorageService& service = StorageService::current();
+  ScpMetrics& metrics = service.metrics();
+  if (service.floor().check().below) {
+    // Refused before a byte is written: the rest of the disk stays for what is in flight.
+    ++failed_;
+    metrics.storeFailed(STATUS_STORE_Refused_OutOfResources);
+    DIC_UL bytes = 0, pdvs = 0;
+    const int timeout = static_cast<int>(service.scp().networkTimeout.count());
+    const OFCondition drained = DIMSE_ignoreDataSet(assoc_, getDIMSEBlockingMode(), timeout, &bytes, &pdvs);
+    if (drained.bad()) return drained;
+    spdlog::debug("{}: C-STORE {}: free space below min-free → A700", tag(), request.AffectedSOPInstanceUID);
+    return sendSTOREResponse(presId, request, STATUS_STORE_Refused_OutOfResources);
+  }
+  const auto started = std::chrono::steady_clock::now();
+  ingest::DurableStore& store = service.store();
   std::filesystem::path incoming = nextIncoming_.take();
   if (incoming.empty()) incoming = store.newIncomingPath();
   std::string fingerprint;
@@ -115,6 +133,7 @@ OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_Present
     if (received.module() == OFM_dcmnet && received.code() == DIMSEC_OUTOFRESOURCES) {
       // DCMTK drained the rest of the dataset: the association is intact, answer A700.
       ++failed_;
+      metrics.storeFailed(STATUS_STORE_Refused_OutOfResources);
       spdlog::error("{}: C-STORE {}: cannot write {}: {} → A700", tag(), request.AffectedSOPInstanceUID,
                     incoming.string(), received.text());
       return sendSTOREResponse(presId, request, STATUS_STORE_Refused_OutOfResources);
@@ -122,10 +141,25 @@ OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_Present
     spdlog::warn("{}: C-STORE {}: receiving failed: {}", tag(), request.AffectedSOPInstanceUID, received.text());
     return received;
   }
+  std::error_code sizeError;
+  const std::uintmax_t receivedBytes = std::filesystem::file_size(incoming, sizeError);
   const ingest::StoreResult result =
       store.store({incoming, request.AffectedSOPClassUID, request.AffectedSOPInstanceUID, callingAe_, fingerprint});
   const std::uint16_t status = ingest::dimseStatus(result.outcome);
   if (!result.seriesUid.empty()) lastSeries_ = result.seriesUid;
+  switch (result.outcome) {
+    case ingest::StoreOutcome::Stored:
+    case ingest::StoreOutcome::Replaced:
+      metrics.instancesStored.inc();
+      if (!sizeError) metrics.bytesStored.inc(static_cast<double>(receivedBytes));
+      break;
+    case ingest::StoreOutcome::DuplicateIdentical:
+      metrics.duplicates.inc();
+      break;
+    default:
+      metrics.storeFailed(status);
+      break;
+  }
   switch (result.outcome) {
     case ingest::StoreOutcome::Stored:
       ++stored_;
@@ -150,6 +184,7 @@ OFCondition StorageWorker::handleStore(T_DIMSE_C_StoreRQ& request, T_ASC_Present
       break;
   }
   const OFCondition sent = sendSTOREResponse(presId, request, status);
+  metrics.storeSeconds.observe(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
   if (sent.good()) {
     try {
       nextIncoming_ = store.prepareIncoming();  // while the sender reads its next file

@@ -6,6 +6,7 @@
 #include "core/protocol/byte_range.h"
 #include "core/protocol/request_xml.h"
 #include "core/protocol/response_xml.h"
+#include "scp/query/ops_routes.h"
 
 namespace divitor::scp {
 
@@ -40,6 +41,8 @@ HttpReply QueryRouter::errorReply(ErrorCode code, const std::string& message) {
 
 HttpReply QueryRouter::route(const HttpRequestView& request) {
   try {
+    if (ops_)
+      if (auto reply = ops_->route(request)) return std::move(*reply);
     const std::string_view path = pathOf(request.target);
     if (path == kXmlPath) {
       if (request.method != "POST") {

@@ -10,10 +10,14 @@
 #include <utility>
 #include <vector>
 
+#include <memory>
+
 #include "core/protocol/exam_service.h"
 #include "scp/query/index_pool.h"
 
 namespace divitor::scp {
+
+class OpsRoutes;
 
 struct HttpRequestView {
   std::string_view method, target, authorization, range, remote;  // remote: "ip:port" for logs
@@ -48,10 +52,14 @@ class QueryRouter {
   // and logs once per burst, BurstLog); other denials always are.
   void setLogKeyFailures(bool on) { logKeyFailures_ = on; }
 
+  // GET /health and /metrics (scp/query/ops_routes.h), answered before the protocol's routes.
+  void setOps(std::shared_ptr<OpsRoutes> ops) { ops_ = std::move(ops); }
+
  private:
   IndexPool& pool_;
   protocol::ServiceOptions options_;
   bool logKeyFailures_ = true;
+  std::shared_ptr<OpsRoutes> ops_;
 
   HttpReply postXml(const HttpRequestView& request);
   HttpReply getArtifact(const HttpRequestView& request, std::string_view exam, std::string_view name);

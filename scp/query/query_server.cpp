@@ -71,6 +71,18 @@ struct Endpoint {
   std::map<std::string, int> perHost;  // sessions per peer address
   BurstLog keyFailures{"requests with a missing or wrong API key (answered 401, slowed)"};
   BurstLog busyAnswers{"connections answered 503 (busy)"};
+  metrics::Registry* registry = nullptr;  // set: every reply counted by status, routed ones timed
+
+  void count(int status) const {
+    if (!registry) return;
+    registry->counter("divitor_query_requests_total", "query endpoint replies, by HTTP status",
+                      {{"code", std::to_string(status)}}).inc();
+  }
+  void time(std::chrono::steady_clock::duration took) const {
+    if (!registry) return;
+    registry->histogram("divitor_query_duration_seconds", "query endpoint: request read to reply ready",
+                        metrics::latencyBounds()).observe(std::chrono::duration<double>(took).count());
+  }
 };
 
 template <class Stream>
@@ -240,7 +252,9 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     r.remote = remote_;
     r.body = request.body();
     closeAfterReply_ = !request.keep_alive();
+    const auto started = std::chrono::steady_clock::now();
     HttpReply reply = endpoint_.router.route(r);
+    endpoint_.time(std::chrono::steady_clock::now() - started);
     if (reply.status == 401) {
       const int failures = endpoint_.keyFailures.record(address_, BurstLog::Clock::now());
       const auto delay = keyFailureDelay(failures);
@@ -266,6 +280,7 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   }
 
   void send(const HttpReply& reply, unsigned version) {
+    endpoint_.count(reply.status);
     if (reply.file && !reply.headOnly) {
       FileRangeBody::value_type body;
       beast::error_code ec;
@@ -484,9 +499,18 @@ int QueryServer::port() const {
   return impl_->acceptor.local_endpoint(ec).port();
 }
 
-std::unique_ptr<QueryServer> startQueryServer(const config::Config& cfg) {
+void QueryServer::enableOps(const OpsOptions& options) {
+  Impl& s = *impl_;
+  s.endpoint.registry = options.registry;
+  s.endpoint.router.setOps(std::make_shared<OpsRoutes>(
+      *s.pool, protocol::ServiceOptions{options.archive.examsDir(), s.endpoint.config.pageSize, s.endpoint.config.maxPageSize},
+      options));
+}
+
+std::unique_ptr<QueryServer> startQueryServer(const config::Config& cfg, const OpsOptions* ops) {
   if (!cfg.query.enabled) return nullptr;
   auto server = std::make_unique<QueryServer>(cfg.query, cfg.archive);
+  if (ops) server->enableOps(*ops);
   server->start();
   spdlog::info("query endpoint listening on {}://{}:{}", cfg.query.tls() ? "https" : "http", cfg.query.bind,
                server->port());

@@ -18,6 +18,7 @@
 
 #include "core/config/config.h"
 #include "scp/query/index_pool.h"
+#include "scp/query/ops_routes.h"
 #include "scp/query/query_router.h"
 
 namespace divitor::scp {
@@ -31,6 +32,10 @@ class QueryServer {
   ~QueryServer();
   QueryServer(const QueryServer&) = delete;
   QueryServer& operator=(const QueryServer&) = delete;
+
+  // GET /health and /metrics, and request counts and latencies in options.registry;
+  // before start().
+  void enableOps(const OpsOptions& options);
 
   // Binds and starts the I/O threads. Throws Io when the address cannot be bound or the
   // TLS certificate/key cannot be loaded.
@@ -46,6 +51,6 @@ class QueryServer {
 
 // Builds and starts the endpoint described by cfg.query; nullptr when it is disabled.
 // Throws Io when it cannot listen (the daemon should then exit with the message).
-std::unique_ptr<QueryServer> startQueryServer(const config::Config& cfg);
+std::unique_ptr<QueryServer> startQueryServer(const config::Config& cfg, const OpsOptions* ops = nullptr);
 
 }  // namespace divitor::scp
