@@ -319,7 +319,11 @@ TEST(Renderd, TwoDaemonsOnOneIndexNeverRenderTheSameJob) {
 
 TEST(Renderd, BadCommandLineAndConfigAreUsageOrInputErrors) {
   RenderdArchive a;
-  EXPECT_EQ(run({binaryPath("divitor-renderd").string()}).exitCode, 2);
+  // No --config: $DIVITOR_CONFIG, else the installed config; absent, an input error naming it.
+  const auto absent = run({binaryPath("divitor-renderd").string(), "--check-config"}, std::chrono::seconds(30),
+                          {"DIVITOR_CONFIG=" + (a.root() / "none.xml").string()});
+  EXPECT_EQ(absent.exitCode, 1);
+  EXPECT_NE(absent.err.find("none.xml"), std::string::npos) << absent.err;
   EXPECT_EQ(run(a.daemonArgv({"--bogus"})).exitCode, 2);
   writeFile(a.root() / "bad.xml", "<divitor><renderd workers=\"-1\"/></divitor>");
   const auto r = run({binaryPath("divitor-renderd").string(), "--config", (a.root() / "bad.xml").string(), "--now"});

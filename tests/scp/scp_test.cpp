@@ -80,8 +80,20 @@ TEST(Scp, CheckConfigValidatesAndRefuses) {
                                                (scp.dir() / "bad.xml").string(), "--check-config"});
   EXPECT_EQ(bad.exitCode, 1);
   EXPECT_NE(bad.err.find("bad.xml:1"), std::string::npos) << bad.err;
-  const RunResult usage = divitor::testing::run({divitor::testing::binaryPath("divitor-scp").string()});
+  const RunResult usage = divitor::testing::run({divitor::testing::binaryPath("divitor-scp").string(), "--bogus"});
   EXPECT_EQ(usage.exitCode, 2);
+  // No --config: $DIVITOR_CONFIG (here absent on disk), named in the error.
+  const RunResult absent = divitor::testing::run({divitor::testing::binaryPath("divitor-scp").string(), "--check-config"},
+                                                 std::chrono::seconds(30), {"DIVITOR_CONFIG=" + (scp.dir() / "none.xml").string()});
+  EXPECT_EQ(absent.exitCode, 1);
+  EXPECT_NE(absent.err.find("none.xml: cannot open the config file"), std::string::npos) << absent.err;
+  const RunResult viaEnv = divitor::testing::run({divitor::testing::binaryPath("divitor-scp").string(), "--check-config"},
+                                                 std::chrono::seconds(30), {"DIVITOR_CONFIG=" + scp.config().string()});
+  EXPECT_EQ(viaEnv.exitCode, 0) << viaEnv.err;
+  EXPECT_NE(viaEnv.out.find("DICOM C-STORE: 127.0.0.1:" + std::to_string(scp.port()) + ", AE DIVITOR"), std::string::npos)
+      << viaEnv.out;
+  EXPECT_NE(viaEnv.out.find("warning: loopback only: a scanner on another machine cannot reach it"), std::string::npos)
+      << viaEnv.out;
 }
 
 namespace {
