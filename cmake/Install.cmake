@@ -21,7 +21,7 @@ file(READ ${PROJECT_SOURCE_DIR}/config/divitor.xml divitor_xml)
 set(production_xml "${divitor_xml}")
 foreach(pair
     "<archive root=\"archive\"|<archive root=\"${DIVITOR_STATE_DIR}\""
-    "<log level=\"info\"/>|<log level=\"info\" file=\"${DIVITOR_LOG_DIR}/{program}.log\"/>")
+    "<log level=\"info\"|<log level=\"info\" file=\"${DIVITOR_LOG_DIR}/{program}.log\"")
   string(REPLACE "|" ";" pair "${pair}")
   list(GET pair 0 from)
   list(GET pair 1 to)

@@ -7,8 +7,10 @@
 <divitor>
   <!-- root: the archive folder (incoming/, dicom/, exams/, spool/pending/, index.sqlite).
        sync: normal (SQLite commits survive a process crash; the DICOM files are always
-       fsynced and the index is reconciled with them at start) or full (fsync every commit). -->
-  <archive root="archive" sync="normal"/>
+       fsynced and the index is reconciled with them at start) or full (fsync every commit);
+       min-free: the disk floor: below it new C-STOREs get A700 and renderd starts no job
+       (0: none). -->
+  <archive root="archive" sync="normal" min-free="1GiB"/>
 
   <!-- The DICOM Storage SCP.
        aet: our AE title (called AE checked); bind/port: numeric listen address;
@@ -75,11 +77,13 @@
        against hostile clients; max-connections: at once (beyond: 503); max-connections-per-host:
        from one address (beyond: 503); max-pending-headers: connections still sending their
        request header (beyond: 503); page-size: default page of a query,
-       max-page-size: the largest a client may ask for. -->
+       max-page-size: the largest a client may ask for; allow-plain-http: a non-loopback bind
+       without TLS is refused unless true (behind a TLS-terminating proxy).
+       GET /health (no key) and GET /metrics (a lab key) are answered here too. -->
   <query enabled="true" bind="127.0.0.1" port="8080" threads="2" max-body="1MiB" max-headers="64"
          max-header-bytes="16KiB" request-timeout="10s" max-connections="256"
          max-connections-per-host="32" max-pending-headers="64" page-size="100"
-         max-page-size="1000"/>
+         max-page-size="1000" allow-plain-http="false"/>
 
   <!-- The render daemon.
        workers: worker processes at once (auto: the number of cores);
@@ -92,6 +96,9 @@
            memory-limit="4GiB" lease="60s" poll="5s"/>
 
   <!-- level: trace | debug | info | warn | error | critical | off (patient names never at info);
-       file: also log to this file (e.g. file="log/divitor.log"); absent: console only. -->
-  <log level="info"/>
+       file: also log to this file (e.g. file="log/{program}.log": {program} is the daemon's
+       name, so the two daemons do not share one file); absent: console only;
+       max-file-size / max-files: the file rotates beyond this size, this many files kept.
+       SIGHUP reopens the file. -->
+  <log level="info" max-file-size="64MiB" max-files="5"/>
 </divitor>

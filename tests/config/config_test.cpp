@@ -1,4 +1,5 @@
 #include "core/config/config.h"
+#include "core/config/listeners.h"
 
 #include <gtest/gtest.h>
 
@@ -296,6 +297,60 @@ TEST(Config, HostilePeerLimitsLoadAndAreRangeChecked) {
                           "<divitor><query max-pending-headers=\"0\"/></divitor>"}) {
     EXPECT_NE(errorOf(bad), "") << bad;
   }
+}
+
+}  // namespace
+}  // namespace divitor::config
+
+namespace divitor::config {
+namespace {
+
+// Issue 23: the disk floor, the log rotation, and plain HTTP off loopback.
+TEST(ConfigOps, FloorRotationAndPlainHttpOffLoopback) {
+  const Config d = parseConfig("<divitor/>", "c.xml", "/etc/divitor");
+  EXPECT_EQ(d.archive.minFree, 1ull << 30);
+  EXPECT_EQ(d.log.maxFileSize, 64ull << 20);
+  EXPECT_EQ(d.log.maxFiles, 5);
+  EXPECT_FALSE(d.query.allowPlainHttp);
+  const Config c = parseConfig(
+      "<divitor><archive min-free=\"0\"/><log max-file-size=\"1MiB\" max-files=\"2\"/></divitor>", "c.xml", "/etc/divitor");
+  EXPECT_EQ(c.archive.minFree, 0u);
+  EXPECT_EQ(c.log.maxFileSize, 1u << 20);
+  EXPECT_EQ(c.log.maxFiles, 2);
+  EXPECT_THROW(parseConfig("<divitor><log max-files=\"0\"/></divitor>", "c.xml", "/"), Error);
+  EXPECT_THROW(parseConfig("<divitor><log max-file-size=\"1KiB\"/></divitor>", "c.xml", "/"), Error);
+  EXPECT_THROW(parseConfig("<divitor><archive min-free=\"lots\"/></divitor>", "c.xml", "/"), Error);
+  // A clinic-facing bind without TLS: refused, naming the attribute and the way out.
+  try {
+    parseConfig("<divitor>\n<query bind=\"0.0.0.0\"/></divitor>", "c.xml", "/");
+    ADD_FAILURE() << "plain HTTP on 0.0.0.0 accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("c.xml:2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("allow-plain-http"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(parseConfig("<divitor><query bind=\"0.0.0.0\" allow-plain-http=\"true\"/></divitor>", "c.xml", "/"));
+  EXPECT_NO_THROW(parseConfig("<divitor><query bind=\"192.0.2.7\" tls-cert=\"c.pem\" tls-key=\"k.pem\"/></divitor>", "c.xml", "/"));
+  EXPECT_NO_THROW(parseConfig("<divitor><query bind=\"127.0.0.2\"/></divitor>", "c.xml", "/"));
+  EXPECT_NO_THROW(parseConfig("<divitor><query bind=\"::1\"/></divitor>", "c.xml", "/"));
+  EXPECT_NO_THROW(parseConfig("<divitor><query enabled=\"false\" bind=\"0.0.0.0\"/></divitor>", "c.xml", "/"));
+  EXPECT_TRUE(isLoopbackAddress("127.1.2.3"));
+  EXPECT_FALSE(isLoopbackAddress("128.0.0.1"));
+  EXPECT_FALSE(isLoopbackAddress("::2"));
+}
+
+TEST(ConfigOps, ListenersSayWhereTheyBindAndWhoCannotReachThem) {
+  Config c = parseConfig("<divitor><scp bind=\"192.0.2.5\" port=\"104\"/><query bind=\"127.0.0.1\"/></divitor>", "c.xml", "/");
+  auto notes = describeListeners(c);
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_EQ(notes[0].line, "DICOM C-STORE: 192.0.2.5:104, AE DIVITOR");
+  EXPECT_EQ(notes[0].warning, "");
+  EXPECT_EQ(notes[1].line, "query endpoint: http://127.0.0.1:8080/v1/xml");
+  EXPECT_NE(notes[1].warning.find("clinics on other machines cannot reach it"), std::string::npos);
+  c = parseConfig("<divitor><query bind=\"::\" allow-plain-http=\"true\"/></divitor>", "c.xml", "/");
+  notes = describeListeners(c);
+  EXPECT_NE(notes[0].warning.find("a scanner on another machine cannot reach it"), std::string::npos);
+  EXPECT_EQ(notes[1].line, "query endpoint: http://[::]:8080/v1/xml");
+  EXPECT_NE(notes[1].warning.find("plain HTTP on the network"), std::string::npos);
 }
 
 }  // namespace
