@@ -17,6 +17,8 @@ divitor_module(render DEPS divitor_ingest divitor_surface divitor_mesh divitor_o
 divitor_module(logging DEPS divitor_config spdlog::spdlog DCMTK::debian)
 divitor_module(version)
 divitor_module(metrics DEPS divitor_error)
+# Backup, restore and verification of an archive (divitor archive ...).
+divitor_module(maintenance DEPS divitor_archive divitor_ingest divitor_protocol divitor_batch)
 target_compile_definitions(divitor_version PRIVATE DIVITOR_VERSION="${PROJECT_VERSION}"
                            DIVITOR_GIT_REVISION="${DIVITOR_GIT_REVISION}")
 # The config a daemon or verb reads without --config (core/config/config_location.h).
@@ -27,4 +29,4 @@ add_library(divitor_core INTERFACE)
 target_link_libraries(divitor_core INTERFACE
   divitor_error divitor_geometry divitor_image divitor_dicom divitor_phantom divitor_config
   divitor_batch divitor_archive divitor_contour divitor_mesh divitor_surface divitor_ortho
-  divitor_protocol divitor_ingest divitor_render divitor_logging divitor_version divitor_metrics)
+  divitor_protocol divitor_ingest divitor_render divitor_logging divitor_version divitor_metrics divitor_maintenance)

@@ -3,6 +3,8 @@
 #include <string>
 #include <vector>
 
+#include "core/archive/sqlite_backup.h"
+#include "core/archive/sqlite_connection.h"
 #include "core/error/error.h"
 
 namespace divitor::archive {
@@ -171,6 +173,19 @@ int readSchemaVersion(SqliteConnection& db) {
 }
 
 void migrateSchema(SqliteConnection& db, int target) {
+  // An index with data is copied before its first step up (index.sqlite.vN.bak beside it):
+  // a failed or regretted upgrade can go back. Read outside a transaction (VACUUM cannot
+  // run in one); two processes racing here both find the copy made or make it once.
+  if (const int before = readSchemaVersion(db); before > 0 && before < target && db.path() != ":memory:") {
+    const std::filesystem::path copy = db.path().string() + ".v" + std::to_string(before) + ".bak";
+    if (!std::filesystem::exists(copy)) {
+      try {
+        backupSqliteIndex(db, copy);
+      } catch (const Error&) {
+        if (!std::filesystem::exists(copy)) throw;  // the other process made it meanwhile otherwise
+      }
+    }
+  }
   // Each step reads the version under the write lock: two processes opening a fresh
   // index at once must not both apply step 1.
   while (true) {

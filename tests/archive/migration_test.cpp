@@ -251,3 +251,32 @@ TEST(Migration, WalSwitchGivesUpAfterTheBusyTimeoutNamingTheFile) {
 
 }  // namespace
 }  // namespace divitor::archive
+
+namespace divitor::archive {
+namespace {
+
+// Before the first step up, the index is copied beside itself (index.sqlite.vN.bak) with its
+// data at the old version; a fresh index and a reopened current one make no copy.
+TEST(Migration, TheIndexIsBackedUpBeforeASchemaMigration) {
+  testing::TempDir dir;
+  const auto path = dir / "index.sqlite";
+  { SqliteIndex v1(path, {.migrateTo = 1}); }
+  EXPECT_FALSE(std::filesystem::exists(dir / "index.sqlite.v0.bak")) << "a new index has nothing to keep";
+  insertOldInstance(path, std::string(64, 'e'));
+  { SqliteIndex latest(path); }
+  const auto copy = dir / "index.sqlite.v1.bak";
+  ASSERT_TRUE(std::filesystem::exists(copy));
+  EXPECT_EQ(pragmaText(copy, "SELECT version FROM schema_version"), "1");
+  EXPECT_EQ(pragmaText(copy, "SELECT path FROM instances"), "dicom/1.2/1.2.3/1.2.3.1.dcm");
+  EXPECT_EQ(pragmaText(copy, "PRAGMA integrity_check"), "ok");
+  const auto before = std::filesystem::last_write_time(copy);
+  { SqliteIndex again(path); }
+  EXPECT_EQ(std::filesystem::last_write_time(copy), before) << "reopening at the latest version copied again";
+  std::size_t backups = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+    backups += e.path().extension() == ".bak" ? 1 : 0;
+  EXPECT_EQ(backups, 1u);
+}
+
+}  // namespace
+}  // namespace divitor::archive
