@@ -57,7 +57,7 @@ surface as binary PLY. --pair writes both casts of one exam as the lab scans the
                              jpeg-lossless, jpeg-lossless-57, jpeg-ls, jpeg2000
   --acr-nema                 bare datasets (no meta header, implicit LE, retired geometry tags)
 
-The cast family (README, "Cast family"); --variety draws all of them from one seed:
+The cast family (docs/algorithms.md, "Cast family"); --variety draws all of them from one seed:
   --variety SEED             every cast, box and scan parameter below drawn at random from SEED
                              (printed; SEED is also the --seed); options given beside it
                              override what it drew

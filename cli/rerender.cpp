@@ -1,5 +1,5 @@
 // divitor rerender EXAM [--batch FILE] [--reason TEXT] --config FILE: renders one exam
-// again into a new version (README "Render daemon", Corrections and re-render), and
+// again into a new version (docs/render-daemon.md, Corrections and re-render), and
 // `--versions` lists the exam's published versions.
 #include <cstdio>
 #include <string>

@@ -367,7 +367,7 @@ TEST(RenderBatchSchema, RefusesWhatTheReaderRefuses) {
 TEST(RenderBatchSchema, ReadmeDocumentsEveryAttribute) {
   for (const std::string& missing :
        testing::attributesMissingFromReadme("render-batch.xsd", "render-batch", "Render batch file"))
-    ADD_FAILURE() << "README.md, ## Render batch file: no row for " << missing;
+    ADD_FAILURE() << "docs, ## Render batch file: no row for " << missing;
 }
 
 }  // namespace

@@ -70,11 +70,12 @@ TEST(ConfigSchema, RefusesWhatTheLoaderRefuses) {
   }
 }
 
-// The README's configuration table names every key the schema accepts (the schema the tests
-// above check the loader against): a key added to the schema and not the README fails here.
+// The documentation's configuration table (docs/configuration.md) names every key the schema
+// accepts (the schema the tests above check the loader against): a key added to the schema
+// and not documented fails here.
 TEST(ConfigSchema, ReadmeDocumentsEveryAttribute) {
   for (const std::string& missing : testing::attributesMissingFromReadme("divitor.xsd", "divitor", "Configuration"))
-    ADD_FAILURE() << "README.md, ## Configuration: no row for " << missing;
+    ADD_FAILURE() << "docs, ## Configuration: no row for " << missing;
 }
 
 }  // namespace

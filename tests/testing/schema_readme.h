@@ -1,6 +1,7 @@
 #pragma once
-// Keeps the README's reference tables true to the XML schemas in config/: every attribute a
-// schema declares must be named in a table row of the README section that documents it.
+// Keeps the documentation's reference tables true to the XML schemas in config/: every
+// attribute a schema declares must be named in a table row of the section that documents
+// it, in README.md or one of docs/*.md (wherever that section now lives).
 #include <pugixml.hpp>
 
 #include <filesystem>
@@ -25,8 +26,25 @@ inline void collectSchemaAttributes(pugi::xml_node element, std::vector<SchemaAt
     collectSchemaAttributes(child.node(), out);
 }
 
+// The text of the `## heading` section, from README.md or the docs/*.md file holding it;
+// empty when no file has it.
+inline std::string documentedSection(const std::string& heading, std::string* file = nullptr) {
+  std::vector<std::filesystem::path> files{sourceDir() / "README.md"};
+  if (std::filesystem::is_directory(sourceDir() / "docs"))
+    for (const auto& e : std::filesystem::directory_iterator(sourceDir() / "docs"))
+      if (e.path().extension() == ".md") files.push_back(e.path());
+  for (const auto& path : files) {
+    const std::string text = "\n" + readFile(path);
+    const auto start = text.find("\n## " + heading + "\n");
+    if (start == std::string::npos) continue;
+    if (file) *file = std::filesystem::relative(path, sourceDir()).string();
+    return text.substr(start, text.find("\n## ", start + 1) - start);
+  }
+  return "";
+}
+
 // "<element attribute=...>" for each attribute of the schema's root element `root` (and of
-// the elements inside it) that no row of README's `## heading` table names: a row whose key
+// the elements inside it) that no row of the `## heading` table names: a row whose key
 // cell starts with `element (or `path/element) and holds the attribute as a word.
 inline std::vector<std::string> attributesMissingFromReadme(const std::string& xsdFile, const std::string& root,
                                                             const std::string& heading) {
@@ -38,10 +56,8 @@ inline std::vector<std::string> attributesMissingFromReadme(const std::string& x
   std::vector<SchemaAttribute> attributes;
   collectSchemaAttributes(top, attributes);
 
-  const std::string readme = readFile(sourceDir() / "README.md");
-  const auto start = readme.find("\n## " + heading + "\n");
-  if (start == std::string::npos) return {"README.md: no section ## " + heading};
-  const std::string section = readme.substr(start, readme.find("\n## ", start + 1) - start);
+  const std::string section = documentedSection(heading);
+  if (section.empty()) return {"README.md and docs/*.md: no section ## " + heading};
   std::vector<std::string> missing;
   for (const auto& [element, attribute] : attributes) {
     const std::regex row("\\n\\| `([^ `|]*/)?" + element + " [^|]*\\b" + attribute + "\\b[^|]*\\|");
