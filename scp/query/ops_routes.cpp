@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -29,9 +30,12 @@ HttpReply textReply(int status, std::string body, const char* type = "text/plain
   return reply;
 }
 
-// Creates, writes, syncs and removes a probe file where received instances are written first.
+// Creates, writes and removes a probe file where received instances are written first (one
+// name per request: two checks at once do not share a file; start-up recovery removes any
+// left in incoming/ by a crash).
 std::string probeWritable(const config::ArchiveConfig& archive) {
-  const auto probe = archive.incomingDir() / ".health-probe";
+  static std::atomic<unsigned> sequence{0};
+  const auto probe = archive.incomingDir() / (".health-probe-" + std::to_string(sequence.fetch_add(1)));
   {
     std::ofstream out(probe, std::ios::binary | std::ios::trunc);
     if (!out) return "cannot create " + probe.string();
@@ -53,16 +57,14 @@ OpsRoutes::OpsRoutes(IndexPool& pool, protocol::ServiceOptions service, OpsOptio
 std::optional<HttpReply> OpsRoutes::route(const HttpRequestView& request) {
   const std::string_view path = request.target.substr(0, request.target.find('?'));
   if (path != kHealth && path != kMetrics) return std::nullopt;
-  if (request.method != "GET" && request.method != "HEAD") {
+  if (request.method != "GET") {
     HttpReply reply = QueryRouter::errorReply(ErrorCode::BadRequest, std::string(path) + " answers GET");
     reply.status = 405;
-    reply.headers.emplace_back("Allow", "GET, HEAD");
+    reply.headers.emplace_back("Allow", "GET");
     return reply;
   }
   try {
-    HttpReply reply = path == kHealth ? health() : scrape(request);
-    reply.headOnly = request.method == "HEAD";
-    return reply;
+    return path == kHealth ? health() : scrape(request);
   } catch (const std::exception& e) {
     spdlog::error("query: {} from {} failed: {}", path, request.remote, e.what());
     return QueryRouter::errorReply(ErrorCode::Internal, "the server could not answer");
