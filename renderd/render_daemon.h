@@ -5,6 +5,7 @@
 // progress for the night.
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -22,6 +23,9 @@ struct DaemonOptions {
   // Idle, the loop waits on this (a PostgreSQL notification wakes it as soon as a job is
   // pending) for at most the poll interval; nullptr: it sleeps the interval.
   archive::JobSignal* jobSignal = nullptr;
+  // Hooks of the binary (systemd notifications, SIGHUP): after start-up, on every turn of
+  // the loop (at least once a second), and when a stop was requested.
+  std::function<void()> onStarted, onTurn, onStopping;
 };
 
 class RenderDaemon {

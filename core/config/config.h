@@ -26,6 +26,9 @@ struct ArchiveConfig {
   IndexKind index = IndexKind::Sqlite;
   std::string connection{};            // a libpq connection string or URI
   std::filesystem::path passwordFile{};  // empty: libpq's PGPASSWORD / ~/.pgpass
+  // min-free: the disk floor; below it new C-STOREs are refused (A700) and renderd starts
+  // no job, until space is back. 0: no floor.
+  std::uint64_t minFree = 1ull << 30;
   std::filesystem::path incomingDir() const { return root / "incoming"; }
   std::filesystem::path dicomDir() const { return root / "dicom"; }
   std::filesystem::path examsDir() const { return root / "exams"; }
@@ -95,6 +98,9 @@ struct QueryConfig {
   int pageSize = 100;                     // page-size: default page size, 1..maxPageSize
   int maxPageSize = 1000;                 // max-page-size: 1..100000
   std::filesystem::path web;              // the built viewer (docs/viewer.md); relative to the config folder; empty: none
+  // allow-plain-http: a non-loopback bind without TLS is refused at load unless true
+  // (API keys and patient data would cross the network in clear).
+  bool allowPlainHttp = false;
   bool tls() const { return !tlsCert.empty(); }
   friend bool operator==(const QueryConfig&, const QueryConfig&) = default;
 };
@@ -115,7 +121,9 @@ struct RenderdConfig {
 
 struct LogConfig {
   std::string level = "info";     // trace | debug | info | warn | error | critical | off
-  std::filesystem::path file;     // empty: console only; relative to the config folder
+  std::filesystem::path file;     // empty: console only; relative to the config folder; "{program}" → the daemon's name
+  std::uint64_t maxFileSize = 64ull << 20;  // max-file-size: rotate beyond it, 64 KiB..64 GiB
+  int maxFiles = 5;               // max-files: the file and its rotated copies kept, 1..1000
   friend bool operator==(const LogConfig&, const LogConfig&) = default;
 };
 
@@ -129,6 +137,9 @@ struct Config {
   LogConfig log;
   friend bool operator==(const Config&, const Config&) = default;
 };
+
+// 127.0.0.0/8 or ::1: a listener there is reachable from this machine only.
+bool isLoopbackAddress(const std::string& address);
 
 // Every default; relative paths (archive root "archive") resolved against baseDir.
 Config defaultConfig(const std::filesystem::path& baseDir);

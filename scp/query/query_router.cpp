@@ -10,6 +10,7 @@
 #include "scp/query/exam_zip.h"
 #include "scp/query/security_headers.h"
 #include "scp/query/static_files.h"
+#include "scp/query/ops_routes.h"
 
 namespace divitor::scp {
 
@@ -59,6 +60,8 @@ HttpReply QueryRouter::route(const HttpRequestView& request) {
 
 HttpReply QueryRouter::dispatch(const HttpRequestView& request) {
   try {
+    if (ops_)
+      if (auto reply = ops_->route(request)) return std::move(*reply);
     const std::string_view path = pathOf(request.target);
     if (web_ && StaticFiles::serves(path)) return web_->get(request, path);
     if (path == kXmlPath) {

@@ -13,11 +13,15 @@
 #include <utility>
 #include <vector>
 
+#include <memory>
+
 #include "core/protocol/exam_service.h"
 #include "core/protocol/stored_zip.h"
 #include "scp/query/index_pool.h"
 
 namespace divitor::scp {
+
+class OpsRoutes;
 
 struct HttpRequestView {
   std::string_view method, target, authorization, range, remote;  // remote: "ip:port" for logs
@@ -66,12 +70,16 @@ class QueryRouter {
   // and logs once per burst, BurstLog); other denials always are.
   void setLogKeyFailures(bool on) { logKeyFailures_ = on; }
 
+  // GET /health and /metrics (scp/query/ops_routes.h), answered before the protocol's routes.
+  void setOps(std::shared_ptr<OpsRoutes> ops) { ops_ = std::move(ops); }
+
  private:
   IndexPool& pool_;
   protocol::ServiceOptions options_;
   bool logKeyFailures_ = true;
   std::unique_ptr<StaticFiles> web_;  // null without a web folder
   std::unique_ptr<ExamZips> zips_;
+  std::shared_ptr<OpsRoutes> ops_;
 
   HttpReply dispatch(const HttpRequestView& request);
   HttpReply getZip(const HttpRequestView& request, std::string_view exam);
