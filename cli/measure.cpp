@@ -22,6 +22,7 @@ namespace {
 
 const char* kUsage =
     "usage: divitor measure [TEETH_DIR] [--maxillary DIR] [--mandible DIR] -o OUT_DIR [--axis X,Y,Z]\n"
+    "                      [--frame cusps|gum-line]\n"
     "\n"
     "Measures the teeth of one or both arches: per tooth the mesiodistal and vestibulolingual\n"
     "widths and the crown height, per arch the inter-canine and inter-molar widths and the\n"
@@ -35,7 +36,10 @@ const char* kUsage =
     "  --mandible DIR          the mandibular teeth folder\n"
     "  -o, --out OUT_DIR       where measurements.xml and measurements.csv go (created)\n"
     "  --axis X,Y,Z            the occlusal axis in the meshes' frame, either sign (default:\n"
-    "                          fitted to the teeth' cervical cuts)\n";
+    "                          fitted to the teeth, see --frame)\n"
+    "  --frame cusps|gum-line  measure parallel to the occlusal plane through the cusp tips\n"
+    "                          (default) or to the plane of the crowns' cervical cuts; the\n"
+    "                          other one is reported beside it\n";
 
 Vec3 parseAxis(const std::string& text) {
   Vec3 v;
@@ -64,13 +68,16 @@ void printTable(const ortho::ExamMeasurements& e) {
     if (*a) {
       std::printf("# %s: %zu teeth, occlusal axis (%.4f, %.4f, %.4f) %s\n", batch::archName((*a)->arch), (*a)->teeth.size(),
                   (*a)->axis.crown.x, (*a)->axis.crown.y, (*a)->axis.crown.z, (*a)->axis.source.c_str());
+      if (const auto& alt = (*a)->alternative)
+        std::printf("#   alternative axis (%.4f, %.4f, %.4f) %s, %.2f deg from it\n", alt->crown.x, alt->crown.y, alt->crown.z,
+                    alt->source.c_str(), (*a)->alternativeLeanDeg);
       for (const ortho::Measurement& m : (*a)->values) row(m);
     }
   for (const ortho::Measurement& m : e.bolton) row(m);
 }
 
 int runMeasure(const std::vector<std::string>& argv) {
-  const Args args(argv, {"maxillary", "mandible", "out", "axis"}, {"help"});
+  const Args args(argv, {"maxillary", "mandible", "out", "axis", "frame"}, {"help"});
   if (args.has("help")) {
     std::fputs(kUsage, stdout);
     return 0;
@@ -95,6 +102,10 @@ int runMeasure(const std::vector<std::string>& argv) {
 
   ortho::MeasureOptions options;
   if (const auto axis = args.value("axis")) options.occlusalAxis = parseAxis(*axis);
+  if (const auto frame = args.value("frame")) {
+    if (*frame == "gum-line") options.frame = ortho::MeasureFrame::GumLine;
+    else if (*frame != "cusps") throwUsage("option --frame: '" + *frame + "' is not cusps or gum-line");
+  }
   auto measure = [&](const std::optional<std::string>& dir, batch::Arch arch) -> std::optional<ortho::ArchMeasurements> {
     if (!dir) return std::nullopt;
     const ortho::ToothFolder folder = positional && positional->arch == arch ? *positional : ortho::readToothFolder(*dir, arch);

@@ -4,15 +4,15 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <set>
 
 #include "core/error/error.h"
+#include "core/ortho/cusp_plane.h"
 
 namespace divitor::ortho {
 
 namespace {
-
-constexpr int kCentreRefinements = 2;  // arch curve refitted through the measured footprint centres
 
 bool upperQuadrant(int q) { return q == 1 || q == 2; }
 int rightQuadrant(batch::Arch a) { return a == batch::Arch::Maxillary ? 1 : 4; }
@@ -182,17 +182,28 @@ ArchMeasurements measureArch(const std::vector<ToothMesh>& teeth, batch::Arch ar
   ArchMeasurements out;
   out.arch = arch;
   out.axis = fitOcclusalAxis(teeth, options.occlusalAxis);
+  if (!options.occlusalAxis) {
+    // The gum-line axis starts the cusp plane's fit (its sign is the crowns' side).
+    std::optional<CuspPlane> cusps = fitCuspPlane(teeth, out.axis.crown);
+    if (!cusps) {
+      out.axis.source += " (the cusp tips span no plane)";
+    } else if (options.frame == MeasureFrame::CuspTips) {
+      out.alternative = out.axis;
+      out.axis = cusps->axis;
+    } else {
+      out.alternative = cusps->axis;
+    }
+    if (out.alternative)
+      out.alternativeLeanDeg =
+          std::acos(std::clamp(dot(out.axis.crown, out.alternative->crown), -1.0, 1.0)) * 180 / std::numbers::pi;
+  }
   std::vector<int> fdis;
-  std::vector<Vec3> centres;
+  std::vector<const Mesh*> meshes;
   for (const ToothMesh* t : ordered) {
     fdis.push_back(t->fdi);
-    centres.push_back(surfaceCentroid(t->mesh));
+    meshes.push_back(&t->mesh);
   }
-  for (int pass = 0; pass < kCentreRefinements; ++pass) {
-    const std::vector<ToothDirections> dirs = archDirections(centres, fdis, out.axis.crown);
-    for (size_t i = 0; i < ordered.size(); ++i) centres[i] = footprintCentre(ordered[i]->mesh, dirs[i]);
-  }
-  const std::vector<ToothDirections> dirs = archDirections(centres, fdis, out.axis.crown);
+  const std::vector<ToothDirections> dirs = refinedArchDirections(meshes, fdis, out.axis.crown);
   for (size_t i = 0; i < ordered.size(); ++i) out.teeth.push_back(toothLandmarks(ordered[i]->fdi, ordered[i]->mesh, dirs[i]));
   const std::string archName = batch::archName(arch);
   for (const ToothLandmarks& t : out.teeth) addToothValues(t, archName, out.values);

@@ -35,17 +35,25 @@ struct Measurement {
   bool present() const { return value.has_value(); }
 };
 
+// The plane the measurements are taken parallel to (README "Measurements", Frame).
+enum class MeasureFrame {
+  CuspTips,  // the occlusal plane through the cusps (cusp_plane.h); the gum line when the tips span no plane
+  GumLine,   // the plane through the crowns' cervical cuts (fitOcclusalAxis)
+};
+
 struct MeasureOptions {
-  // Occlusal axis in the teeth' frame, either sign (e.g. OcclusionCorrection::errorVector
-  // for scanned casts, (0, 0, 1) for teeth already moved into the occlusion frame); absent:
-  // fitted to the teeth's cervical cuts (occlusal_frame.h).
+  // Occlusal axis in the teeth' frame, either sign ((0, 0, 1) for teeth already moved into
+  // the occlusion frame), used as it is; absent: fitted to the teeth in `frame`.
   std::optional<Vec3> occlusalAxis;
   std::string where = "measurements";  // names the input in error messages
+  MeasureFrame frame = MeasureFrame::CuspTips;
 };
 
 struct ArchMeasurements {
   batch::Arch arch = batch::Arch::Maxillary;
-  OcclusalAxis axis;
+  OcclusalAxis axis;                       // the frame measured in
+  std::optional<OcclusalAxis> alternative;  // the other fitted frame (gum line | cusp tips), reported; absent when given
+  double alternativeLeanDeg = 0;            // the angle between the two axes
   std::vector<ToothLandmarks> teeth;  // arch order: from quadrant 1 (4) distal to mesial, then 2 (3) mesial to distal
   std::vector<Measurement> values;    // per tooth (in the order of teeth), then the arch's
 

@@ -43,11 +43,16 @@ void appendArch(pugi::xml_node root, const ArchMeasurements& a) {
   std::string teeth;
   for (const ToothLandmarks& t : a.teeth) teeth += (teeth.empty() ? "" : " ") + std::to_string(t.fdi);
   e.append_attribute("teeth") = teeth.c_str();
-  pugi::xml_node axis = e.append_child("occlusal-axis");
-  axis.append_attribute("x") = fixed(a.axis.crown.x, 6).c_str();
-  axis.append_attribute("y") = fixed(a.axis.crown.y, 6).c_str();
-  axis.append_attribute("z") = fixed(a.axis.crown.z, 6).c_str();
-  axis.append_attribute("source") = a.axis.source.c_str();
+  auto appendAxis = [&](const char* name, const OcclusalAxis& axis) {
+    pugi::xml_node n = e.append_child(name);
+    n.append_attribute("x") = fixed(axis.crown.x, 6).c_str();
+    n.append_attribute("y") = fixed(axis.crown.y, 6).c_str();
+    n.append_attribute("z") = fixed(axis.crown.z, 6).c_str();
+    n.append_attribute("source") = axis.source.c_str();
+    return n;
+  };
+  appendAxis("occlusal-axis", a.axis);
+  if (a.alternative) appendAxis("alternative-axis", *a.alternative).append_attribute("lean-deg") = fixed(a.alternativeLeanDeg, 3).c_str();
   for (const Measurement& m : a.values) appendMeasurement(e, m);
 }
 

@@ -8,6 +8,7 @@
 #include "core/error/error.h"
 #include "core/geometry/polynomial_fit.h"
 #include "core/geometry/plane_fit.h"
+#include "core/ortho/tooth_landmarks.h"
 
 namespace divitor::ortho {
 
@@ -221,6 +222,18 @@ std::vector<ToothDirections> archDirections(const std::vector<Vec3>& centres, co
     out.push_back({distal, buccal, crown});
   }
   return out;
+}
+
+std::vector<ToothDirections> refinedArchDirections(const std::vector<const Mesh*>& meshes, const std::vector<int>& fdis,
+                                                   Vec3 crown) {
+  constexpr int kCentreRefinements = 2;
+  std::vector<Vec3> centres;
+  for (const Mesh* m : meshes) centres.push_back(surfaceCentroid(*m));
+  for (int pass = 0; pass < kCentreRefinements; ++pass) {
+    const std::vector<ToothDirections> dirs = archDirections(centres, fdis, crown);
+    for (size_t i = 0; i < meshes.size(); ++i) centres[i] = footprintCentre(*meshes[i], dirs[i]);
+  }
+  return archDirections(centres, fdis, crown);
 }
 
 }  // namespace divitor::ortho

@@ -15,7 +15,8 @@ namespace divitor::ortho {
 
 struct OcclusalAxis {
   Vec3 crown{0, 0, 1};  // unit, from the base towards the crowns' tips
-  std::string source;   // "given" | "fitted to the cervical cuts" | "fitted to the cervical faces' normals"
+  std::string source;   // "given" | "fitted to the cusp tips" | "fitted to the cervical cuts" |
+                        // "fitted to the cervical faces' normals"
   int iterations = 0;   // fitting passes
 };
 
@@ -49,5 +50,11 @@ struct ToothDirections {
 // opens to (its concave side; posterior, +y in LPS, when the curve is straight).
 // Pre: centres.size() == fdis.size() > 0; crown unit.
 std::vector<ToothDirections> archDirections(const std::vector<Vec3>& centres, const std::vector<int>& fdis, Vec3 crown);
+
+// The arch directions the measurements use: the curve through the surface centroids, then
+// refitted twice through the footprint centres it gives (tooth_landmarks.h).
+// Pre: meshes.size() == fdis.size() > 0, each mesh with vertices; crown unit.
+std::vector<ToothDirections> refinedArchDirections(const std::vector<const Mesh*>& meshes, const std::vector<int>& fdis,
+                                                   Vec3 crown);
 
 }  // namespace divitor::ortho

@@ -119,13 +119,15 @@ ToothLandmarks toothLandmarks(int fdi, const Mesh& mesh, const ToothDirections& 
   t.highestPoint = extreme(d.crown, up, false, kSummitDepth);
 
   const int pos = position(fdi);
-  if (pos == 3) {
-    t.cuspTip = t.highestPoint;
-  } else if (pos == 6 || pos == 7) {
-    std::vector<char> quarter(mesh.vertices.size());
-    for (size_t v = 0; v < quarter.size(); ++v) quarter[v] = md[v] < cm && vl[v] > cb;
-    t.cuspTip = summitOf(mesh, d.crown, up, &quarter, kSummitDepth);
+  t.occlusalTip = t.highestPoint;
+  if (pos >= 4) {  // premolars: the buccal half; molars: its mesial quarter
+    std::vector<char> part(mesh.vertices.size());
+    for (size_t v = 0; v < part.size(); ++v) part[v] = vl[v] > cb && (pos <= 5 || md[v] < cm);
+    const std::optional<Vec3> tip = summitOf(mesh, d.crown, up, &part, kSummitDepth);
+    if (tip) t.occlusalTip = *tip;
+    if (pos == 6 || pos == 7) t.cuspTip = tip;
   }
+  if (pos == 3) t.cuspTip = t.highestPoint;
   return t;
 }
 

@@ -27,6 +27,11 @@ struct ToothLandmarks {
   // summit), a first or second molar's mesiobuccal cusp tip (the summit of its mesial-buccal
   // quarter). Absent for other teeth or when no surface lies there.
   std::optional<Vec3> cuspTip;
+  // The tip the occlusal plane runs through (README "Measurements", Frame): incisors and
+  // canines the crown's summit, premolars the buccal cusp tip (the summit of the buccal
+  // half), molars the mesiobuccal cusp tip (of the mesial-buccal quarter); the highest
+  // point when no surface lies in that part.
+  Vec3 occlusalTip;
   // The distances between the extreme planes (the mesh's extent) along distal, buccal, crown.
   double mesiodistalWidth = 0, vestibulolingualWidth = 0, crownHeight = 0;  // mm
 };

@@ -294,7 +294,7 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
     models.push_back(std::move(model));
   }
 
-  // The occlusion correction, computed once: the occluded model and the measurements' axis.
+  // The occlusion correction, computed once, for the occluded model.
   std::optional<ortho::OcclusionCorrection> correction;
   if (occlusion) {
     const ArchModel &upper = models[0], &lower = models[1];
@@ -344,10 +344,9 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
     const std::vector<std::string> needs = teethStages.empty() ? std::vector<std::string>{models.front().role + "/teeth"}
                                                                : teethStages;
     runner.run("measurements", needs, [&] {
-      // The occlusal axis of scanned casts is the box's axis the marks give; without marks
-      // it is fitted to the teeth.
+      // Parallel to the occlusal plane through the cusps of each arch (README "Measurements",
+      // Frame), not the box's axis: a cast sits in the box by its base, not its cusps.
       ortho::MeasureOptions mo;
-      if (correction) mo.occlusalAxis = correction->errorVector;
       std::optional<ortho::ArchMeasurements> upper, lower;
       for (const auto& m : models) {
         if (m.teeth.result.teeth.empty()) continue;

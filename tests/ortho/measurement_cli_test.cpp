@@ -71,9 +71,11 @@ TempDir* MeasureCli::dir_ = nullptr;
 
 TEST_F(MeasureCli, BothArchesWriteXmlAndCsvWithEveryValue) {
   TempDir out("divitor-measure-out");
-  const auto r = measure({upperDir().string(), "--mandible", lowerDir().string(), "-o", out.path().string()});
+  // The phantom's truth is parallel to its base: measured in the gum-line frame, the cusp plane reported.
+  const auto r = measure({upperDir().string(), "--mandible", lowerDir().string(), "--frame", "gum-line", "-o", out.path().string()});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find("bolton-overall"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("alternative axis"), std::string::npos) << r.out;
 
   pugi::xml_document doc;
   ASSERT_TRUE(doc.load_file((out / "measurements.xml").c_str()));
@@ -102,7 +104,9 @@ TEST_F(MeasureCli, BothArchesWriteXmlAndCsvWithEveryValue) {
       }
     }
     EXPECT_EQ(count, 14u * 3 + 3);
-    EXPECT_TRUE(arch.child("occlusal-axis"));
+    EXPECT_STREQ(arch.child("occlusal-axis").attribute("source").value(), "fitted to the cervical cuts");
+    EXPECT_STREQ(arch.child("alternative-axis").attribute("source").value(), "fitted to the cusp tips");
+    EXPECT_GT(arch.child("alternative-axis").attribute("lean-deg").as_double(), 2);  // the phantom's tips fall towards the molars
   }
   EXPECT_EQ(arches, 2);
   int bolton = 0;
@@ -205,6 +209,7 @@ TEST_F(MeasureCli, HostileInputIsRefusedWithTheFileNamed) {
   expectRefused(measure({upperDir().string(), "--axis", "0,0", "-o", o}), 2, "option --axis");
   expectRefused(measure({upperDir().string(), "--axis", "0,0,0", "-o", o}), 2, "option --axis");
   expectRefused(measure({"-o", o}), 2, "no teeth folder given");
+  expectRefused(measure({upperDir().string(), "--frame", "base", "-o", o}), 2, "option --frame: 'base' is not cusps or gum-line");
   expectRefused(measure({upperDir().string(), "--mandible", upperDir().string(), "-o", o}), 1,
                 "is a maxillary tooth, but the folder is the mandible's");
   const fs::path blocker = work / "file";
@@ -219,6 +224,19 @@ TEST_F(MeasureCli, GivenAxisIsUsed) {
   const auto r = measure({"--maxillary", upperDir().string(), "--axis", axis, "-o", out.path().string()});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find(") given"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("alternative axis"), std::string::npos) << r.out;
+}
+
+TEST_F(MeasureCli, DefaultFrameIsTheCuspPlane) {
+  TempDir out("divitor-measure-out");
+  const auto r = measure({"--maxillary", upperDir().string(), "-o", out.path().string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find(") fitted to the cusp tips"), std::string::npos) << r.out;
+  pugi::xml_document doc;
+  ASSERT_TRUE(doc.load_file((out / "measurements.xml").c_str()));
+  const pugi::xml_node arch = doc.child("measurements").child("arch");
+  EXPECT_STREQ(arch.child("occlusal-axis").attribute("source").value(), "fitted to the cusp tips");
+  EXPECT_STREQ(arch.child("alternative-axis").attribute("source").value(), "fitted to the cervical cuts");
 }
 
 }  // namespace

@@ -49,7 +49,9 @@ Segmented segmentPhantom(phantom::Jaw jaw, double tiltX, double tiltY, uint64_t 
   const batch::Arch arch = jaw == phantom::Jaw::Maxillary ? batch::Arch::Maxillary : batch::Arch::Mandible;
   const TeethResult teeth = segmentTeeth(volume, arch, {});
   EXPECT_EQ(teeth.teeth.size(), 14u);
-  out.measurements = measureArch(teeth.teeth, arch);
+  MeasureOptions options;
+  options.frame = MeasureFrame::GumLine;  // the analytic truth is parallel to the phantom's base
+  out.measurements = measureArch(teeth.teeth, arch, options);
   return out;
 }
 

@@ -1,7 +1,10 @@
 // Measurements on oracle phantom teeth (measurement_fixture.h) against the phantom's
 // analytic ground truth (the values ground-truth.json reports): widths, crown heights,
 // cusp-tip widths and arch length within 0.3 mm, Bolton ratios within 1 %, and absent
-// values where a tooth is missing.
+// values where a tooth is missing. The analytic truth is taken parallel to the phantom's
+// base (its crowns stand upright on it), so those comparisons measure in the gum-line
+// frame; the cusp-tip frame is checked against the plane through the truth's own tips
+// (the real crowns' truth is in that frame: crown_phantom_pipeline_test.cpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +14,7 @@
 #include <numbers>
 
 #include "core/error/error.h"
+#include "core/geometry/plane_fit.h"
 #include "core/ortho/measurements.h"
 #include "core/ortho/measurements_xml.h"
 #include "tests/ortho/measurement_fixture.h"
@@ -25,6 +29,31 @@ using testing::OracleArch;
 constexpr double kTolerance = 0.3;  // mm, issue 5
 
 batch::Arch archOf(Jaw j) { return j == Jaw::Maxillary ? batch::Arch::Maxillary : batch::Arch::Mandible; }
+
+// The frame the analytic truth is in: parallel to the phantom's base.
+MeasureOptions gumLine() {
+  MeasureOptions o;
+  o.frame = MeasureFrame::GumLine;
+  return o;
+}
+
+ArchMeasurements measureInPhantomFrame(const std::vector<ToothMesh>& teeth, batch::Arch arch) {
+  return measureArch(teeth, arch, gumLine());
+}
+
+// The least-squares plane's normal through the truth's tips (README "Measurements", Frame:
+// incisal points and canine tips, premolars' buccal, molars' mesiobuccal cusp tips), patient frame.
+Vec3 truthCuspNormal(const OracleArch& a, const std::vector<int>& missing = {}) {
+  std::vector<Vec3> tips;
+  for (const phantom::ToothModel& t : a.truth) {
+    if (std::find(missing.begin(), missing.end(), t.spec.fdi) != missing.end()) continue;
+    const int p = t.spec.fdi % 10;
+    tips.push_back(a.patient(p >= 6 ? *t.mesiobuccalCuspTip : p >= 4 ? *t.buccalCuspTip : t.tip));
+  }
+  const std::optional<FittedPlane> plane = fitPlane(tips, 2.0);
+  EXPECT_TRUE(plane);
+  return plane ? plane->normal : Vec3{};
+}
 
 Vec3 inPlane(Vec3 v, Vec3 n) { return v - n * dot(v, n); }
 
@@ -133,7 +162,7 @@ void checkArchValues(const ArchMeasurements& m, const OracleArch& a) {
 void checkArch(Jaw jaw, double tiltX, double tiltY, bool giveAxis,
                testing::OracleMesh kind = testing::OracleMesh::Analytic) {
   const OracleArch a = testing::oracleArch(testing::phantomLayout(ExamMode::SingleJaw, jaw, tiltX, tiltY), jaw, 0.2, kind);
-  MeasureOptions o;
+  MeasureOptions o = gumLine();
   if (giveAxis) o.occlusalAxis = -a.crownDirection();  // either sign will do
   // CPU time, printed below (speed is for bench/, not for an assertion that a sanitizer
   // build or a loaded machine fails).
@@ -141,6 +170,15 @@ void checkArch(Jaw jaw, double tiltX, double tiltY, bool giveAxis,
   const ArchMeasurements m = measureArch(a.teeth, archOf(jaw), o);
   const double seconds = static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
   EXPECT_LT(angleDeg(m.axis.crown, a.crownDirection()), giveAxis ? 1e-9 : 0.25) << m.axis.source;
+  // The cusp plane reported beside it (not when the axis is given).
+  EXPECT_EQ(m.alternative.has_value(), !giveAxis);
+  if (m.alternative) {
+    const double off = std::min(angleDeg(m.alternative->crown, truthCuspNormal(a)), angleDeg(m.alternative->crown, -truthCuspNormal(a)));
+    EXPECT_LT(off, 0.1) << m.alternative->source;
+    EXPECT_NEAR(m.alternativeLeanDeg, angleDeg(m.alternative->crown, m.axis.crown), 1e-9);
+    std::printf("%s tilt (%g, %g): cusp plane %.4f deg off the truth tips' plane, %.2f deg from the gum line\n",
+                phantom::jawName(jaw), tiltX, tiltY, off, m.alternativeLeanDeg);
+  }
   const Errors e = checkTeeth(m, a);
   checkArchValues(m, a);
   std::printf("%s%s tilt (%g, %g)%s: axis %.4f deg off (%s, %d passes); max error MD %.3f, VL %.3f, crown height %.3f, contact %.3f, "
@@ -166,8 +204,8 @@ TEST(Measurements, ReconstructedTiltedMandibleWithinTolerance) {
 TEST(Measurements, BoltonRatiosWithinOnePercent) {
   const phantom::ExamLayout layout = testing::phantomLayout(ExamMode::Pair, Jaw::Maxillary, 1, 2);
   const OracleArch up = testing::oracleArch(layout, Jaw::Maxillary), low = testing::oracleArch(layout, Jaw::Mandible);
-  const ExamMeasurements e = measureExam(measureArch(up.teeth, batch::Arch::Maxillary),
-                                         measureArch(low.teeth, batch::Arch::Mandible));
+  const ExamMeasurements e = measureExam(measureInPhantomFrame(up.teeth, batch::Arch::Maxillary),
+                                         measureInPhantomFrame(low.teeth, batch::Arch::Mandible));
   auto sum = [](const OracleArch& a, int last) {
     double s = 0;
     for (const phantom::ToothModel& t : a.truth)
@@ -203,7 +241,7 @@ TEST(Measurements, MissingCanineAndMolarGiveAbsentValuesWithReasons) {
   const phantom::ExamLayout layout = testing::phantomLayout(ExamMode::Pair, Jaw::Maxillary);
   const OracleArch up = testing::oracleArch(layout, Jaw::Maxillary, 0.3), low = testing::oracleArch(layout, Jaw::Mandible, 0.3);
   const auto upper = testing::withoutTeeth(up.teeth, {23, 26});
-  const ArchMeasurements m = measureArch(upper, batch::Arch::Maxillary);
+  const ArchMeasurements m = measureInPhantomFrame(upper, batch::Arch::Maxillary);
   EXPECT_EQ(m.teeth.size(), 12u);
   EXPECT_EQ(m.find("mesiodistal-width", 23), nullptr);
   for (const auto& [name, reason] : {std::pair{"inter-canine-width", "tooth 23 missing"},
@@ -241,8 +279,8 @@ TEST(Measurements, MissingCanineAndMolarGiveAbsentValuesWithReasons) {
 TEST(Measurements, MissingPremolarIsBridgedInTheArchLength) {
   const phantom::ExamLayout layout = testing::phantomLayout(ExamMode::SingleJaw, Jaw::Maxillary);
   const OracleArch up = testing::oracleArch(layout, Jaw::Maxillary, 0.3);
-  const ArchMeasurements full = measureArch(up.teeth, batch::Arch::Maxillary);
-  const ArchMeasurements gap = measureArch(testing::withoutTeeth(up.teeth, {14}), batch::Arch::Maxillary);
+  const ArchMeasurements full = measureInPhantomFrame(up.teeth, batch::Arch::Maxillary);
+  const ArchMeasurements gap = measureInPhantomFrame(testing::withoutTeeth(up.teeth, {14}), batch::Arch::Maxillary);
   const Measurement* a = full.find("arch-length");
   const Measurement* b = gap.find("arch-length");
   ASSERT_TRUE(a && b && a->value && b->value);
@@ -253,6 +291,35 @@ TEST(Measurements, MissingPremolarIsBridgedInTheArchLength) {
   EXPECT_EQ(b->landmarks[1].fdi, 15);
   EXPECT_EQ(b->landmarks[2].name, "distal-contact");
   EXPECT_EQ(b->landmarks[2].fdi, 13);
+}
+
+// The default frame is the occlusal plane through the cusps: on the tilted phantom, with
+// teeth missing on both sides, it is the plane through the remaining truth tips, and the
+// gum line is reported beside it; two incisors' tips span no plane: the gum line is used.
+TEST(Measurements, CuspPlaneFrameHoldsWithMissingTeeth) {
+  const phantom::ExamLayout layout = testing::phantomLayout(ExamMode::SingleJaw, Jaw::Mandible, -2, 3);
+  const OracleArch low = testing::oracleArch(layout, Jaw::Mandible, 0.3);
+  for (const std::vector<int>& missing : std::vector<std::vector<int>>{{}, {36, 44}, {47, 37, 31, 42, 35}}) {
+    const ArchMeasurements m = measureArch(testing::withoutTeeth(low.teeth, missing), batch::Arch::Mandible);
+    SCOPED_TRACE(std::to_string(missing.size()) + " missing");
+    EXPECT_EQ(m.axis.source, "fitted to the cusp tips");
+    EXPECT_GT(dot(m.axis.crown, low.crownDirection()), 0);  // towards the tips
+    EXPECT_LT(std::min(angleDeg(m.axis.crown, truthCuspNormal(low, missing)), angleDeg(m.axis.crown, -truthCuspNormal(low, missing))), 0.1);
+    ASSERT_TRUE(m.alternative);
+    EXPECT_EQ(m.alternative->source, "fitted to the cervical cuts");
+    EXPECT_LT(angleDeg(m.alternative->crown, low.crownDirection()), 0.25);
+    EXPECT_GT(m.alternativeLeanDeg, 2);  // the phantom's tips fall from the incisors to the molars
+    // Crown heights are taken along the cusp plane's normal.
+    const ToothLandmarks* t = m.tooth(33);
+    ASSERT_TRUE(t);
+    EXPECT_NEAR(m.find("crown-height", 33)->value.value(), dot(t->highestPoint - t->cervicalPoint, m.axis.crown), 1e-9);
+  }
+  std::vector<ToothMesh> sextant;
+  for (const ToothMesh& t : low.teeth)
+    if (t.fdi >= 31 && t.fdi <= 32) sextant.push_back(t);
+  const ArchMeasurements m = measureArch(sextant, batch::Arch::Mandible);
+  EXPECT_EQ(m.axis.source.find("(the cusp tips span no plane)") == std::string::npos, false) << m.axis.source;
+  EXPECT_FALSE(m.alternative);
 }
 
 TEST(Measurements, BadTeethAreRefusedByNumber) {
