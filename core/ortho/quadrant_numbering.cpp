@@ -50,9 +50,11 @@ QuadrantNumbering numberQuadrant(const std::vector<ProfileRun>& runs, batch::Arc
   }
   const size_t m = b.size();
   auto sq = [](double v) { return v * v; };
+  auto md = [&](int p) { return o.sizeScale * typicalMesiodistalMm(jaw, p); };
+  auto vl = [&](int p) { return o.sizeScale * typicalVestibulolingualMm(jaw, p); };
   auto spaceCost = [&](double gap, int a, int p) {
     double expected = 0;
-    for (int q = a + 1; q < p; ++q) expected += typicalMesiodistalMm(jaw, q);
+    for (int q = a + 1; q < p; ++q) expected += md(q);
     return sq((std::max(0.0, gap) - expected) / (o.spaceSigmaMm + o.spaceSigmaShare * expected)) + o.skipCost * (p - a - 1);
   };
   auto cutCost = [&](double r) { return sq(r / o.cutSigma); };
@@ -82,8 +84,8 @@ QuadrantNumbering numberQuadrant(const std::vector<ProfileRun>& runs, batch::Arc
       for (const auto& [at, width] : run.across)
         if (at >= b[i].at && at < b[j].at) across = std::max(across, width);
       for (int p = 1; p <= 8; ++p) {
-        const double wider = run.across.empty() ? 0.0 : std::max(0.0, across - typicalVestibulolingualMm(jaw, p));
-        const double own = inside + cut + sq((length - typicalMesiodistalMm(jaw, p)) / o.widthSigmaMm) +
+        const double wider = run.across.empty() ? 0.0 : std::max(0.0, across - vl(p));
+        const double own = inside + cut + sq((length - md(p)) / o.widthSigmaMm) +
                            sq(wider / o.acrossSigmaMm) + (p == 8 ? o.thirdMolarCost : 0.0);
         if (b[i].kind == Kind::Neck) {
           for (int a = 1; a < p; ++a)

@@ -17,6 +17,8 @@
 //   space  the gap before a tooth (from the midline or the tooth before) against the widths
 //          of the positions skipped (σ grows with the space expected: spaces close in part),
 //          plus skipCost per skipped position (a missing tooth is the rarer case);
+//          The typical widths are scaled by sizeScale: one dentition's teeth are large or
+//          small together (the caller weighs the scale of both quadrants against its prior);
 //   prior  thirdMolarCost for position 8 (third molars are mostly not erupted on the casts
 //          of orthodontic patients);
 //   neck   a neck of depth ratio r (its thickness over the lower of the peaks beside it)
@@ -56,6 +58,7 @@ struct QuadrantNumberingOptions {
   double thirdMolarCost = 3.0;
   double cutSigma = 0.55;
   double keepSigma = 0.3;
+  double sizeScale = 1.0;         // the typical widths (mesiodistal, vestibulolingual, spaces) times this
 };
 
 // Typical mesiodistal and vestibulolingual crown widths of position 1..8 (8: third molar) in the jaw, mm.

@@ -316,7 +316,7 @@ SliceProposal proposeOnSlice(const Volume& volume, batch::Arch jaw, const CastLe
   const int leftward = dot(patientAt(curveAt(std::min(curve.arc.back(), vertexCurveArc + 5.0))) - vertex, left) > 0 ? 1 : -1;
 
   // One side's runs and necks in mm from a midline, cut into numbered teeth.
-  auto numberSide = [&](double midline, int side) {
+  auto numberSide = [&](double midline, int side, double scale) {
     const int dir = side * leftward;  // +1: this side lies at increasing arc
     std::vector<ProfileRun> profile;
     for (const Run& r : runs) {
@@ -339,27 +339,39 @@ SliceProposal proposeOnSlice(const Volume& volume, batch::Arch jaw, const CastLe
       profile.push_back(std::move(pr));
     }
     std::sort(profile.begin(), profile.end(), [](const auto& x, const auto& y) { return x.nearMm < y.nearMm; });
-    return numberQuadrant(profile, jaw);
+    QuadrantNumberingOptions numbering;
+    numbering.sizeScale = scale;
+    return numberQuadrant(profile, jaw, numbering);
   };
   // The midline: of the gaps and necks within midlineSearchMm of the curve's vertex (and the
   // vertex itself), the one whose two quadrants are cut and numbered at least cost. The
   // teeth's own sizes tell it: a midline one incisor off leaves a molar where a premolar
   // should stand.
+  // A gap offers its middle (a diastema between the central incisors) and both its ends:
+  // a missing central incisor's space lies wholly on its own side of the midline.
   std::vector<double> candidates{vertexArc};
   for (size_t r = 0; r < runs.size(); ++r) {
-    if (r + 1 < runs.size())
-      candidates.push_back(0.5 * (edge[static_cast<size_t>(runs[r].last) + 1] + edge[static_cast<size_t>(runs[r + 1].first)]));
+    if (r + 1 < runs.size()) {
+      const double from = edge[static_cast<size_t>(runs[r].last) + 1], to = edge[static_cast<size_t>(runs[r + 1].first)];
+      candidates.insert(candidates.end(), {from, 0.5 * (from + to), to});
+    }
     for (const Neck& n : runs[r].necks) candidates.push_back(centreMm(n.bin));
   }
   double midline = vertexArc, bestCost = std::numeric_limits<double>::infinity();
   QuadrantNumbering sides[2];
+  // The dentition's size scale is chosen with it (both quadrants share it), in steps of
+  // half its sigma.
+  std::vector<double> scales;
+  for (double s = 1 - o.sizeScaleRange; s <= 1 + o.sizeScaleRange + 1e-9; s += 0.5 * o.sizeScaleSigma) scales.push_back(s);
   for (double m : candidates) {
     if (std::abs(m - vertexArc) > o.midlineSearchMm) continue;
-    QuadrantNumbering right = numberSide(m, -1), leftSide = numberSide(m, 1);
-    // The arch is near symmetric: a midline far from the curve's vertex costs.
-    const double off = (m - vertexArc) / o.midlineSigmaMm;
-    const double cost = right.cost + leftSide.cost + off * off;
-    if (cost < bestCost) bestCost = cost, midline = m, sides[0] = std::move(right), sides[1] = std::move(leftSide);
+    for (double scale : scales) {
+      QuadrantNumbering right = numberSide(m, -1, scale), leftSide = numberSide(m, 1, scale);
+      // The arch is near symmetric: a midline far from the curve's vertex costs.
+      const double off = (m - vertexArc) / o.midlineSigmaMm, size = (scale - 1) / o.sizeScaleSigma;
+      const double cost = right.cost + leftSide.cost + off * off + size * size;
+      if (cost < bestCost) bestCost = cost, midline = m, sides[0] = std::move(right), sides[1] = std::move(leftSide);
+    }
   }
 
   // How well the pieces fit teeth on average (widths, spaces, necks): a slice where a ridge

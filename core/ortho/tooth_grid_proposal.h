@@ -50,6 +50,11 @@ struct GridProposalOptions {
   double matchMm = 1.2;          // two slices' teeth are the same when their FDI numbers agree and centres are this close along the arch
   double minSupport = 0.3;       // a tooth found on fewer than this share of the slices costs its slice
   double nearBestShare = 0.1;    // slices scoring within this share of the best count as best
+  // One dentition's teeth are large or small together: the typical widths are scaled by a
+  // factor common to both quadrants, costing ((scale - 1) / this)² (the spread of a
+  // person's mean tooth size, about 5 % of the mean), tried within ±sizeScaleRange of 1.
+  double sizeScaleSigma = 0.05;
+  double sizeScaleRange = 0.15;
 };
 
 // @pre jaw Maxillary or Mandible; levels from findCastLevels with the same plasterHu.

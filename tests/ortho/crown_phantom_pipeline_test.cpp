@@ -4,9 +4,10 @@
 //    in the cusp-tip occlusal frame: two implementations of the README's definitions;
 //  - a grid built from the ground truth (each crown's section on one key slice) finds every
 //    tooth once;
-//  - DISABLED_ (issue 17, the lead's part): the proposal and the widths within the goals
-//    fail today on real crowns; the figures are printed when run by hand
-//    (--gtest_also_run_disabled_tests).
+//  - the proposed grid finds every tooth once, where its crown is;
+//  - DISABLED_ (issue 17): the segmented widths within the goals fail today on real crowns
+//    (a canine takes its neighbour's plaster, the lower incisors lose their lingual foot);
+//    the figures are printed when run by hand (--gtest_also_run_disabled_tests).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -191,14 +192,30 @@ TEST(CrownPhantomTeeth, DISABLED_SegmentedWidthsWithinGoals) {
   }
 }
 
-// Issue 17: the proposal gives one cell spanning the arch on crowns standing on a ridge.
-TEST(CrownPhantomTeeth, DISABLED_ProposalFindsEveryTooth) {
+// The proposed grid on real crowns (5-15 % larger than the tooth-size tables: numbered at
+// the dentition's own size scale): one cell per crown, numbered right, every tooth found.
+TEST(CrownPhantomTeeth, ProposalFindsEveryTooth) {
   DIVITOR_REQUIRE_REAL_CROWNS(dir);
   for (const ScannedArch& a : scanned(dir)) {
+    const PlacedCrownCast& pc = a.cast;
     TeethOptions options;
     options.threads = 2;
-    const TeethResult r = segmentTeeth(a.volume, archOf(a.cast.cast.jaw), {}, options);
-    EXPECT_EQ(r.teeth.size(), a.cast.cast.teeth.size()) << phantom::jawName(a.cast.cast.jaw);
+    const TeethResult r = segmentTeeth(a.volume, archOf(pc.cast.jaw), {}, options);
+    EXPECT_TRUE(r.missing.empty()) << phantom::jawName(pc.cast.jaw);
+    EXPECT_EQ(r.teeth.size(), pc.cast.teeth.size()) << phantom::jawName(pc.cast.jaw);
+    ASSERT_EQ(r.grid.size(), 1u);
+    const batch::KeyImage& key = r.grid[0];
+    EXPECT_EQ(key.cells.size(), pc.cast.teeth.size());
+    for (const batch::ToothCell& cell : key.cells) {  // numbered as the true crown nearest its centre
+      const Vec3 c = a.volume.toPatient(cell.column + cell.width / 2 - 0.5, cell.row + cell.height / 2 - 0.5, key.slice);
+      int nearest = 0;
+      double best = INFINITY;
+      for (const CrownTruth& t : pc.cast.teeth) {
+        const Vec3 p = pc.toPatient.apply(t.centre);
+        if (std::hypot(p.x - c.x, p.y - c.y) < best) best = std::hypot(p.x - c.x, p.y - c.y), nearest = t.fdi;
+      }
+      EXPECT_EQ(cell.fdi, nearest);
+    }
   }
 }
 

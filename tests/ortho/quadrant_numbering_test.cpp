@@ -76,6 +76,26 @@ TEST(QuadrantNumbering, AShallowDipInsideOneCrownIsNoNeck) {
   EXPECT_NEAR(n.teeth[5].farMm - n.teeth[5].nearMm, 10.1, 1e-9);
 }
 
+// One dentition's teeth are large together (the real crowns of case0 are 5-15 % above the
+// tables): at its own size scale the quadrant fits better and is numbered right.
+TEST(QuadrantNumbering, ALargeDentitionFitsBestAtItsOwnScale) {
+  for (batch::Arch jaw : {batch::Arch::Maxillary, batch::Arch::Mandible}) {
+    std::vector<double> w;
+    for (int p = 1; p <= 7; ++p) w.push_back(1.12 * typicalMesiodistalMm(jaw, p));
+    std::vector<ProfileRun> runs = quadrant(jaw, w, 0.3);
+    double at = 0;
+    for (int p = 1; p <= 7; ++p) {  // each tooth's width across, 12 % above the table too
+      runs[0].across.push_back({at + 0.5 * w[static_cast<size_t>(p - 1)], 1.12 * typicalVestibulolingualMm(jaw, p)});
+      at += w[static_cast<size_t>(p - 1)];
+    }
+    QuadrantNumberingOptions scaled;
+    scaled.sizeScale = 1.12;
+    const QuadrantNumbering own = numberQuadrant(runs, jaw, scaled), table = numberQuadrant(runs, jaw);
+    EXPECT_EQ(positions(own), (std::vector<int>{1, 2, 3, 4, 5, 6, 7}));
+    EXPECT_LT(own.cost + 1.0, table.cost) << "necks alone cost " << own.cost;
+  }
+}
+
 TEST(QuadrantNumbering, MoreThanEightTeethCannotBeNumbered) {
   std::vector<double> w(9, 5.0);
   const QuadrantNumbering n = numberQuadrant(quadrant(batch::Arch::Mandible, w, 0.1), batch::Arch::Mandible);
