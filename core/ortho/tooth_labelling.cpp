@@ -155,8 +155,10 @@ class SliceLabeller {
 
   // Plaster in the cells that no tooth reached: a cusp or tip appearing. Each connected
   // piece goes to the cell whose centre is nearest its centroid (among cells holding it),
-  // unless it touches a tooth (plaster beyond a tooth's growth: the base) or runs out of
-  // the cells (plaster entering from outside: the base, or an unnumbered tooth).
+  // unless it touches a tooth inside that tooth's cell (plaster beyond the tooth's growth:
+  // the base) or runs out of the cells (plaster entering from outside: the base, or an
+  // unnumbered tooth). Touching a tooth beyond its cell says nothing: the tooth could not
+  // claim it there (a neighbour's crown beside it, whose tip it took on a slice above).
   void seedNewPlaster() {
     ++stampValue_;
     for (size_t t = 0; t < tracks_.size(); ++t) {
@@ -182,7 +184,11 @@ class SliceLabeller {
         if (i < 0 || j < 0 || i >= columns_ || j >= rows_) continue;
         const size_t q = index(i, j);
         if (stamp_[q] == stampValue_ || !plaster(q)) continue;
-        if (cur_[q] != 0 || !inActiveCell(i, j)) {
+        if (cur_[q] != 0) {
+          attached = attached || tracks_[static_cast<size_t>(cur_[q] - 1)].box.contains(px.i, px.j);
+          continue;
+        }
+        if (!inActiveCell(i, j)) {
           attached = true;
           continue;
         }
@@ -350,7 +356,8 @@ ToothLabels labelTeeth(const Volume& volume, int plasterHu, const CastLevels& le
   }
   SliceLabeller labeller(volume, plasterHu, tracks);
   const double pixel = std::min(volume.spacing.x, volume.spacing.y);
-  const int growthLimit = std::clamp(static_cast<int>(std::lround(options.growthLimitMm / pixel)), 1, 60000);
+  const double growthMm = std::max(options.growthLimitMm, options.growthPerMm * volume.spacing.z);
+  const int growthLimit = std::clamp(static_cast<int>(std::lround(growthMm / pixel)), 1, 60000);
   labeller.setMetal(static_cast<int>(std::lround(options.metalHu)));
   std::vector<int> order;  // slices in processing order: tips first, on into the base while a face is unfound
   for (int k = levels.crownEnd;; k -= levels.crownStep) {

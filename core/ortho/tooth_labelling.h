@@ -30,7 +30,9 @@
 namespace divitor::ortho {
 
 struct LabellingOptions {
-  double growthLimitMm = 2.0;  // a tooth grows at most this far from its pixels of the slice above
+  double growthLimitMm = 2.0;  // a tooth grows at most this far from its pixels of the slice above, or
+  double growthPerMm = 4.0;    // ... this far per mm between the slices, when farther (a crown's flank
+                               // runs out by up to 4 mm per mm near its widest level: thick slices)
   double faceFill = 0.9;       // base face: this share of the cell's pixels is plaster, or
   double faceUnclaimed = 0.15; // ... this share is plaster no tooth could claim (the base beside the crown), or
   double faceContact = 0.2;    // ... this share of the tooth's outline touches such plaster in its cell
