@@ -33,7 +33,8 @@ struct Track {
   bool active = true, seen = false, reanchored = false;
   int faceSlice = -1;
   int steady = 0;            // consecutive slices whose area held still
-  bool settled = false;      // its area held still on 2 slices running: below its widest level
+  bool settled = false;      // below its widest level: its area held still on 2 slices running, or fell from its peak
+  size_t peak = 0;           // its largest area so far
   int growthLimit = 1;       // pixels it may grow beyond its pixels of the slice above
   std::vector<size_t> area;  // per processed slice
   PixelBox box;              // this slice's cell
@@ -418,7 +419,11 @@ ToothLabels labelTeeth(const Volume& volume, int plasterHu, const CastLevels& le
       tr.seen = true;
       const double change = std::abs(static_cast<double>(st.area) - static_cast<double>(before));
       tr.steady = before > 0 && change <= options.steadyChange * static_cast<double>(before) ? tr.steady + 1 : 0;
-      tr.settled = tr.settled || tr.steady >= 2;
+      // A real crown narrows towards its cervix below its widest level (the phantom's
+      // columns hold still): either says the widest level is passed.
+      tr.peak = std::max(tr.peak, st.area);
+      const bool fell = static_cast<double>(st.area) < (1 - options.steadyChange) * static_cast<double>(tr.peak);
+      tr.settled = tr.settled || tr.steady >= 2 || fell;
       if (st.leaves()) {  // the cell moves on by the plaster's overflow, for the next slice
         tr.di += st.overRight - st.overLeft, tr.dj += st.overBottom - st.overTop;
         tr.reanchored = true;
