@@ -4,14 +4,15 @@
 //  - a pixel keeps the tooth it had on the slice above when that tooth's cell holds it;
 //    the rest of the plaster in the cells is claimed by a breadth-first race from those
 //    pixels, brightest first (a watershed: between touching crowns the split follows the
-//    darker neck), at most growthLimitMm from them (one pixel once the tooth's area holds
-//    still), so the teeth separated near their tips stay apart where they touch lower down;
+//    darker neck), at most growthLimitMm from them (or growthPerMm times the slice spacing;
+//    one pixel once the tooth is below its widest level: its area held still or fell from
+//    its peak), so the teeth separated near their tips stay apart where they touch lower down;
 //  - plaster that no tooth reaches and that touches neither a tooth nor the cells' edge (a
 //    new cusp or tip) goes to the cell whose centre is nearest its centroid;
 //  - re-anchoring: when a tooth's plaster runs on over an edge of its cell into unclaimed
 //    plaster, the cell moves by that overflow (at most the tooth's growth limit) for the
 //    next slice, following a leaning tooth; a key image resets it;
-//  - the base face (gingival level): below the crown's widest level (its area held still),
+//  - the base face (gingival level): below the crown's widest level,
 //    the slice where its area jumps or a share of its outline touches plaster it may not
 //    claim; or where the plaster fills the tooth's cell, or plaster no tooth could claim
 //    covers a share of it (the base beside the crown);
