@@ -167,10 +167,12 @@ TEST(CrownPhantomTeeth, GroundTruthGridFindsEveryToothOnce) {
   }
 }
 
-// Issue 17's goals on real crowns, for the segmentation and measurements (core/ortho, the
-// lead's part). Today (0.4 mm voxels, ridge 5 mm, base 12 mm): every tooth is found with
-// the ground-truth grid, but VL widths of the lower incisors come out 1.0-1.8 mm short and
-// some crowns are cut above their gum line; see the report of branch crowns17.
+// Issue 17's goals on real crowns, for the segmentation and measurements (in the cusp
+// frame, as the truth). Today (0.4 mm voxels, ridge 5 mm, base 12 mm), with the ground-truth
+// grid: 24 of 28 mesiodistal widths within 0.3 mm (worst 26: +0.49), but the lower
+// incisors' and canines' vestibulolingual widths come out 1.0-1.9 mm short (their lingual
+// foot at the gum line is not claimed), 11 and 21 0.35-0.46 mm short; see the report of
+// branch teeth17.
 TEST(CrownPhantomTeeth, DISABLED_SegmentedWidthsWithinGoals) {
   DIVITOR_REQUIRE_REAL_CROWNS(dir);
   for (const ScannedArch& a : scanned(dir)) {
