@@ -1,7 +1,6 @@
-// The automatic tooth grid (tooth_grid_proposal.h) on phantom arches with a central incisor
-// missing: its space lies wholly on its own side of the midline, so the midline is the
-// gap's end, not its middle (a quadrant was renumbered one tooth off: varieties 16 and 20
-// of the cast family).
+// The automatic tooth grid (tooth_grid_proposal.h) on casts with a central incisor missing:
+// its space lies wholly on its own side of the midline, so the midline is the gap's end,
+// not its middle.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +11,7 @@
 
 #include "core/dicom/series.h"
 #include "core/ortho/tooth_segmentation.h"
+#include "core/phantom/cast_variation.h"
 #include "core/phantom/phantom_writer.h"
 #include "tests/testing/testing.h"
 
@@ -21,19 +21,20 @@ namespace {
 using nlohmann::json;
 
 // Every cell numbered as the true tooth nearest its centre (slice plane), one per present tooth.
-void expectNumberedRight(phantom::Jaw jaw, std::set<int> missing, double tiltX) {
+void expectNumberedRight(const phantom::PhantomRequest& base, phantom::Jaw jaw) {
   testing::TempDir dir("grid-proposal");
-  phantom::PhantomRequest request;
-  request.exam.jaw = jaw;
-  request.exam.variation.missing = missing;
-  request.exam.tiltX = tiltX;
+  phantom::PhantomRequest request = base;
   request.surfaceSpacing = 2;  // the true surface is not used here
   request.out = dir.path();
   phantom::writePhantom(request);
   std::ifstream in(dir.path() / "ground-truth.json");
-  const json cast = json::parse(in)["casts"][0];
+  const json truthFile = json::parse(in);
+  const json* cast = nullptr;
+  for (const json& c : truthFile["casts"])
+    if (c["jaw"] == phantom::jawName(jaw)) cast = &c;
+  ASSERT_NE(cast, nullptr);
   std::map<int, std::pair<double, double>> truth;
-  for (const json& t : cast["teeth"]) truth[t["fdi"].get<int>()] = {t["centre"][0].get<double>(), t["centre"][1].get<double>()};
+  for (const json& t : (*cast)["teeth"]) truth[t["fdi"].get<int>()] = {t["centre"][0].get<double>(), t["centre"][1].get<double>()};
   const Volume volume = dicom::loadVolume(dicom::assembleSeries(dicom::collectFiles({dir.path() / phantom::jawName(jaw)})));
   const batch::Arch arch = jaw == phantom::Jaw::Maxillary ? batch::Arch::Maxillary : batch::Arch::Mandible;
   const TeethResult r = segmentTeeth(volume, arch, {});
@@ -50,10 +51,22 @@ void expectNumberedRight(phantom::Jaw jaw, std::set<int> missing, double tiltX) 
   EXPECT_EQ(r.teeth.size(), truth.size());
 }
 
+// The cast family's varieties 16 (21 and 23 missing) and 20 (21 missing): the quadrant
+// beside the gap was numbered one tooth off (5 and 6 of 12 teeth right).
 TEST(GridProposal, AMissingCentralIncisorsSpaceStaysOnItsSide) {
-  expectNumberedRight(phantom::Jaw::Maxillary, {21}, 0);
-  expectNumberedRight(phantom::Jaw::Maxillary, {11, 23}, 2);
-  expectNumberedRight(phantom::Jaw::Mandible, {41}, -2);
+  for (uint64_t seed : {16, 20}) {
+    SCOPED_TRACE("variety " + std::to_string(seed));
+    const phantom::Variety v = phantom::drawVariety(seed);
+    ASSERT_TRUE(v.cast.missing.count(21));
+    phantom::PhantomRequest request;
+    request.exam.mode = phantom::ExamMode::Pair;  // as bench/robustness scans it
+    request.exam.variation = v.cast;
+    request.exam.size = v.scan.size, request.exam.spacing = v.scan.inPlane, request.exam.sliceSpacing = v.scan.sliceSpacing;
+    request.exam.tiltX = v.scan.tiltX, request.exam.tiltY = v.scan.tiltY;
+    request.exam.seed = seed;
+    request.noiseSigma = v.scan.noiseHu;
+    expectNumberedRight(request, phantom::Jaw::Maxillary);
+  }
 }
 
 }  // namespace
