@@ -33,7 +33,8 @@ struct Track {
   bool active = true, seen = false, reanchored = false;
   int faceSlice = -1;
   int steady = 0;            // consecutive slices whose area held still
-  bool settled = false;      // its area held still on 2 slices running: below its widest level
+  bool settled = false;      // below its widest level: its area held still on 2 slices running, or fell from its peak
+  size_t peak = 0;           // its largest area so far
   int growthLimit = 1;       // pixels it may grow beyond its pixels of the slice above
   std::vector<size_t> area;  // per processed slice
   PixelBox box;              // this slice's cell
@@ -155,8 +156,10 @@ class SliceLabeller {
 
   // Plaster in the cells that no tooth reached: a cusp or tip appearing. Each connected
   // piece goes to the cell whose centre is nearest its centroid (among cells holding it),
-  // unless it touches a tooth (plaster beyond a tooth's growth: the base) or runs out of
-  // the cells (plaster entering from outside: the base, or an unnumbered tooth).
+  // unless it touches a tooth inside that tooth's cell (plaster beyond the tooth's growth:
+  // the base) or runs out of the cells (plaster entering from outside: the base, or an
+  // unnumbered tooth). Touching a tooth beyond its cell says nothing: the tooth could not
+  // claim it there (a neighbour's crown beside it, whose tip it took on a slice above).
   void seedNewPlaster() {
     ++stampValue_;
     for (size_t t = 0; t < tracks_.size(); ++t) {
@@ -182,7 +185,11 @@ class SliceLabeller {
         if (i < 0 || j < 0 || i >= columns_ || j >= rows_) continue;
         const size_t q = index(i, j);
         if (stamp_[q] == stampValue_ || !plaster(q)) continue;
-        if (cur_[q] != 0 || !inActiveCell(i, j)) {
+        if (cur_[q] != 0) {
+          attached = attached || tracks_[static_cast<size_t>(cur_[q] - 1)].box.contains(px.i, px.j);
+          continue;
+        }
+        if (!inActiveCell(i, j)) {
           attached = true;
           continue;
         }
@@ -350,7 +357,8 @@ ToothLabels labelTeeth(const Volume& volume, int plasterHu, const CastLevels& le
   }
   SliceLabeller labeller(volume, plasterHu, tracks);
   const double pixel = std::min(volume.spacing.x, volume.spacing.y);
-  const int growthLimit = std::clamp(static_cast<int>(std::lround(options.growthLimitMm / pixel)), 1, 60000);
+  const double growthMm = std::max(options.growthLimitMm, options.growthPerMm * volume.spacing.z);
+  const int growthLimit = std::clamp(static_cast<int>(std::lround(growthMm / pixel)), 1, 60000);
   labeller.setMetal(static_cast<int>(std::lround(options.metalHu)));
   std::vector<int> order;  // slices in processing order: tips first, on into the base while a face is unfound
   for (int k = levels.crownEnd;; k -= levels.crownStep) {
@@ -411,7 +419,11 @@ ToothLabels labelTeeth(const Volume& volume, int plasterHu, const CastLevels& le
       tr.seen = true;
       const double change = std::abs(static_cast<double>(st.area) - static_cast<double>(before));
       tr.steady = before > 0 && change <= options.steadyChange * static_cast<double>(before) ? tr.steady + 1 : 0;
-      tr.settled = tr.settled || tr.steady >= 2;
+      // A real crown narrows towards its cervix below its widest level (the phantom's
+      // columns hold still): either says the widest level is passed.
+      tr.peak = std::max(tr.peak, st.area);
+      const bool fell = static_cast<double>(st.area) < (1 - options.steadyChange) * static_cast<double>(tr.peak);
+      tr.settled = tr.settled || tr.steady >= 2 || fell;
       if (st.leaves()) {  // the cell moves on by the plaster's overflow, for the next slice
         tr.di += st.overRight - st.overLeft, tr.dj += st.overBottom - st.overTop;
         tr.reanchored = true;

@@ -4,9 +4,10 @@
 //    in the cusp-tip occlusal frame: two implementations of the README's definitions;
 //  - a grid built from the ground truth (each crown's section on one key slice) finds every
 //    tooth once;
-//  - DISABLED_ (issue 17, the lead's part): the proposal and the widths within the goals
-//    fail today on real crowns; the figures are printed when run by hand
-//    (--gtest_also_run_disabled_tests).
+//  - the proposed grid finds every tooth once, where its crown is;
+//  - DISABLED_ (issue 17): the segmented widths within the goals fail today on real crowns
+//    (a canine takes its neighbour's plaster, the lower incisors lose their lingual foot);
+//    the figures are printed when run by hand (--gtest_also_run_disabled_tests).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -166,10 +167,12 @@ TEST(CrownPhantomTeeth, GroundTruthGridFindsEveryToothOnce) {
   }
 }
 
-// Issue 17's goals on real crowns, for the segmentation and measurements (core/ortho, the
-// lead's part). Today (0.4 mm voxels, ridge 5 mm, base 12 mm): every tooth is found with
-// the ground-truth grid, but VL widths of the lower incisors come out 1.0-1.8 mm short and
-// some crowns are cut above their gum line; see the report of branch crowns17.
+// Issue 17's goals on real crowns, for the segmentation and measurements (in the cusp
+// frame, as the truth). Today (0.4 mm voxels, ridge 5 mm, base 12 mm), with the ground-truth
+// grid: 24 of 28 mesiodistal widths within 0.3 mm (worst 26: +0.49), but the lower
+// incisors' and canines' vestibulolingual widths come out 1.0-1.9 mm short (their lingual
+// foot at the gum line is not claimed), 11 and 21 0.35-0.46 mm short; see the report of
+// branch teeth17.
 TEST(CrownPhantomTeeth, DISABLED_SegmentedWidthsWithinGoals) {
   DIVITOR_REQUIRE_REAL_CROWNS(dir);
   for (const ScannedArch& a : scanned(dir)) {
@@ -191,14 +194,30 @@ TEST(CrownPhantomTeeth, DISABLED_SegmentedWidthsWithinGoals) {
   }
 }
 
-// Issue 17: the proposal gives one cell spanning the arch on crowns standing on a ridge.
-TEST(CrownPhantomTeeth, DISABLED_ProposalFindsEveryTooth) {
+// The proposed grid on real crowns (5-15 % larger than the tooth-size tables: numbered at
+// the dentition's own size scale): one cell per crown, numbered right, every tooth found.
+TEST(CrownPhantomTeeth, ProposalFindsEveryTooth) {
   DIVITOR_REQUIRE_REAL_CROWNS(dir);
   for (const ScannedArch& a : scanned(dir)) {
+    const PlacedCrownCast& pc = a.cast;
     TeethOptions options;
     options.threads = 2;
-    const TeethResult r = segmentTeeth(a.volume, archOf(a.cast.cast.jaw), {}, options);
-    EXPECT_EQ(r.teeth.size(), a.cast.cast.teeth.size()) << phantom::jawName(a.cast.cast.jaw);
+    const TeethResult r = segmentTeeth(a.volume, archOf(pc.cast.jaw), {}, options);
+    EXPECT_TRUE(r.missing.empty()) << phantom::jawName(pc.cast.jaw);
+    EXPECT_EQ(r.teeth.size(), pc.cast.teeth.size()) << phantom::jawName(pc.cast.jaw);
+    ASSERT_EQ(r.grid.size(), 1u);
+    const batch::KeyImage& key = r.grid[0];
+    EXPECT_EQ(key.cells.size(), pc.cast.teeth.size());
+    for (const batch::ToothCell& cell : key.cells) {  // numbered as the true crown nearest its centre
+      const Vec3 c = a.volume.toPatient(cell.column + cell.width / 2 - 0.5, cell.row + cell.height / 2 - 0.5, key.slice);
+      int nearest = 0;
+      double best = INFINITY;
+      for (const CrownTruth& t : pc.cast.teeth) {
+        const Vec3 p = pc.toPatient.apply(t.centre);
+        if (std::hypot(p.x - c.x, p.y - c.y) < best) best = std::hypot(p.x - c.x, p.y - c.y), nearest = t.fdi;
+      }
+      EXPECT_EQ(cell.fdi, nearest);
+    }
   }
 }
 
