@@ -16,15 +16,7 @@ namespace {
 
 using ingest::testing::SyntheticSeries;
 
-template <class Pred>
-bool eventually(Pred pred, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  return pred();
-}
+using divitor::testing::eventually;
 
 std::size_t count(const std::string& text, const std::string& what) {
   std::size_t n = 0;

@@ -13,15 +13,7 @@ namespace {
 
 using ingest::testing::SyntheticSeries;
 
-template <class Pred>
-bool eventually(Pred pred, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  return pred();
-}
+using divitor::testing::eventually;
 
 SyntheticSeries series(int n, int slices) {
   SyntheticSeries s;

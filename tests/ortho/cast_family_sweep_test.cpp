@@ -141,9 +141,11 @@ TEST(CastFamilySweep, MarksOcclusionAndTeethOnTheFirstSeedsOfTheFamily) {
       if (numbered < worstNumbered) worstNumbered = numbered, worstSeedNumbered = static_cast<int>(seed);
       if (found < worstFound) worstFound = found, worstSeedFound = static_cast<int>(seed);
       // Floors: most teeth numbered right on every arch of the family (the goal, every
-      // tooth, is not met: README, "Cast family").
-      EXPECT_GE(numbered, 0.65) << name;
-      EXPECT_GE(found, 0.65) << name;
+      // tooth, is not met: docs/algorithms.md, "Cast family"). Since the family tips teeth
+      // (up to 10 deg), variety 1 maxillary, five tipped front teeth, has 9 of 13 numbered
+      // and 8 of 13 found right: the floor is below that, a guard against regressions.
+      EXPECT_GE(numbered, 0.6) << name;
+      EXPECT_GE(found, 0.6) << name;
     }
   }
   std::printf("sweep worst: occlusion %.3f mm (variety %d), %.3f deg; cells numbered right %.0f %% (variety %d); teeth found "

@@ -17,15 +17,6 @@ namespace {
 
 using archive::JobState;
 
-template <class Pred>
-bool waitUntil(Pred pred, std::chrono::seconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  }
-  return pred();
-}
 
 // "exam=E attempt=N started" lines per exam in a daemon log.
 std::map<std::string, int> startsIn(const std::string& log) {
@@ -46,7 +37,7 @@ TEST(RenderHosts, ThreeHostsOnPostgresqlOneKilledMidJob) {
   // Host A's worker hangs: it holds one job when it is killed.
   Process hostA(a.daemonArgv(), {"DIVITOR_RENDER_FAULT=delay:120"}, a.root() / "a.log");
   std::string killedExam;
-  ASSERT_TRUE(waitUntil(
+  ASSERT_TRUE(eventually(
       [&] {
         for (const auto& j : a.index()->listRenderJobs(JobState::Running))
           if (j.leaseOwner.ends_with(":" + std::to_string(hostA.pid()))) killedExam = j.examCode;
@@ -59,7 +50,7 @@ TEST(RenderHosts, ThreeHostsOnPostgresqlOneKilledMidJob) {
 
   Process hostB(a.daemonArgv(), {}, a.root() / "b.log");
   Process hostC(a.daemonArgv(), {}, a.root() / "c.log");
-  const bool done = waitUntil(
+  const bool done = eventually(
       [&] {
         const auto jobs = a.index()->listRenderJobs(std::nullopt);
         return jobs.size() == exams.size() &&

@@ -36,15 +36,6 @@ std::optional<archive::RenderJob> jobOf(const RenderdArchive& a, const std::stri
   return last;
 }
 
-template <class Pred>
-bool waitFor(Pred pred, std::chrono::seconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  return pred();
-}
 
 bool hasStagingFolder(const RenderdArchive& a) {
   std::error_code ec;
@@ -189,6 +180,9 @@ TEST(Renderd, ManifestCarriesEveryMeasurementOfMeasurementsXmlThroughTheLiveQuer
   }
 }
 
+// A malformed batch fails its job at once; a corrupt series takes only its own arch: the
+// exam is published with the other arch and says what is missing; a job whose every series
+// is corrupt fails.
 TEST(Renderd, MalformedBatchAndCorruptSeriesFailOnlyTheirOwnJobs) {
   RenderdArchive a;
   a.drop(a.phantomBatch("GOOD1"));
@@ -199,6 +193,9 @@ TEST(Renderd, MalformedBatchAndCorruptSeriesFailOnlyTheirOwnJobs) {
   auto bad2 = a.phantomBatch("BAD2");
   bad2.series[0].directory = corrupt.string();
   a.drop(bad2);
+  auto bad3 = a.phantomBatch("BAD3");
+  for (auto& series : bad3.series) series.directory = corrupt.string();
+  a.drop(bad3);
   const auto r = a.renderNow();
   EXPECT_EQ(r.exitCode, 1) << "failed jobs make --now exit 1\n" << r.err;
   EXPECT_EQ(jobOf(a, "GOOD1")->state, JobState::Finished);
@@ -212,10 +209,19 @@ TEST(Renderd, MalformedBatchAndCorruptSeriesFailOnlyTheirOwnJobs) {
   EXPECT_NE(bad1->lastError.find(".render.xml:"), std::string::npos) << bad1->lastError;
   const auto b2 = jobOf(a, "BAD2");
   ASSERT_TRUE(b2);
-  EXPECT_EQ(b2->state, JobState::Failed);
-  EXPECT_NE(b2->lastError.find("corrupt-series"), std::string::npos) << b2->lastError;
+  EXPECT_EQ(b2->state, JobState::Finished);
+  EXPECT_NE(b2->attention.find("maxillary/volume failed"), std::string::npos) << b2->attention;
+  EXPECT_NE(b2->attention.find("corrupt-series"), std::string::npos) << b2->attention;
+  const auto names = verifyManifest(a.examDir("BAD2"));
+  EXPECT_NE(std::find(names.begin(), names.end(), "mandible.stl"), names.end());
+  EXPECT_EQ(std::find(names.begin(), names.end(), "maxillary.stl"), names.end());
+  const auto b3 = jobOf(a, "BAD3");
+  ASSERT_TRUE(b3);
+  EXPECT_EQ(b3->state, JobState::Failed);
+  EXPECT_EQ(b3->attempts, 1) << "bad input is not retried";
+  EXPECT_NE(b3->lastError.find("corrupt-series"), std::string::npos) << b3->lastError;
   EXPECT_FALSE(fs::exists(a.examDir("BAD1")));
-  EXPECT_FALSE(fs::exists(a.examDir("BAD2")));
+  EXPECT_FALSE(fs::exists(a.examDir("BAD3")));
   EXPECT_NE(r.err.find("summary: failed exam=BAD1"), std::string::npos) << r.err;
 }
 
@@ -257,7 +263,7 @@ TEST(Renderd, KillNineMidJobRequeuesItAndLeavesNoPartialExam) {
   a.drop(a.phantomBatch("KILL1"));
   {
     Process daemon(a.daemonArgv(), {"DIVITOR_RENDER_FAULT=delay:60"}, a.root() / "daemon1.log");
-    ASSERT_TRUE(waitFor([&] { return hasStagingFolder(a); }, std::chrono::seconds(120)))
+    ASSERT_TRUE(eventually([&] { return hasStagingFolder(a); }, std::chrono::seconds(120)))
         << readFile(a.root() / "daemon1.log");
     const auto running = jobOf(a, "KILL1");
     ASSERT_TRUE(running);
@@ -285,16 +291,16 @@ TEST(Renderd, WindowIsHonouredAndARunningJobFinishesAfterItCloses) {
   // again (the delay fault holds a started job for 3 s), the job must still be pending.
   const fs::path log = a.root() / "daemon.log";
   const auto logged = [&](const std::string& text) { return fs::exists(log) && readFile(log).find(text) != std::string::npos; };
-  ASSERT_TRUE(waitFor([&] { return logged("exam=WIN1 waits for the window 01:00-02:00"); }, std::chrono::seconds(30)))
+  ASSERT_TRUE(eventually([&] { return logged("exam=WIN1 waits for the window 01:00-02:00"); }, std::chrono::seconds(30)))
       << readFile(a.root() / "daemon.log");
   EXPECT_EQ(jobOf(a, "WIN1")->state, JobState::Pending) << "outside the window nothing starts";
   writeFile(clock, "01:30\n");
-  ASSERT_TRUE(waitFor([&] { return jobOf(a, "WIN1")->state == JobState::Running; }, std::chrono::seconds(30)));
+  ASSERT_TRUE(eventually([&] { return jobOf(a, "WIN1")->state == JobState::Running; }, std::chrono::seconds(30)));
   writeFile(clock, "02:10\n");  // the window closes while the job runs
-  ASSERT_TRUE(waitFor([&] { return jobOf(a, "WIN1")->state == JobState::Finished; }, std::chrono::seconds(120)))
+  ASSERT_TRUE(eventually([&] { return jobOf(a, "WIN1")->state == JobState::Finished; }, std::chrono::seconds(120)))
       << readFile(a.root() / "daemon.log");
   a.drop(a.phantomBatch("WIN2"));
-  ASSERT_TRUE(waitFor([&] { return logged("exam=WIN2 waits for the window"); }, std::chrono::seconds(30)))
+  ASSERT_TRUE(eventually([&] { return logged("exam=WIN2 waits for the window"); }, std::chrono::seconds(30)))
       << readFile(a.root() / "daemon.log");
   ASSERT_TRUE(jobOf(a, "WIN2"));
   EXPECT_EQ(jobOf(a, "WIN2")->state, JobState::Pending) << "the closed window starts nothing new";
@@ -310,7 +316,7 @@ TEST(Renderd, TwoDaemonsOnOneIndexNeverRenderTheSameJob) {
   {
     Process d1(a.daemonArgv({"--now"}), {}, a.root() / "d1.log");
     Process d2(a.daemonArgv({"--now"}), {}, a.root() / "d2.log");
-    ASSERT_TRUE(waitFor([&] { return !d1.running() && !d2.running(); }, std::chrono::seconds(300)));
+    ASSERT_TRUE(eventually([&] { return !d1.running() && !d2.running(); }, std::chrono::seconds(300)));
   }
   const std::string logs = readFile(a.root() / "d1.log") + readFile(a.root() / "d2.log");
   for (const auto& e : exams) {
@@ -638,7 +644,7 @@ TEST(RenderdRerender, CorrectedMarksGiveANewVersionWhileTheOldOneStaysServedThro
 
   {
     Process daemon(a.daemonArgv(), {"DIVITOR_RENDER_FAULT=delay:60"}, a.root() / "rerender.log");
-    ASSERT_TRUE(waitFor([&] { return hasStagingFolder(a); }, std::chrono::seconds(120)))
+    ASSERT_TRUE(eventually([&] { return hasStagingFolder(a); }, std::chrono::seconds(120)))
         << readFile(a.root() / "rerender.log");
     EXPECT_EQ(protocol::readExamManifest(a.examDir("R1")), v1) << "the old version is served while the new one renders";
     daemon.kill(SIGKILL);

@@ -150,12 +150,21 @@ TEST(ScpAttack, SilentConnectionsDoNotDelayAnEchoAndEndAtTheArtimTimeout) {
 TEST(ScpAttack, OneAddressBeyondItsConnectionLimitIsRefusedAndIdleAssociationsEnd) {
   ScpUnderTest scp({"stable-seconds=\"60\" max-connections-per-host=\"2\" idle-timeout=\"2s\"", ""});
   scp.start();
+  // Two associations accepted, then silent. The harness's own port probe may still count
+  // against the address for a moment after start: try again until it has gone.
   std::vector<std::unique_ptr<RawPeer>> idle;
-  for (int i = 0; i < 2; ++i) {
-    idle.push_back(std::make_unique<RawPeer>(scp.port()));
-    ASSERT_TRUE(idle.back()->send(RawPeer::associateRequest("CT01", "DIVITOR")));
-    ASSERT_EQ(idle.back()->receivePduType(), 0x02);  // accepted, then silent
-  }
+  ASSERT_TRUE(eventually(
+      [&] {
+        idle.clear();
+        for (int i = 0; i < 2; ++i) {
+          idle.push_back(std::make_unique<RawPeer>(scp.port()));
+          if (!idle.back()->send(RawPeer::associateRequest("CT01", "DIVITOR")) || idle.back()->receivePduType() != 0x02)
+            return false;
+        }
+        return true;
+      },
+      std::chrono::seconds(10)))
+      << scp.log();
   const RunResult third = scp.echoscu();
   EXPECT_NE(third.exitCode, 0);
   EXPECT_NE((third.out + third.err).find("Transient"), std::string::npos) << third.out << third.err;

@@ -106,15 +106,6 @@ inline std::vector<std::string> storeResponses(const std::string& output) {
 
 using divitor::testing::countFiles;
 
-// Polls until pred() holds or the timeout passes.
-template <class Pred>
-bool eventually(Pred pred, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  return pred();
-}
+using divitor::testing::eventually;
 
 }  // namespace divitor::scp::testing

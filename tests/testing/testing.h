@@ -2,6 +2,7 @@
 // Helpers shared by the tests: where the shared data is, temporary folders, free
 // loopback ports, and child processes that are always cleaned up.
 #include <chrono>
+#include <thread>
 #include <cstddef>
 #include <filesystem>
 #include <optional>
@@ -76,6 +77,17 @@ class Process {
   int pid_ = -1;
   std::optional<int> status_;
 };
+
+// Polls pred() every 100 ms until it holds or the timeout passes; returns its last value.
+template <class Pred>
+bool eventually(Pred pred, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return pred();
+}
 
 // Polls until a TCP connection to 127.0.0.1:port succeeds or the timeout passes.
 bool waitForPort(int port, std::chrono::milliseconds timeout = std::chrono::milliseconds(10000));
