@@ -15,9 +15,8 @@ namespace fs = std::filesystem;
 
 // Chromium and node are installed by scripts/setup: missing, the test fails under CI=true.
 bool browserPresent() {
-  const char* ci = std::getenv("CI");
   const bool present = fs::exists("/usr/bin/chromium") && fs::exists("/usr/bin/node");
-  if (!present && ci && std::string(ci) == "true") ADD_FAILURE() << "chromium or node missing: run scripts/setup";
+  if (!present && inCi()) ADD_FAILURE() << "chromium or node missing: run scripts/setup";
   return present;
 }
 
