@@ -149,13 +149,18 @@ TEST(CrownPhantomTruth, AgreesWithMeasureArchOnTheTrueCrowns) {
   }
 }
 
+// The arch's teeth segmented with the grid placed from the truth.
+TeethResult segmentWithTruthGrid(const ScannedArch& a) {
+  TeethOptions options;
+  options.threads = 2;
+  return segmentTeeth(a.volume, archOf(a.cast.cast.jaw), {truthGrid(a)}, options);
+}
+
 TEST(CrownPhantomTeeth, GroundTruthGridFindsEveryToothOnce) {
   DIVITOR_REQUIRE_REAL_CROWNS(dir);
   for (const ScannedArch& a : scanned(dir)) {
     const PlacedCrownCast& pc = a.cast;
-    TeethOptions options;
-    options.threads = 2;
-    const TeethResult r = segmentTeeth(a.volume, archOf(pc.cast.jaw), {truthGrid(a)}, options);
+    const TeethResult r = segmentWithTruthGrid(a);
     EXPECT_TRUE(r.missing.empty());
     ASSERT_EQ(r.teeth.size(), pc.cast.teeth.size()) << phantom::jawName(pc.cast.jaw);
     for (size_t i = 0; i < r.teeth.size(); ++i) {
@@ -171,15 +176,12 @@ TEST(CrownPhantomTeeth, GroundTruthGridFindsEveryToothOnce) {
 // frame, as the truth). Today (0.4 mm voxels, ridge 5 mm, base 12 mm), with the ground-truth
 // grid: 24 of 28 mesiodistal widths within 0.3 mm (worst 26: +0.49), but the lower
 // incisors' and canines' vestibulolingual widths come out 1.0-1.9 mm short (their lingual
-// foot at the gum line is not claimed), 11 and 21 0.35-0.46 mm short; see the report of
-// branch teeth17.
+// foot at the gum line is not claimed), 11 and 21 0.35-0.46 mm short.
 TEST(CrownPhantomTeeth, DISABLED_SegmentedWidthsWithinGoals) {
   DIVITOR_REQUIRE_REAL_CROWNS(dir);
   for (const ScannedArch& a : scanned(dir)) {
     const PlacedCrownCast& pc = a.cast;
-    TeethOptions options;
-    options.threads = 2;
-    const TeethResult r = segmentTeeth(a.volume, archOf(pc.cast.jaw), {truthGrid(a)}, options);
+    const TeethResult r = segmentWithTruthGrid(a);
     for (const ToothMesh& tooth : r.teeth)  // the tooth is where its crown is
       EXPECT_LT(norm(meshCentroid(tooth.mesh) - pc.toPatient.apply(pc.cast.tooth(tooth.fdi)->centre)), 1.5) << tooth.fdi;
     const ArchMeasurements m = measureArch(r.teeth, archOf(pc.cast.jaw));
