@@ -74,6 +74,8 @@ struct RenderDaemon::State {
   // The night's tally, reset when a window opens.
   int finished = 0, failed = 0;
   double renderSeconds = 0;
+  // Every stage's durations since start (for /metrics, through the heartbeat).
+  std::map<std::string, archive::StageDurations> stageDurations;
   std::vector<std::string> failures;
   std::vector<std::string> attentions;  // finished partial exams: "exam=… missing …"
   bool windowWasOpen = false;
@@ -168,16 +170,18 @@ struct RenderDaemon::State {
     if (now - lastHeartbeat < std::chrono::seconds(5)) return;
     lastHeartbeat = now;
     const Night n = night();
-    archive::Heartbeat beat{options.owner, archive::systemNow(), open, n.done, n.total, std::nullopt, floor.check().below};
+    archive::Heartbeat beat{options.owner, archive::systemNow(), open, n.done, n.total, std::nullopt, floor.check().below,
+                            stageDurations};
     if (n.eta) beat.eta = static_cast<Timestamp>(*n.eta) * 1000;
     try {
-      archive::writeHeartbeat(archive::heartbeatPath(config.archive.root), beat);
+      archive::writeHeartbeat(archive::heartbeatPath(config.archive.root, archive::ownerHost(options.owner)), beat);
     } catch (const Error& e) {
       spdlog::warn("heartbeat not written: {}", e.what());
     }
   }
 
   void settle(Running& r, const WorkerOutcome& outcome, Timestamp now) {
+    for (const auto& [stage, stageSeconds] : outcome.stageSeconds) stageDurations[stage].observe(stageSeconds);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - r.started).count();
     if (outcome.success) {
       const std::string attention = publishedAttention(r.job.examCode);

@@ -83,6 +83,7 @@ int runWorker(const config::Config& config, const fs::path& batchFile, long long
     const auto result = render::renderExam(b, batchFile, staging, options, [&](const render::StageTime& st) {
       stage = st.stage;
       spdlog::info("job={} exam={} stage={} seconds={:.2f}", jobId, b.examCode, st.stage, st.seconds);
+      report(stageTimeLine(st.stage, st.seconds));
     });
     for (const auto& a : result.arches)
       spdlog::info("job={} exam={} arch={} triangles={} vertices={} components={} closed={} fallback-slabs={} surface={}",

@@ -8,7 +8,11 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <sstream>
+#include <string_view>
 
 #include "core/error/error.h"
 
@@ -21,7 +25,15 @@ std::string signalReason(int sig) {
   return "worker killed by signal " + std::to_string(sig) + (name ? std::string(" (SIG") + name + ")" : "");
 }
 
+constexpr std::string_view kStageTime = "time ";
+
 }  // namespace
+
+std::string stageTimeLine(const std::string& stage, double seconds) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6f", seconds);
+  return std::string(kStageTime) + stage + " " + text;
+}
 
 WorkerProcess::WorkerProcess(const std::vector<std::string>& argvIn, const WorkerLimits& limits)
     : deadline_(std::chrono::steady_clock::now() + limits.timeout), timeout_(limits.timeout) {
@@ -86,8 +98,25 @@ std::optional<WorkerOutcome> WorkerProcess::poll() {
   }
   done_ = true;
   drain();
-  while (!message_.empty() && (message_.back() == '\n' || message_.back() == '\r')) message_.pop_back();
   WorkerOutcome outcome;
+  // Stage times are lines of their own; everything else is the failure's reason.
+  std::string reason;
+  std::istringstream lines(message_);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.empty()) continue;
+    if (line.rfind(kStageTime, 0) == 0) {
+      const auto space = line.rfind(' ');
+      char* end = nullptr;
+      const double seconds = std::strtod(line.c_str() + space + 1, &end);
+      if (space > kStageTime.size() && end && *end == '\0' && seconds >= 0) {
+        outcome.stageSeconds.emplace_back(line.substr(kStageTime.size(), space - kStageTime.size()), seconds);
+        continue;
+      }
+    }
+    reason += (reason.empty() ? "" : "\n") + line;
+  }
+  message_ = reason;
+  while (!message_.empty() && (message_.back() == '\n' || message_.back() == '\r')) message_.pop_back();
   if (r < 0) {
     outcome.reason = "lost the worker (waitpid failed)";
   } else if (timedOut_) {

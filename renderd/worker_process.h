@@ -1,7 +1,8 @@
 #pragma once
 // A render job's worker: a child process (this binary with --worker) with a memory
-// limit, killed when the daemon dies (PR_SET_PDEATHSIG) or when its time is up. It
-// reports a failure's reason as one line on a pipe.
+// limit, killed when the daemon dies (PR_SET_PDEATHSIG) or when its time is up. On a pipe
+// it reports each stage's duration as it ends ("time STAGE SECONDS") and a failure's
+// reason as one line.
 #include <chrono>
 #include <cstdint>
 #include <optional>
@@ -20,7 +21,11 @@ struct WorkerOutcome {
   bool success = false;
   bool permanent = false;  // bad input: retrying cannot help
   std::string reason;      // empty on success
+  std::vector<std::pair<std::string, double>> stageSeconds;  // the stages that ended, in order
 };
+
+// The line a worker writes when a stage ends; parsed back by WorkerProcess.
+std::string stageTimeLine(const std::string& stage, double seconds);
 
 class WorkerProcess {
  public:

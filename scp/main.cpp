@@ -11,6 +11,7 @@
 #include <cstring>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "core/archive/disk_floor.h"
 #include "core/archive/open_index.h"
@@ -24,6 +25,7 @@
 #include "core/metrics/registry.h"
 #include "core/version/version.h"
 #include "daemon/hangup_reload.h"
+#include "daemon/liveness.h"
 #include "daemon/service_manager.h"
 #include "scp/query/query_server.h"
 #include "scp/scp_metrics.h"
@@ -67,11 +69,22 @@ Arguments parseArguments(int argc, char** argv) {
   return args;
 }
 
-// Waits for SIGTERM/SIGINT; SIGHUP reloads meanwhile. The watchdog is pinged from here.
-int waitForStopSignal(const sigset_t& signals, const config::Config& cfg) {
+// Waits for SIGTERM/SIGINT; SIGHUP reloads meanwhile. The watchdog is pinged from here,
+// only while every loop of `liveness` turns: a stuck listener gets the daemon restarted.
+int waitForStopSignal(const sigset_t& signals, const config::Config& cfg, const daemon::Liveness& liveness) {
   daemon::WatchdogPing watchdog;
+  bool withheld = false;
   for (;;) {
-    watchdog();
+    const std::vector<daemon::Liveness::Stall> stalls = liveness.stalled();
+    if (stalls.empty()) {
+      if (withheld) spdlog::info("watchdog: every loop turns again");
+      withheld = false;
+      watchdog();
+    } else if (!withheld) {
+      withheld = true;
+      spdlog::critical("watchdog: not vouching for this daemon any more (systemd restarts it after WatchdogSec): "
+                       "stuck {}", daemon::describeStalls(stalls));
+    }
     const timespec tick{1, 0};
     const int signal = sigtimedwait(&signals, nullptr, &tick);
     if (signal == SIGHUP) daemon::reloadOnHangup(cfg);
@@ -149,19 +162,28 @@ int run(const Arguments& args) {
   trackerOptions.archRules = cfg.archRules;
   trackerOptions.trustedResenders = cfg.scp.trustedResenders;
   ingest::SeriesTracker tracker(index, trackerOptions);
+  // What the watchdog vouches for: a loop is stuck once it has not turned for half of
+  // WatchdogSec (at least 2 s). The listener turns every 200 ms and the HTTP timer every
+  // second; a tracker pass may complete several large series (seconds each), hence minutes.
+  daemon::Liveness liveness;
+  const std::chrono::milliseconds loopAllowance =
+      std::max<std::chrono::milliseconds>(daemon::watchdogInterval().value_or(std::chrono::seconds(30)), std::chrono::seconds(2));
   scp::SeriesTrackerLoop trackerLoop(tracker, scp::trackerInterval(cfg.scp.stable), scpMetrics);
+  trackerLoop.setLiveness(liveness.add("series-tracker", std::chrono::minutes(5)));
   trackerLoop.start();
 
   // The HTTP(S) query endpoint (issue 7); nullptr when <query enabled="false">.
   const scp::OpsOptions ops{cfg.archive, &registry, &floor};
-  const std::unique_ptr<scp::QueryServer> query = scp::startQueryServer(cfg, &ops);
+  const std::unique_ptr<scp::QueryServer> query =
+      scp::startQueryServer(cfg, &ops, cfg.query.enabled ? &liveness.add("query-endpoint", loopAllowance) : nullptr);
 
   scp::StorageService service(cfg.scp, store, scpMetrics, floor);
   scp::StorageServer server(service);
+  server.setLiveness(liveness.add("dicom-listener", loopAllowance), faults.listenerStallAfter);
   server.start();
   daemon::notifyReady("accepting on " + cfg.scp.bind + ":" + std::to_string(cfg.scp.port));
 
-  const int signal = waitForStopSignal(stopSignals, cfg);
+  const int signal = waitForStopSignal(stopSignals, cfg, liveness);
   daemon::notifyStopping("finishing associations in progress");
   if (query) query->stop();
   spdlog::info("{} received: no new associations; waiting up to {} s for those in progress", strsignal(signal),

@@ -31,6 +31,7 @@ void SeriesTrackerLoop::run() {
   std::unique_lock lock(mutex_);
   while (!stopping_) {
     lock.unlock();
+    if (liveness_) liveness_->beat();
     try {
       for (const ingest::SeriesCompletion& c : tracker_.poll(archive::systemNow())) {
         for (const std::string& w : c.warnings) spdlog::warn("series {}: {}", c.seriesUid, w);

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "core/ingest/series_tracker.h"
+#include "daemon/liveness.h"
 #include "scp/scp_metrics.h"
 
 namespace divitor::scp {
@@ -17,6 +18,8 @@ class SeriesTrackerLoop {
   // Polls every `interval` (a quarter of stable-seconds, at most 5 s, at least 200 ms).
   SeriesTrackerLoop(ingest::SeriesTracker& tracker, std::chrono::milliseconds interval, ScpMetrics& metrics);
   ~SeriesTrackerLoop();
+  // Beaten on every poll; before start().
+  void setLiveness(daemon::Liveness::Loop& loop) { liveness_ = &loop; }
   void start();
   void stop();  // waits for a completion in progress to finish
 
@@ -25,6 +28,7 @@ class SeriesTrackerLoop {
   ingest::SeriesTracker& tracker_;
   std::chrono::milliseconds interval_;
   ScpMetrics& metrics_;
+  daemon::Liveness::Loop* liveness_ = nullptr;
   std::thread thread_;
   std::mutex mutex_;
   std::condition_variable wake_;

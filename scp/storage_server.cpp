@@ -116,8 +116,20 @@ void StorageServer::start() {
                service_.scp().idleTimeout.count());
 }
 
+void StorageServer::setLiveness(daemon::Liveness::Loop& loop, std::optional<std::chrono::milliseconds> stallAfter) {
+  liveness_ = &loop;
+  stallAfter_ = stallAfter;
+}
+
 void StorageServer::listen() {
+  const auto started = std::chrono::steady_clock::now();
   while (!stopping_.load()) {
+    if (stallAfter_ && std::chrono::steady_clock::now() - started >= *stallAfter_) {
+      spdlog::warn("fault injection: the DICOM listener stalls (stall-listener-after-ms)");
+      while (!stopping_.load()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      break;
+    }
+    if (liveness_) liveness_->beat();
     reapFinished();
     pollfd p[2] = {{listenFd_, POLLIN, 0}, {tlsListenFd_, POLLIN, 0}};
     if (::poll(p, tlsListenFd_ >= 0 ? 2 : 1, 200) <= 0) continue;  // 200 ms: a stop is seen promptly

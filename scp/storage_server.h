@@ -22,10 +22,12 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
 #include "core/config/config.h"
+#include "daemon/liveness.h"
 #include "scp/storage_service.h"
 #include "scp/storage_worker.h"
 
@@ -47,6 +49,9 @@ class StorageServer {
   // them abort at their next command and waits up to graceAfterAbort more. Returns true
   // when every connection finished (false: some are left running; the caller must exit).
   bool stop(std::chrono::milliseconds stopTimeout, std::chrono::milliseconds graceAfterAbort);
+  // Beaten on every turn of the listener (at least every 200 ms); before start().
+  // stallAfter (fault injection): the listener stops turning that long after start.
+  void setLiveness(daemon::Liveness::Loop& loop, std::optional<std::chrono::milliseconds> stallAfter = std::nullopt);
 
  private:
   struct Connection {
@@ -54,6 +59,8 @@ class StorageServer {
     std::atomic<bool> done{false};
   };
   void listen();
+  daemon::Liveness::Loop* liveness_ = nullptr;
+  std::optional<std::chrono::milliseconds> stallAfter_;
   // On the connection's thread: ARTIM wait, association request, association, teardown.
   // overHostLimit: refused (transient) once its request is read.
   void serve(int fd, const std::string& peer, bool overHostLimit, bool tls);

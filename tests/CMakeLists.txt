@@ -24,6 +24,7 @@ divitor_test_folder(ingest DEPS divitor_ingest divitor_archive)
 divitor_test_folder(render DEPS divitor_render divitor_archive)
 divitor_test_folder(logging DEPS divitor_logging)
 divitor_test_folder(metrics DEPS divitor_metrics)
+divitor_test_folder(daemon DEPS divitor_daemon)
 # Integration tests start the real binaries; they need them built first.
 divitor_test_folder(cli DEPS divitor_core)
 divitor_test_folder(scp DEPS divitor_core)

@@ -1,5 +1,6 @@
 #include "core/archive/heartbeat.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cstdint>
 #include <fstream>
@@ -12,7 +13,8 @@ namespace divitor::archive {
 
 namespace {
 
-constexpr std::size_t kMaxBytes = 4096;
+constexpr std::size_t kMaxBytes = 65536;  // a few dozen stages of ~80 bytes, with room
+constexpr std::size_t kMaxStages = 256;
 
 std::int64_t parseInteger(const std::string& where, const std::string& key, const std::string& value,
                           std::int64_t max = INT64_MAX) {
@@ -23,15 +25,81 @@ std::int64_t parseInteger(const std::string& where, const std::string& key, cons
   return v;
 }
 
+bool isStageName(const std::string& name) {
+  if (name.empty() || name.size() > 64) return false;
+  for (const char c : name)
+    if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '/' || c == '-' || c == '_')) return false;
+  return true;
+}
+
+// "b0,b1,...,bN;SUM"
+StageDurations parseStage(const std::string& where, const std::string& key, const std::string& value) {
+  const auto semicolon = value.find(';');
+  if (semicolon == std::string::npos) throwBadInput(where, key + " is not 'b0,...,bN;SUM'");
+  StageDurations d;
+  std::istringstream counts(value.substr(0, semicolon));
+  std::string count;
+  std::size_t i = 0;
+  while (std::getline(counts, count, ',')) {
+    if (i < d.buckets.size()) d.buckets[i] = static_cast<std::uint64_t>(parseInteger(where, key, count));
+    ++i;
+  }
+  if (i != d.buckets.size())
+    throwBadInput(where, key + " has not " + std::to_string(d.buckets.size()) + " bucket counts");
+  const std::string sum = value.substr(semicolon + 1);
+  const auto [end, ec] = std::from_chars(sum.data(), sum.data() + sum.size(), d.sum);
+  if (ec != std::errc() || end != sum.data() + sum.size() || !(d.sum >= 0))
+    throwBadInput(where, key + ": the sum '" + sum + "' is not a number of seconds");
+  return d;
+}
+
+
 }  // namespace
 
-std::filesystem::path heartbeatPath(const std::filesystem::path& archiveRoot) { return archiveRoot / "renderd.heartbeat"; }
+const std::vector<double>& stageDurationBounds() {
+  static const std::vector<double> bounds{0.1, 0.25, 0.5, 1, 2.5, 5, 10, 30, 60, 120, 300, 600, 1800, 3600};
+  return bounds;
+}
+
+void StageDurations::observe(double seconds) {
+  const std::vector<double>& bounds = stageDurationBounds();
+  const auto at = std::lower_bound(bounds.begin(), bounds.end(), seconds);  // le: seconds <= bound
+  ++buckets[static_cast<std::size_t>(at - bounds.begin())];
+  sum += seconds;
+}
+
+std::uint64_t StageDurations::count() const {
+  std::uint64_t n = 0;
+  for (const std::uint64_t b : buckets) n += b;
+  return n;
+}
+
+std::filesystem::path heartbeatDir(const std::filesystem::path& archiveRoot) { return archiveRoot / "heartbeats"; }
+
+std::filesystem::path heartbeatPath(const std::filesystem::path& archiveRoot, const std::string& host) {
+  if (host.empty()) throw Error(ErrorKind::Internal, "heartbeat", "no host name");
+  std::string name = host;
+  for (char& c : name)
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '-' || c == '_'))
+      c = '_';
+  if (name == "." || name == "..") name = "_";
+  return heartbeatDir(archiveRoot) / (name + ".heartbeat");
+}
+
+std::string ownerHost(const std::string& owner) { return owner.substr(0, owner.rfind(':')); }
 
 void writeHeartbeat(const std::filesystem::path& file, const Heartbeat& b) {
   std::ostringstream out;
   out << "owner=" << b.owner << "\nat=" << b.at << "\nwindow=" << (b.windowOpen ? "open" : "closed") << "\ndone=" << b.done
       << "\ntotal=" << b.total << "\neta=" << (b.eta ? std::to_string(*b.eta) : "") << "\nbelow-floor="
       << (b.belowFloor ? 1 : 0) << "\n";
+  out.precision(17);
+  for (const auto& [stage, d] : b.stages) {
+    out << "stage." << stage << "=";
+    for (std::size_t i = 0; i < d.buckets.size(); ++i) out << (i ? "," : "") << d.buckets[i];
+    out << ";" << d.sum << "\n";
+  }
+  std::filesystem::create_directories(file.parent_path());
   batch::writeFileAtomically(file, out.str());
 }
 
@@ -66,12 +134,37 @@ std::optional<Heartbeat> readHeartbeat(const std::filesystem::path& file) {
     } else if (key == "below-floor") {
       if (value != "0" && value != "1") throwBadInput(where, "below-floor is 0 or 1");
       b.belowFloor = value == "1";
+    } else if (key.rfind("stage.", 0) == 0) {
+      const std::string stage = key.substr(6);
+      if (!isStageName(stage)) throwBadInput(where, "'" + stage + "' is not a stage name");
+      if (b.stages.size() >= kMaxStages) throwBadInput(where, "more than " + std::to_string(kMaxStages) + " stages");
+      b.stages[stage] = parseStage(where, key, value);
     } else {
       throwBadInput(where, "unknown key '" + key + "'");
     }
   }
   if (!sawAt) throwBadInput(file.string(), "no at= line");
   return b;
+}
+
+std::vector<HeartbeatFile> readHeartbeats(const std::filesystem::path& archiveRoot) {
+  std::vector<HeartbeatFile> out;
+  std::error_code ec;
+  std::vector<std::filesystem::path> files;
+  for (std::filesystem::directory_iterator it(heartbeatDir(archiveRoot), ec), end; !ec && it != end; it.increment(ec))
+    if (it->path().extension() == ".heartbeat") files.push_back(it->path());
+  std::sort(files.begin(), files.end());
+  for (const std::filesystem::path& file : files) {
+    HeartbeatFile f{file, std::nullopt, ""};
+    try {
+      f.beat = readHeartbeat(file);
+      if (!f.beat) continue;  // removed while listed
+    } catch (const Error& e) {
+      f.error = e.what();
+    }
+    out.push_back(std::move(f));
+  }
+  return out;
 }
 
 }  // namespace divitor::archive

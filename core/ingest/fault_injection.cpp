@@ -39,6 +39,8 @@ FaultPlan FaultPlan::parse(std::string_view spec) {
       plan.storeDelay = std::chrono::milliseconds(parseCount(value, flag));
     } else if (flag == "sync-delay-ms") {
       plan.syncDelay = std::chrono::milliseconds(parseCount(value, flag));
+    } else if (flag == "stall-listener-after-ms") {
+      plan.listenerStallAfter = std::chrono::milliseconds(parseCount(value, flag));
     } else {
       throwBadInput("DIVITOR_FAULT", "unknown flag '" + std::string(flag) + "'");
     }

@@ -8,6 +8,8 @@
 //   store-delay-ms:D     sleep D ms before each store commits (widens crash windows)
 //   sync-delay-ms:S      sleep S ms before each received file's fdatasync (a slow disk; shows
 //                        which stores sync their file and which do not)
+//   stall-listener-after-ms:L  the DICOM listener stops turning L ms after start, as if stuck
+//                        (what the watchdog must notice)
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -21,7 +23,10 @@ struct FaultPlan {
   std::optional<std::int64_t> writeFailCount;
   std::chrono::milliseconds storeDelay{0};
   std::chrono::milliseconds syncDelay{0};
-  bool any() const { return writeFailAfter.has_value() || storeDelay.count() > 0 || syncDelay.count() > 0; }
+  std::optional<std::chrono::milliseconds> listenerStallAfter;
+  bool any() const {
+    return writeFailAfter.has_value() || storeDelay.count() > 0 || syncDelay.count() > 0 || listenerStallAfter.has_value();
+  }
 
   // Throws BadInput "DIVITOR_FAULT: ..." on an unknown flag or a malformed number.
   static FaultPlan parse(std::string_view spec);

@@ -69,6 +69,19 @@ void Histogram::observe(double v) {
   count_.fetch_add(1, std::memory_order_relaxed);
 }
 
+void Histogram::assign(const std::vector<std::uint64_t>& perBucket, double sum) {
+  if (perBucket.size() != bounds_.size() + 1)
+    throw Error(ErrorKind::Internal, "metrics", "assign: " + std::to_string(perBucket.size()) + " bucket counts for " +
+                                                    std::to_string(bounds_.size() + 1) + " buckets");
+  std::uint64_t count = 0;
+  for (std::size_t i = 0; i < perBucket.size(); ++i) {
+    buckets_[i].store(perBucket[i], std::memory_order_relaxed);
+    count += perBucket[i];
+  }
+  sum_.store(sum, std::memory_order_relaxed);
+  count_.store(count, std::memory_order_relaxed);
+}
+
 std::uint64_t Histogram::cumulative(std::size_t i) const {
   std::uint64_t total = 0;
   for (std::size_t k = 0; k <= std::min(i, bounds_.size()); ++k) total += buckets_[k].load(std::memory_order_relaxed);

@@ -40,6 +40,9 @@ class Histogram {
  public:
   explicit Histogram(std::vector<double> bounds);
   void observe(double v);
+  // Replaces every count and the sum: a histogram kept by another process (renderd's stage
+  // durations, read from its heartbeat). perBucket: not cumulative, bounds().size()+1 of them.
+  void assign(const std::vector<std::uint64_t>& perBucket, double sum);
   const std::vector<double>& bounds() const { return bounds_; }
   // Observations <= bounds()[i] (i < bounds().size()), or all of them (i == bounds().size()).
   std::uint64_t cumulative(std::size_t i) const;

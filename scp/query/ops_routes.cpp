@@ -87,22 +87,7 @@ HttpReply OpsRoutes::health() {
                                                         std::to_string(options_.floor->minFree())
                                                   : "");
   }
-  std::string renderd;
-  try {
-    const auto beat = archive::readHeartbeat(archive::heartbeatPath(options_.archive.root));
-    if (!beat) {
-      renderd = "no heartbeat yet (is divitor-renderd running?)";
-    } else {
-      const auto age = std::chrono::milliseconds(archive::systemNow() - beat->at);
-      if (age > options_.heartbeatMaxAge)
-        renderd = "last heartbeat " + std::to_string(age.count() / 1000) + " s ago (" + beat->owner + ")";
-      else if (beat->belowFloor)
-        renderd = "not starting jobs: free space below min-free";
-    }
-  } catch (const Error& e) {
-    renderd = e.what();
-  }
-  checks.emplace_back("renderd", renderd);
+  checks.emplace_back("renderd", renderdProblem());
 
   bool ok = true;
   std::string lines;
@@ -113,6 +98,33 @@ HttpReply OpsRoutes::health() {
   return textReply(ok ? 200 : 503, (ok ? "ok\n" : "unhealthy\n") + lines);
 }
 
+// Healthy when at least one render host beats and starts jobs: a lab's hosts share the
+// night, so one host gone (or retired, its file left behind) still renders every exam.
+// An unreadable heartbeat file is named: something writes there that should not.
+std::string OpsRoutes::renderdProblem() const {
+  const std::vector<archive::HeartbeatFile> files = archive::readHeartbeats(options_.archive.root);
+  std::string unreadable, stale, held;
+  bool working = false;
+  for (const archive::HeartbeatFile& f : files) {
+    if (!f.beat) {
+      unreadable += (unreadable.empty() ? "" : "; ") + f.error;
+      continue;
+    }
+    const auto age = std::chrono::milliseconds(archive::systemNow() - f.beat->at);
+    if (age > options_.heartbeatMaxAge)
+      stale += (stale.empty() ? "" : ", ") + std::to_string(age.count() / 1000) + " s ago (" + f.beat->owner + ")";
+    else if (f.beat->belowFloor)
+      held += (held.empty() ? "" : ", ") + f.beat->owner;
+    else
+      working = true;
+  }
+  if (!unreadable.empty()) return unreadable;
+  if (working) return "";
+  if (!held.empty()) return "not starting jobs: free space below min-free (" + held + ")";
+  if (!stale.empty()) return "last heartbeat " + stale;
+  return "no heartbeat yet (is divitor-renderd running?)";
+}
+
 void OpsRoutes::collectIndexGauges(archive::ArchiveIndex& index) {
   metrics::Registry& r = *options_.registry;
   for (archive::JobState state : {archive::JobState::Pending, archive::JobState::Running, archive::JobState::Finished,
@@ -120,14 +132,24 @@ void OpsRoutes::collectIndexGauges(archive::ArchiveIndex& index) {
     r.gauge("divitor_render_jobs", "render jobs in the index, by state", {{"state", archive::jobStateName(state)}})
         .set(static_cast<double>(index.listRenderJobs(state).size()));
   }
-  const auto beat = archive::readHeartbeat(archive::heartbeatPath(options_.archive.root));
-  if (!beat) return;
-  r.gauge("divitor_renderd_heartbeat_timestamp_seconds", "when divitor-renderd last wrote its heartbeat")
-      .set(static_cast<double>(beat->at) / 1000);
-  r.gauge("divitor_night_jobs_done", "render jobs ended (finished or failed) since the window opened").set(beat->done);
-  r.gauge("divitor_night_jobs_total", "render jobs of the night: ended, running and pending").set(beat->total);
-  r.gauge("divitor_night_eta_timestamp_seconds", "the night's estimated end (0: unknown until a job finished)")
-      .set(beat->eta ? static_cast<double>(*beat->eta) / 1000 : 0);
+  for (const archive::HeartbeatFile& f : archive::readHeartbeats(options_.archive.root)) {
+    if (!f.beat) continue;  // /health names it
+    const archive::Heartbeat& beat = *f.beat;
+    const metrics::Labels host{{"host", archive::ownerHost(beat.owner)}};
+    r.gauge("divitor_renderd_heartbeat_timestamp_seconds", "when the render host last wrote its heartbeat", host)
+        .set(static_cast<double>(beat.at) / 1000);
+    r.gauge("divitor_night_jobs_done", "render jobs ended (finished or failed) since the window opened", host)
+        .set(beat.done);
+    r.gauge("divitor_night_jobs_total", "render jobs of the night: ended, running and pending", host).set(beat.total);
+    r.gauge("divitor_night_eta_timestamp_seconds", "the night's estimated end (0: unknown until a job finished)", host)
+        .set(beat.eta ? static_cast<double>(*beat.eta) / 1000 : 0);
+    for (const auto& [stage, durations] : beat.stages) {
+      r.histogram("divitor_render_stage_duration_seconds",
+                  "render stages run by the host since it started, by stage (failed ones included)",
+                  archive::stageDurationBounds(), {{"host", host[0].second}, {"stage", stage}})
+          .assign(durations.buckets, durations.sum);
+    }
+  }
 }
 
 HttpReply OpsRoutes::scrape(const HttpRequestView& request) {

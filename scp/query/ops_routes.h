@@ -38,6 +38,7 @@ class OpsRoutes {
   HttpReply health();
   HttpReply scrape(const HttpRequestView& request);
   void collectIndexGauges(archive::ArchiveIndex& index);
+  std::string renderdProblem() const;  // "" when a render host beats and starts jobs
 };
 
 }  // namespace divitor::scp

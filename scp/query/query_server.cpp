@@ -381,6 +381,7 @@ struct QueryServer::Impl {
   tcp::acceptor acceptor{io};
   net::steady_timer flushTimer{io};
   std::vector<std::thread> threads;
+  daemon::Liveness::Loop* liveness = nullptr;
   bool running = false;
 
   Impl(const config::QueryConfig& query, const std::filesystem::path& examsDir, IndexPool::Factory factory)
@@ -433,11 +434,12 @@ struct QueryServer::Impl {
       std::make_shared<Session<PlainStream>>(endpoint, remote, address, busy, std::move(socket))->run();
   }
 
-  // Once a second: the bursts that ended, one line each.
+  // Once a second: the bursts that ended, one line each; and a beat of the I/O threads.
   void flushBursts() {
     flushTimer.expires_after(std::chrono::seconds(1));
     flushTimer.async_wait([this](beast::error_code ec) {
       if (ec) return;
+      if (liveness) liveness->beat();
       logBursts(false);
       flushBursts();
     });
@@ -526,10 +528,14 @@ void QueryServer::enableOps(const OpsOptions& options) {
       options));
 }
 
-std::unique_ptr<QueryServer> startQueryServer(const config::Config& cfg, const OpsOptions* ops) {
+void QueryServer::setLiveness(daemon::Liveness::Loop& loop) { impl_->liveness = &loop; }
+
+std::unique_ptr<QueryServer> startQueryServer(const config::Config& cfg, const OpsOptions* ops,
+                                              daemon::Liveness::Loop* liveness) {
   if (!cfg.query.enabled) return nullptr;
   auto server = std::make_unique<QueryServer>(cfg.query, cfg.archive);
   if (ops) server->enableOps(*ops);
+  if (liveness) server->setLiveness(*liveness);
   server->start();
   spdlog::info("query endpoint listening on {}://{}:{}", cfg.query.tls() ? "https" : "http", cfg.query.bind,
                server->port());

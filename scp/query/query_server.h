@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/config/config.h"
+#include "daemon/liveness.h"
 #include "scp/query/index_pool.h"
 #include "scp/query/ops_routes.h"
 #include "scp/query/query_router.h"
@@ -36,6 +37,8 @@ class QueryServer {
   // GET /health and /metrics, and request counts and latencies in options.registry;
   // before start().
   void enableOps(const OpsOptions& options);
+  // Beaten once a second from the I/O threads (the watchdog's proof that they turn); before start().
+  void setLiveness(daemon::Liveness::Loop& loop);
 
   // Binds and starts the I/O threads. Throws Io when the address cannot be bound or the
   // TLS certificate/key cannot be loaded.
@@ -51,6 +54,7 @@ class QueryServer {
 
 // Builds and starts the endpoint described by cfg.query; nullptr when it is disabled.
 // Throws Io when it cannot listen (the daemon should then exit with the message).
-std::unique_ptr<QueryServer> startQueryServer(const config::Config& cfg, const OpsOptions* ops = nullptr);
+std::unique_ptr<QueryServer> startQueryServer(const config::Config& cfg, const OpsOptions* ops = nullptr,
+                                              daemon::Liveness::Loop* liveness = nullptr);
 
 }  // namespace divitor::scp

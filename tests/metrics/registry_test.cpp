@@ -32,6 +32,21 @@ TEST(Registry, RendersCountersGaugesAndCumulativeHistograms) {
   EXPECT_NE(page.find("divitor_seconds_count 5\n"), std::string::npos) << page;
 }
 
+// Another process's histogram (renderd's stage durations) replaces the counts wholesale.
+TEST(Registry, AnAssignedHistogramRendersTheGivenCountsAndAWrongSizeIsABug) {
+  Registry r;
+  Histogram& h = r.histogram("divitor_stage_seconds", "stages", {1, 10}, {{"stage", "manifest"}});
+  h.observe(0.5);
+  h.assign({2, 0, 3}, 42.5);
+  const std::string page = r.render();
+  EXPECT_NE(page.find("divitor_stage_seconds_bucket{stage=\"manifest\",le=\"1\"} 2\n"), std::string::npos) << page;
+  EXPECT_NE(page.find("divitor_stage_seconds_bucket{stage=\"manifest\",le=\"10\"} 2\n"), std::string::npos) << page;
+  EXPECT_NE(page.find("divitor_stage_seconds_bucket{stage=\"manifest\",le=\"+Inf\"} 5\n"), std::string::npos) << page;
+  EXPECT_NE(page.find("divitor_stage_seconds_sum{stage=\"manifest\"} 42.5\n"), std::string::npos) << page;
+  EXPECT_NE(page.find("divitor_stage_seconds_count{stage=\"manifest\"} 5\n"), std::string::npos) << page;
+  EXPECT_THROW(h.assign({1, 2}, 1), Error);
+}
+
 TEST(Registry, LabelValuesAreEscapedAndBadNamesAreBugs) {
   Registry r;
   r.gauge("g", "a \"help\"\nline", {{"path", "a\\b\"c\nd"}}).set(1);

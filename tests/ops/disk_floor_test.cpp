@@ -97,8 +97,8 @@ TEST(DiskFloor, BelowMinFreeStoresAreRefusedEchoAndQueriesGoOnAndItResumes) {
   ASSERT_TRUE(eventually(
       [&] {
         try {
-          const auto beat = archive::readHeartbeat(archive::heartbeatPath(archive));
-          return beat && beat->belowFloor;
+          const auto beats = archive::readHeartbeats(archive);
+          return beats.size() == 1 && beats[0].beat && beats[0].beat->belowFloor;
         } catch (const std::exception&) {
           return false;
         }
@@ -120,8 +120,8 @@ TEST(DiskFloor, BelowMinFreeStoresAreRefusedEchoAndQueriesGoOnAndItResumes) {
   EXPECT_TRUE(eventually(
       [&] {
         try {
-          const auto beat = archive::readHeartbeat(archive::heartbeatPath(archive));
-          return beat && !beat->belowFloor;
+          const auto beats = archive::readHeartbeats(archive);
+          return beats.size() == 1 && beats[0].beat && !beats[0].beat->belowFloor;
         } catch (const std::exception&) {
           return false;
         }

@@ -81,24 +81,54 @@ TEST(Observe, HealthNamesWhatIsWrongAndMetricsCountAStoredSeries) {
   EXPECT_GE(sample(after.body, "divitor_query_requests_total{code=\"200\"}"), 3);
   EXPECT_GE(sample(after.body, "divitor_query_requests_total{code=\"401\"}"), 1);
   EXPECT_GE(sample(after.body, "divitor_query_requests_total{code=\"403\"}"), 1);
-  EXPECT_GT(sample(after.body, "divitor_renderd_heartbeat_timestamp_seconds"), 0);
+  // renderd's gauges, one series per render host.
+  const auto hosts = archive::readHeartbeats(node.archive());
+  ASSERT_EQ(hosts.size(), 1u);
+  ASSERT_TRUE(hosts[0].beat) << hosts[0].error;
+  const std::string host = "{host=\"" + archive::ownerHost(hosts[0].beat->owner) + "\"}";
+  EXPECT_GT(sample(after.body, "divitor_renderd_heartbeat_timestamp_seconds" + host), 0) << after.body;
   EXPECT_GE(sample(after.body, "divitor_render_jobs{state=\"pending\"}"), 0);
-  EXPECT_GE(sample(after.body, "divitor_night_jobs_total"), 0);
+  EXPECT_GE(sample(after.body, "divitor_night_jobs_total" + host), 0) << after.body;
 
   // A stopped renderd: its heartbeat grows old and /health says how old.
   EXPECT_EQ(node.stopRenderd(), 0) << node.logs();
-  auto beat = archive::readHeartbeat(archive::heartbeatPath(node.archive()));
-  ASSERT_TRUE(beat);
-  beat->at = archive::systemNow() - 120000;
-  archive::writeHeartbeat(archive::heartbeatPath(node.archive()), *beat);
+  const auto beats = archive::readHeartbeats(node.archive());
+  ASSERT_EQ(beats.size(), 1u);
+  ASSERT_TRUE(beats[0].beat) << beats[0].error;
+  archive::Heartbeat beat = *beats[0].beat;
+  const std::filesystem::path hostFile = beats[0].file;
+  EXPECT_EQ(hostFile, archive::heartbeatPath(node.archive(), archive::ownerHost(beat.owner)));
+  beat.at = archive::systemNow() - 120000;
+  archive::writeHeartbeat(hostFile, beat);
   health = node.get("/health");
   EXPECT_EQ(health.status, 503);
   EXPECT_NE(health.body.find("check renderd: last heartbeat 12"), std::string::npos) << health.body;
+  // A second render host that beats: the lab's night goes on, healthy again; each host is
+  // its own series in /metrics.
+  archive::Heartbeat other = beat;
+  other.owner = "render-b:77";
+  other.at = archive::systemNow();
+  other.stages["mandible/surface"].observe(3.5);
+  archive::writeHeartbeat(archive::heartbeatPath(node.archive(), "render-b"), other);
+  health = node.get("/health");
+  EXPECT_EQ(health.status, 200) << health.body;
+  const Node::Http twoHosts = node.get("/metrics", lab);
+  EXPECT_EQ(sample(twoHosts.body,
+                   "divitor_render_stage_duration_seconds_count{host=\"render-b\",stage=\"mandible/surface\"}"),
+            1)
+      << twoHosts.body;
+  EXPECT_EQ(sample(twoHosts.body,
+                   "divitor_render_stage_duration_seconds_bucket{host=\"render-b\",stage=\"mandible/surface\",le=\"2.5\"}"),
+            0);
+  EXPECT_EQ(sample(twoHosts.body,
+                   "divitor_render_stage_duration_seconds_bucket{host=\"render-b\",stage=\"mandible/surface\",le=\"5\"}"),
+            1);
+  std::filesystem::remove(archive::heartbeatPath(node.archive(), "render-b"));
   // A heartbeat file that is not one: the reason names it.
-  divitor::testing::writeFile(archive::heartbeatPath(node.archive()), "at=soon\n");
+  divitor::testing::writeFile(hostFile, "at=soon\n");
   health = node.get("/health");
   EXPECT_EQ(health.status, 503);
-  EXPECT_NE(health.body.find("renderd.heartbeat:1"), std::string::npos) << health.body;
+  EXPECT_NE(health.body.find(hostFile.filename().string() + ":1"), std::string::npos) << health.body;
   EXPECT_EQ(node.get("/health", "").status, 503);
   EXPECT_EQ(node.stopScp(), 0) << node.logs();
 }

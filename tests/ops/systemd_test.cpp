@@ -102,6 +102,34 @@ TEST(Systemd, ScpNotifiesReadyWatchdogAndStoppingAndLogsForTheJournal) {
   EXPECT_TRUE(std::regex_search(reopened, std::regex("^20[0-9]{2}-[0-9]{2}-[0-9]{2}T"))) << reopened;
 }
 
+// The watchdog vouches for the DICOM listener, not only for the thread that sends it: a
+// listener that stops turning (injected) stops the WATCHDOG=1 messages, and says why.
+TEST(Systemd, ScpWithholdsTheWatchdogWhenItsDicomListenerIsStuck) {
+  Node node;
+  const auto socketPath = node.dir() / "notify.sock";
+  NotifySocket notify(socketPath);
+  // WatchdogSec 4 s: pings every 0.5 s, a loop is stuck after 2 s without a turn.
+  node.startScp({"NOTIFY_SOCKET=" + socketPath.string(), "WATCHDOG_USEC=4000000",
+                 "DIVITOR_FAULT=stall-listener-after-ms:3000"});
+  const auto before = notify.collect(
+      [](const std::vector<std::string>& m) { return countStarting(m, "WATCHDOG=1") >= 3; }, std::chrono::seconds(10));
+  ASSERT_GE(countStarting(before, "WATCHDOG=1"), 3u) << node.logs();
+  ASSERT_TRUE(divitor::testing::eventually(
+      [&] { return node.log("divitor-scp.log").find("watchdog: not vouching") != std::string::npos; },
+      std::chrono::seconds(15)))
+      << node.logs();
+  const std::string log = node.log("divitor-scp.log");
+  EXPECT_NE(log.find("stuck dicom-listener for "), std::string::npos) << log;
+  EXPECT_EQ(log.find("stuck query-endpoint"), std::string::npos) << "only the stalled loop is named: " << log;
+  // What was sent before the line is read now (the socket's 200 ms receive timeout ends
+  // the drain); from here on, no ping: 3 s of silence where 6 were due.
+  const std::size_t pings = countStarting(notify.collect([](const auto&) { return false; }, std::chrono::milliseconds(500)),
+                                          "WATCHDOG=1");
+  const auto after = notify.collect([](const auto&) { return false; }, std::chrono::seconds(3));
+  EXPECT_EQ(countStarting(after, "WATCHDOG=1"), pings) << "a ping while the listener is stuck";
+  EXPECT_EQ(node.stopScp(), 0) << node.logs();
+}
+
 TEST(Systemd, WithoutAServiceManagerNothingIsSentAndConsoleLinesKeepTheirTime) {
   Node node;
   node.startScp();

@@ -10,6 +10,7 @@
 #include <set>
 #include <thread>
 
+#include "core/archive/heartbeat.h"
 #include "core/archive/sqlite_index.h"
 #include "core/dicom/instance_file.h"
 #include "core/dicom/series.h"
@@ -299,6 +300,23 @@ TEST(Renderd, WindowIsHonouredAndARunningJobFinishesAfterItCloses) {
   writeFile(clock, "02:10\n");  // the window closes while the job runs
   ASSERT_TRUE(eventually([&] { return jobOf(a, "WIN1")->state == JobState::Finished; }, std::chrono::seconds(120)))
       << readFile(a.root() / "daemon.log");
+  // The job's stage durations reach the host's heartbeat (the SCP's /metrics reads them):
+  // one run of every stage the worker logged.
+  std::optional<archive::Heartbeat> beat;
+  ASSERT_TRUE(eventually(
+      [&] {
+        const auto beats = archive::readHeartbeats(a.archive());
+        beat = beats.size() == 1 ? beats[0].beat : std::nullopt;
+        return beat && beat->stages.count("manifest") == 1;
+      },
+      std::chrono::seconds(20)))
+      << readFile(log);
+  for (const std::string stage : {"maxillary/volume", "maxillary/surface", "mandible/surface", "manifest"}) {
+    ASSERT_EQ(beat->stages.count(stage), 1u) << stage;
+    EXPECT_EQ(beat->stages.at(stage).count(), 1u) << stage;
+    EXPECT_TRUE(logged("exam=WIN1 stage=" + stage + " seconds=")) << stage;
+  }
+  EXPECT_GT(beat->stages.at("maxillary/surface").sum, 0);
   a.drop(a.phantomBatch("WIN2"));
   ASSERT_TRUE(eventually([&] { return logged("exam=WIN2 waits for the window"); }, std::chrono::seconds(30)))
       << readFile(a.root() / "daemon.log");
