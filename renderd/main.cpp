@@ -143,7 +143,7 @@ int run(int argc, char** argv) {
     if (gHangup.exchange(false)) divitor::daemon::reloadOnHangup(config);
   };
   d.onStarted = [] { divitor::daemon::notifyReady("rendering inside the window"); };
-  d.onStopping = [] { divitor::daemon::notifyStopping("re-queueing running jobs"); };
+  d.onStopping = [] { divitor::daemon::notifyStopping("finishing running jobs (stop-timeout), re-queueing the rest"); };
   divitor::renderd::RenderDaemon renderDaemon(config, index, d);
   const int rc = renderDaemon.run(gStop);
   spdlog::info("renderd stopped");

@@ -259,6 +259,20 @@ struct RenderDaemon::State {
     return !running.empty() || !index.listRenderJobs(JobState::Pending).empty();
   }
 
+  // SIGTERM: no new job; running ones may finish within stop-timeout (published as usual),
+  // then the rest are stopped and re-queued (every job is idempotent: it publishes atomically).
+  void finishOrRequeueRunning() {
+    const auto deadline = std::chrono::steady_clock::now() + config.renderd.stopTimeout;
+    if (!running.empty())
+      spdlog::info("stopping: {} running job(s) may finish within stop-timeout {} s", running.size(),
+                   config.renderd.stopTimeout.count());
+    while (!running.empty() && std::chrono::steady_clock::now() < deadline) {
+      pollWorkers(archive::systemNow());
+      if (!running.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    stopWorkers(archive::systemNow());
+  }
+
   void stopWorkers(Timestamp now) {
     for (auto& [id, r] : running) {
       r.worker->terminate();
@@ -323,7 +337,7 @@ int RenderDaemon::run(const std::atomic<bool>& stopRequested) {
   }
   if (stopRequested) {
     if (s.options.onStopping) s.options.onStopping();
-    s.stopWorkers(archive::systemNow());
+    s.finishOrRequeueRunning();
   }
   const int failed = s.failed;
   s.summary();

@@ -271,7 +271,7 @@ void readQuery(const Reader& r, pugi::xml_node n, QueryConfig& q) {
 void readRenderd(const Reader& r, pugi::xml_node n, RenderdConfig& d) {
   const StrictXml& x = r.xml();
   x.allowOnly(n, {"workers", "threads-per-worker", "window", "job-timeout", "retries", "retry-backoff", "memory-limit", "lease",
-                  "poll", "surface-cache"});
+                  "poll", "surface-cache", "stop-timeout"});
   if (auto workers = x.text(n, "workers"); workers && *workers != "auto") r.integer(n, "workers", d.workers, 1, 256);
   if (auto threads = x.text(n, "threads-per-worker"); threads && *threads != "auto")
     r.integer(n, "threads-per-worker", d.threadsPerWorker, 1, 64);
@@ -287,6 +287,7 @@ void readRenderd(const Reader& r, pugi::xml_node n, RenderdConfig& d) {
   r.duration(n, "lease", d.lease, seconds(5), seconds(3600));
   r.duration(n, "poll", d.poll, seconds(1), seconds(3600));
   r.duration(n, "surface-cache", d.surfaceCache, seconds(0), seconds(366 * 86400));
+  r.duration(n, "stop-timeout", d.stopTimeout, seconds(0), seconds(3600));
 }
 
 void readLog(const Reader& r, pugi::xml_node n, LogConfig& l) {

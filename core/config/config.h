@@ -115,6 +115,9 @@ struct RenderdConfig {
   std::uint64_t memoryLimit = 4ull << 30;  // memory-limit bytes per worker, >= 64 MiB
   std::chrono::seconds lease{60};          // lease: job lease, renewed while running, 5s..1h
   std::chrono::seconds poll{5};            // poll: spool/index scan interval, 1s..1h
+  // stop-timeout: at SIGTERM, how long running jobs may go on to finish (and publish) before
+  // they are stopped and re-queued; 0s..1h. Under the unit's TimeoutStopSec=30.
+  std::chrono::seconds stopTimeout{20};
   std::chrono::seconds surfaceCache{30 * 86400};  // surface-cache: how long an exam's surfaces are kept for re-renders; 0s: off
   friend bool operator==(const RenderdConfig&, const RenderdConfig&) = default;
 };

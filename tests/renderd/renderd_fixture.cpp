@@ -37,7 +37,7 @@ RenderdArchive::RenderdArchive(const RenderdOptions& o) {
   writeFile(config(), "<divitor>\n  <archive root=\"archive\"" + index + "/>\n  <renderd workers=\"" + std::to_string(o.workers) +
                           "\" window=\"" + o.window + "\" job-timeout=\"" + o.jobTimeout + "\" retries=\"" +
                           std::to_string(o.retries) + "\" retry-backoff=\"0s\" lease=\"" + o.lease +
-                          "\" poll=\"1s\"/>\n" + query + "  <log level=\"info\"/>\n</divitor>\n");
+                          "\" stop-timeout=\"" + o.stopTimeout + "\" poll=\"1s\"/>\n" + query + "  <log level=\"info\"/>\n</divitor>\n");
 }
 
 std::string RenderdArchive::addClinicKey(const std::string& clinic) const {

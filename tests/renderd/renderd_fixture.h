@@ -23,6 +23,7 @@ struct RenderdOptions {
   int retries = 1;
   std::string jobTimeout = "120s";
   std::string lease = "5s";
+  std::string stopTimeout = "20s";
   bool query = false;  // also configure divitor-scp's query endpoint (startQuery)
   std::string queryAttributes = {};  // more attributes of <query>, e.g. web="..."
   std::string pgConnection{};  // non-empty: the index on this PostgreSQL database instead of SQLite

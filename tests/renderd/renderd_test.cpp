@@ -327,6 +327,39 @@ TEST(Renderd, WindowIsHonouredAndARunningJobFinishesAfterItCloses) {
   EXPECT_TRUE(logged("window closed")) << readFile(log);
 }
 
+// SIGTERM: a running job finishes and publishes within stop-timeout; past it, the job is
+// stopped and re-queued, never half-published.
+TEST(Renderd, StopLetsARunningJobFinishWithinStopTimeoutAndRequeuesItPastIt) {
+  for (const bool inTime : {true, false}) {
+    SCOPED_TRACE(inTime ? "stop-timeout 20s" : "stop-timeout 1s");
+    RenderdArchive a({.stopTimeout = inTime ? "20s" : "1s"});
+    a.drop(a.phantomBatch("STOP1"));
+    const fs::path log = a.root() / "daemon.log";
+    // The delay fault holds the rendered job 4 s before it publishes.
+    Process daemon(a.daemonArgv(), {"DIVITOR_RENDER_FAULT=delay:4"}, log);
+    ASSERT_TRUE(eventually(
+        [&] {
+          return fs::exists(log) && readFile(log).find("exam=STOP1 stage=manifest") != std::string::npos;
+        },
+        std::chrono::seconds(120)))
+        << readFile(log);
+    EXPECT_EQ(daemon.stop(std::chrono::seconds(30)), 0) << readFile(log);
+    const std::string text = readFile(log);
+    EXPECT_NE(text.find("may finish within stop-timeout"), std::string::npos) << text;
+    const auto job = jobOf(a, "STOP1");
+    ASSERT_TRUE(job);
+    if (inTime) {
+      EXPECT_EQ(job->state, JobState::Finished) << text;
+      EXPECT_TRUE(fs::exists(a.examDir("STOP1") / "manifest.xml"));
+      EXPECT_EQ(text.find("interrupted by shutdown"), std::string::npos) << text;
+    } else {
+      EXPECT_EQ(job->state, JobState::Pending) << text;
+      EXPECT_FALSE(fs::exists(a.examDir("STOP1"))) << "nothing published by a stopped worker";
+      EXPECT_NE(text.find("exam=STOP1 interrupted by shutdown: re-queued"), std::string::npos) << text;
+    }
+  }
+}
+
 TEST(Renderd, TwoDaemonsOnOneIndexNeverRenderTheSameJob) {
   RenderdArchive a;
   const std::vector<std::string> exams{"TWO1", "TWO2", "TWO3", "TWO4"};
