@@ -2,6 +2,7 @@
 // load the config, wire core objects (index, durable store, series tracker) to the
 // network and the clock, run until SIGTERM/SIGINT.
 #include <signal.h>
+#include <unistd.h>
 
 #include <spdlog/spdlog.h>
 
@@ -161,6 +162,12 @@ int run(const Arguments& args) {
   trackerOptions.archive = cfg.archive;
   trackerOptions.archRules = cfg.archRules;
   trackerOptions.trustedResenders = cfg.scp.trustedResenders;
+  // Its name in series claims: several nodes on one index each complete a series once.
+  {
+    char host[256] = "scp";
+    ::gethostname(host, sizeof host - 1);
+    trackerOptions.owner = std::string(host) + ":" + std::to_string(::getpid());
+  }
   ingest::SeriesTracker tracker(index, trackerOptions);
   // What the watchdog vouches for: a loop is stuck once it has not turned for half of
   // WatchdogSec (at least 2 s). The listener turns every 200 ms and the HTTP timer every

@@ -12,7 +12,7 @@
 namespace divitor::archive {
 
 // The index schema's version, the same on every backend (sqlite_schema.h, pg_schema.h).
-inline constexpr int kSchemaVersion = 4;
+inline constexpr int kSchemaVersion = 5;
 
 enum class DuplicateAction {
   Keep,     // an existing SOP Instance UID is left as it is (outcome Duplicate)
@@ -52,6 +52,12 @@ class ArchiveIndex {
   virtual bool touchSeries(const std::string& seriesUid, Timestamp at) = 0;
   // Series in state receiving whose lastArrival <= cutoff (= now - stable), oldest first.
   virtual std::vector<SeriesRecord> listStableSeries(Timestamp cutoff) = 0;
+  // Several SCP nodes poll one index: a node completes a series only once it holds its
+  // claim. True when the series is receiving and unclaimed (or its claim expired before
+  // now); the claim is the owner's until now + lease (a node that dies mid-completion
+  // loses it). Marking the series complete or failed ends the claim.
+  virtual bool claimSeries(const std::string& seriesUid, const std::string& owner, Timestamp now,
+                           std::chrono::milliseconds lease) = 0;
   virtual void markSeriesComplete(const std::string& seriesUid, const std::string& headerPath) = 0;
   virtual void markSeriesFailed(const std::string& seriesUid, const std::string& reason) = 0;
   virtual void setSeriesArch(const std::string& seriesUid, std::optional<batch::Arch> arch) = 0;
@@ -78,8 +84,12 @@ class ArchiveIndex {
   // Adds a pending job for the exam; when the exam already has a pending job, that job's
   // batch path is updated instead and its id returned. The exam becomes Queued.
   // reason: why (a re-render's "marks placed by hand"); replaces a pending job's reason.
+  // renderKey: what the job renders (the series tracker's: its batch and the arrivals of
+  // its series). When a job of the exam with the same non-empty key is pending, running or
+  // finished, nothing changes and that job's id is returned: two SCP nodes completing an
+  // exam's two series at once queue it once. An empty key never matches.
   virtual RowId addRenderJob(const std::string& examCode, const std::string& batchPath, Timestamp now,
-                             const std::string& reason = "") = 0;
+                             const std::string& reason = "", const std::string& renderKey = "") = 0;
   // Atomically takes the oldest pending job with notBefore <= now: running, owner, lease
   // until now + lease, attempts + 1; the exam becomes Rendering. Two callers never get the same job.
   virtual std::optional<RenderJob> claimRenderJob(const std::string& owner, Timestamp now,

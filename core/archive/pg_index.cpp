@@ -315,17 +315,31 @@ std::vector<SeriesRecord> PgIndex::listStableSeries(Timestamp cutoff) {
   return readAll<SeriesRecord>(r, [](const PgRow& row) { return readSeries(row); });
 }
 
+bool PgIndex::claimSeries(const std::string& seriesUid, const std::string& owner, Timestamp now,
+                          std::chrono::milliseconds lease) {
+  if (owner.empty()) throwBadInput("series " + seriesUid, "a claim needs an owner name");
+  std::lock_guard lock(impl_->mutex);
+  PgResult r = impl_->db.exec(
+      "UPDATE series SET claim_owner = $1, claim_until = $2 "
+      "WHERE series_uid = $3 AND state = 'receiving' AND claim_until < $4",
+      params(owner, now + lease.count(), seriesUid, now));
+  return r.affected() == 1;
+}
+
 void PgIndex::markSeriesComplete(const std::string& seriesUid, const std::string& headerPath) {
   std::lock_guard lock(impl_->mutex);
-  PgResult r = impl_->db.exec("UPDATE series SET state = 'complete', header_path = $1, error = '' WHERE series_uid = $2",
-                              params(headerPath, seriesUid));
+  PgResult r = impl_->db.exec(
+      "UPDATE series SET state = 'complete', header_path = $1, error = '', claim_owner = '', claim_until = 0 "
+      "WHERE series_uid = $2",
+      params(headerPath, seriesUid));
   if (r.affected() != 1) throwBadInput("series " + seriesUid, "no such series in the index");
 }
 
 void PgIndex::markSeriesFailed(const std::string& seriesUid, const std::string& reason) {
   std::lock_guard lock(impl_->mutex);
-  PgResult r = impl_->db.exec("UPDATE series SET state = 'failed', error = $1 WHERE series_uid = $2",
-                              params(clip(reason), seriesUid));
+  PgResult r = impl_->db.exec(
+      "UPDATE series SET state = 'failed', error = $1, claim_owner = '', claim_until = 0 WHERE series_uid = $2",
+      params(clip(reason), seriesUid));
   if (r.affected() != 1) throwBadInput("series " + seriesUid, "no such series in the index");
 }
 
@@ -503,7 +517,7 @@ ExamPage PgIndex::queryExams(const ExamQuery& query) {
 // ---------------------------------------------------------------- render jobs
 
 RowId PgIndex::addRenderJob(const std::string& examCode, const std::string& batchPath, Timestamp now,
-                            const std::string& reason) {
+                            const std::string& reason, const std::string& renderKey) {
   std::lock_guard lock(impl_->mutex);
   Impl& m = *impl_;
   PgTransaction tx(m.db);
@@ -511,18 +525,28 @@ RowId PgIndex::addRenderJob(const std::string& examCode, const std::string& batc
   PgResult e = m.db.exec("SELECT id FROM exams WHERE code = $1 FOR UPDATE", params(examCode));
   if (e.rows() == 0) throwBadInput("exam " + examCode, "no such exam in the index");
   const RowId exam = e.int64(0, 0);
+  if (!renderKey.empty()) {
+    PgResult same = m.db.exec(
+        "SELECT id FROM render_jobs WHERE exam_id = $1 AND render_key = $2 AND state IN ('pending','running','finished') "
+        "ORDER BY id DESC LIMIT 1",
+        params(exam, renderKey));
+    if (same.rows() == 1) {
+      tx.commit();
+      return same.int64(0, 0);
+    }
+  }
   RowId job = 0;
   PgResult pending =
       m.db.exec("SELECT id FROM render_jobs WHERE exam_id = $1 AND state = 'pending' ORDER BY id LIMIT 1", params(exam));
   if (pending.rows() == 1) {
     job = pending.int64(0, 0);
-    m.db.exec("UPDATE render_jobs SET batch_path = $1, updated_at = $2, reason = $3 WHERE id = $4",
-              params(batchPath, now, reason, job));
+    m.db.exec("UPDATE render_jobs SET batch_path = $1, updated_at = $2, reason = $3, render_key = $4 WHERE id = $5",
+              params(batchPath, now, reason, renderKey, job));
   } else {
     job = m.db
-              .exec("INSERT INTO render_jobs (exam_id, batch_path, state, created_at, updated_at, reason) "
-                    "VALUES ($1, $2, 'pending', $3, $3, $4) RETURNING id",
-                    params(exam, batchPath, now, reason))
+              .exec("INSERT INTO render_jobs (exam_id, batch_path, state, created_at, updated_at, reason, render_key) "
+                    "VALUES ($1, $2, 'pending', $3, $3, $4, $5) RETURNING id",
+                    params(exam, batchPath, now, reason, renderKey))
               .int64(0, 0);
   }
   m.setExamStateById(exam, ExamState::Queued, now);

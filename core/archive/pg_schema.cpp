@@ -153,8 +153,15 @@ CREATE TABLE exam_versions (
   UNIQUE (exam_id, version));
 )sql";
 
+// v5: series claims of SCP nodes and the render key of a job (as sqlite_schema.cpp says).
+constexpr const char* kVersion5 = R"sql(
+ALTER TABLE series ADD COLUMN claim_owner TEXT COLLATE "C" NOT NULL DEFAULT '';
+ALTER TABLE series ADD COLUMN claim_until BIGINT NOT NULL DEFAULT 0;
+ALTER TABLE render_jobs ADD COLUMN render_key TEXT COLLATE "C" NOT NULL DEFAULT '';
+)sql";
+
 const std::vector<const char*>& steps() {
-  static const std::vector<const char*> all = {kVersion1, kVersion2, kVersion3, kVersion4};
+  static const std::vector<const char*> all = {kVersion1, kVersion2, kVersion3, kVersion4, kVersion5};
   return all;
 }
 

@@ -328,17 +328,29 @@ std::vector<SeriesRecord> SqliteIndex::listStableSeries(Timestamp cutoff) {
   return out;
 }
 
+bool SqliteIndex::claimSeries(const std::string& seriesUid, const std::string& owner, Timestamp now,
+                              std::chrono::milliseconds lease) {
+  if (owner.empty()) throwBadInput("series " + seriesUid, "a claim needs an owner name");
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare(
+      "UPDATE series SET claim_owner = ?, claim_until = ? WHERE series_uid = ? AND state = 'receiving' AND claim_until < ?");
+  q.bind(1, owner).bind(2, now + lease.count()).bind(3, seriesUid).bind(4, now).run();
+  return q.changes() == 1;
+}
+
 void SqliteIndex::markSeriesComplete(const std::string& seriesUid, const std::string& headerPath) {
   std::lock_guard lock(impl_->mutex);
-  Statement q =
-      impl_->db.prepare("UPDATE series SET state = 'complete', header_path = ?, error = '' WHERE series_uid = ?");
+  Statement q = impl_->db.prepare(
+      "UPDATE series SET state = 'complete', header_path = ?, error = '', claim_owner = '', claim_until = 0 "
+      "WHERE series_uid = ?");
   q.bind(1, headerPath).bind(2, seriesUid).run();
   if (q.changes() != 1) throwBadInput("series " + seriesUid, "no such series in the index");
 }
 
 void SqliteIndex::markSeriesFailed(const std::string& seriesUid, const std::string& reason) {
   std::lock_guard lock(impl_->mutex);
-  Statement q = impl_->db.prepare("UPDATE series SET state = 'failed', error = ? WHERE series_uid = ?");
+  Statement q = impl_->db.prepare(
+      "UPDATE series SET state = 'failed', error = ?, claim_owner = '', claim_until = 0 WHERE series_uid = ?");
   q.bind(1, clip(reason)).bind(2, seriesUid).run();
   if (q.changes() != 1) throwBadInput("series " + seriesUid, "no such series in the index");
 }
@@ -551,11 +563,22 @@ ExamPage SqliteIndex::queryExams(const ExamQuery& query) {
 // ---------------------------------------------------------------- render jobs
 
 RowId SqliteIndex::addRenderJob(const std::string& examCode, const std::string& batchPath, Timestamp now,
-                                const std::string& reason) {
+                                const std::string& reason, const std::string& renderKey) {
   std::lock_guard lock(impl_->mutex);
   Impl& m = *impl_;
   Transaction tx(m.db);
   const RowId exam = m.requireExamId(examCode);
+  if (!renderKey.empty()) {
+    Statement same = m.db.prepare(
+        "SELECT id FROM render_jobs WHERE exam_id = ? AND render_key = ? AND state IN ('pending','running','finished') "
+        "ORDER BY id DESC LIMIT 1");
+    same.bind(1, exam).bind(2, renderKey);
+    if (same.step()) {
+      const RowId existing = same.int64(0);
+      tx.commit();
+      return existing;
+    }
+  }
   RowId job = 0;
   {
     Statement q = m.db.prepare("SELECT id FROM render_jobs WHERE exam_id = ? AND state = 'pending' ORDER BY id LIMIT 1");
@@ -563,21 +586,23 @@ RowId SqliteIndex::addRenderJob(const std::string& examCode, const std::string& 
     if (q.step()) job = q.int64(0);
   }
   if (job != 0) {
-    m.db.prepare("UPDATE render_jobs SET batch_path = ?, updated_at = ?, reason = ? WHERE id = ?")
+    m.db.prepare("UPDATE render_jobs SET batch_path = ?, updated_at = ?, reason = ?, render_key = ? WHERE id = ?")
         .bind(1, batchPath)
         .bind(2, now)
         .bind(3, reason)
-        .bind(4, job)
+        .bind(4, renderKey)
+        .bind(5, job)
         .run();
   } else {
     m.db.prepare(
-          "INSERT INTO render_jobs (exam_id, batch_path, state, created_at, updated_at, reason) "
-          "VALUES (?, ?, 'pending', ?, ?, ?)")
+          "INSERT INTO render_jobs (exam_id, batch_path, state, created_at, updated_at, reason, render_key) "
+          "VALUES (?, ?, 'pending', ?, ?, ?, ?)")
         .bind(1, exam)
         .bind(2, batchPath)
         .bind(3, now)
         .bind(4, now)
         .bind(5, reason)
+        .bind(6, renderKey)
         .run();
     job = m.db.lastInsertRowId();
   }

@@ -40,6 +40,8 @@ class SqliteIndex final : public ArchiveIndex {
   std::optional<PatientRecord> findPatient(const std::string& patientId) override;
   bool touchSeries(const std::string& seriesUid, Timestamp at) override;
   std::vector<SeriesRecord> listStableSeries(Timestamp cutoff) override;
+  bool claimSeries(const std::string& seriesUid, const std::string& owner, Timestamp now,
+                   std::chrono::milliseconds lease) override;
   void markSeriesComplete(const std::string& seriesUid, const std::string& headerPath) override;
   void markSeriesFailed(const std::string& seriesUid, const std::string& reason) override;
   void setSeriesArch(const std::string& seriesUid, std::optional<batch::Arch> arch) override;
@@ -55,7 +57,7 @@ class SqliteIndex final : public ArchiveIndex {
   ExamPage queryExams(const ExamQuery& query) override;
 
   RowId addRenderJob(const std::string& examCode, const std::string& batchPath, Timestamp now,
-                     const std::string& reason = "") override;
+                     const std::string& reason = "", const std::string& renderKey = "") override;
   std::optional<RenderJob> claimRenderJob(const std::string& owner, Timestamp now,
                                           std::chrono::milliseconds lease) override;
   bool renewLease(RowId job, const std::string& owner, Timestamp now, std::chrono::milliseconds lease) override;

@@ -149,8 +149,17 @@ CREATE TABLE exam_versions (
   UNIQUE (exam_id, version));
 )sql";
 
+// v5: several SCP nodes on one index. A node claims a stable series before completing it
+// (claim_owner until claim_until), so a series received over two nodes completes once;
+// a job says what it renders (render_key), so the same exam state is queued once.
+constexpr const char* kVersion5 = R"sql(
+ALTER TABLE series ADD COLUMN claim_owner TEXT NOT NULL DEFAULT '';
+ALTER TABLE series ADD COLUMN claim_until INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE render_jobs ADD COLUMN render_key TEXT NOT NULL DEFAULT '';
+)sql";
+
 const std::vector<const char*>& steps() {
-  static const std::vector<const char*> all = {kVersion1, kVersion2, kVersion3, kVersion4};
+  static const std::vector<const char*> all = {kVersion1, kVersion2, kVersion3, kVersion4, kVersion5};
   return all;
 }
 

@@ -1,8 +1,16 @@
 #include "core/ingest/series_tracker.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <fstream>
+#include <iterator>
 #include <ctime>
 
+#include "core/archive/sha256.h"
 #include "core/batch/render_batch.h"
 #include "core/dicom/series.h"
 #include "core/dicom/series_xml.h"
@@ -55,6 +63,38 @@ batch::BatchSeries batchSeriesOf(const archive::SeriesRecord& s) {
   return b;
 }
 
+// An exclusive lock of one exam between the nodes that share the archive folder (flock:
+// on NFS the kernel maps it to a byte-range lock the server holds), released at scope end.
+class ExamFileLock {
+ public:
+  ExamFileLock(const fs::path& dir, const std::string& examCode) {
+    fs::create_directories(dir);
+    const fs::path file = dir / (examCode + ".lock");
+    fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throwIo(file.string(), "cannot open the exam's lock file");
+    while (::flock(fd_, LOCK_EX) != 0) {
+      if (errno == EINTR) continue;
+      const int saved = errno;
+      ::close(fd_);
+      errno = saved;
+      throwIo(file.string(), "cannot lock the exam");
+    }
+  }
+  ~ExamFileLock() { ::close(fd_); }  // closing releases the lock
+  ExamFileLock(const ExamFileLock&) = delete;
+  ExamFileLock& operator=(const ExamFileLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+// The file's bytes, or "" when it does not exist.
+std::string readIfExists(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return "";
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 }  // namespace
 
 SeriesTracker::SeriesTracker(archive::ArchiveIndex& index, SeriesTrackerOptions options)
@@ -63,6 +103,8 @@ SeriesTracker::SeriesTracker(archive::ArchiveIndex& index, SeriesTrackerOptions 
 std::vector<SeriesCompletion> SeriesTracker::poll(archive::Timestamp now) {
   std::vector<SeriesCompletion> done;
   for (const archive::SeriesRecord& series : index_.listStableSeries(now - options_.stable.count())) {
+    // Another node completes it (or completed it since the list was read).
+    if (!index_.claimSeries(series.seriesUid, options_.owner, now, options_.claimLease)) continue;
     done.push_back(complete(series, now));
   }
   return done;
@@ -135,6 +177,11 @@ SeriesCompletion SeriesTracker::complete(const archive::SeriesRecord& series, ar
 // The batch format has no split-slice attribute yet: a both-jaws series' split is recorded
 // in its series.xml warnings ("air-gap-split: slice N ...").
 std::optional<fs::path> SeriesTracker::writeBatchIfReady(const std::string& examCode, archive::Timestamp now) {
+  // One node at a time per exam, whichever nodes share the archive: a second node that
+  // completes the exam's other series at once then finds the batch written and the job
+  // queued (same render key) and changes nothing, so renderd's intake, which re-takes a
+  // batch file changed after its job, never sees it rewritten.
+  const ExamFileLock lock(options_.archive.root / "spool" / "locks", examCode);
   const archive::SeriesRecord* both = nullptr;
   const archive::SeriesRecord* maxillary = nullptr;
   const archive::SeriesRecord* mandible = nullptr;
@@ -159,8 +206,13 @@ std::optional<fs::path> SeriesTracker::writeBatchIfReady(const std::string& exam
   if (const std::optional<archive::ExamRecord> exam = index_.findExam(examCode)) render.clinic = exam->clinic.value_or("");
   const fs::path file = options_.archive.spoolPendingDir() / (examCode + ".render.xml");
   fs::create_directories(file.parent_path());
-  batch::writeRenderBatchFile(render, file);
-  index_.addRenderJob(examCode, file.string(), now);
+  const std::string xml = batch::renderBatchToXml(render);
+  if (readIfExists(file) != xml) batch::writeRenderBatchFile(render, file);
+  // The same batch over the same arrivals is the same render, whichever node queues it.
+  std::string key = xml;
+  for (const archive::SeriesRecord* s : {maxillary, mandible, both})
+    if (s) key += "\n" + s->seriesUid + " " + std::to_string(s->lastArrival) + " " + std::to_string(s->instanceCount);
+  index_.addRenderJob(examCode, file.string(), now, "", "tracker:" + archive::sha256Hex(key));
   return file;
 }
 

@@ -5,6 +5,10 @@
 // (assembleSeries), series.xml is written beside the instances, the volume is checked, the
 // arch assigned, the exam created or updated, and when the exam has both arches the render
 // batch file spool/pending/<exam>.render.xml is written and a render job added.
+// Several SCP nodes may poll one index (PostgreSQL): each completes a series only under
+// its claim (ArchiveIndex::claimSeries), and the job carries a render key (the batch and
+// its series' arrivals), so an exam whose two series complete on two nodes at once is
+// queued once.
 #include <chrono>
 #include <filesystem>
 #include <optional>
@@ -26,6 +30,11 @@ struct SeriesTrackerOptions {
   // Calling AEs whose series may join an exam whose study is another (re-sends); others'
   // are exam conflicts: the series is marked failed, the exam and its batch file untouched.
   std::vector<std::string> trustedResenders;
+  // This node's name in series claims ("<host>:<pid>"), and how long a claim holds: a node
+  // that dies mid-completion leaves the series to another node (or to itself at restart)
+  // once it expires. A completion takes seconds; the lease is generous.
+  std::string owner = "local";
+  std::chrono::milliseconds claimLease{std::chrono::minutes(5)};
 };
 
 struct SeriesCompletion {

@@ -72,10 +72,18 @@ TEST(RenderHosts, ThreeHostsOnPostgresqlOneKilledMidJob) {
     EXPECT_EQ(starts, 1) << e << " started " << starts << " times on the surviving hosts\n" << logB << logC;
     verifyManifest(a.examDir(e));
   }
-  // The killed host's job went back by its expired lease, its attempt not counted.
+  // The killed host's job went back to pending with its interrupted attempt not counted:
+  // its attempts are the surviving hosts' starts plus any attempt host A ended itself
+  // before it was killed (under load its worker may time out and A retry it).
+  const std::string logA = readFile(a.root() / "a.log");
+  const auto startsA = startsIn(logA);
   for (const auto& j : index->listRenderJobs(std::nullopt)) {
     if (j.examCode != killedExam) continue;
-    EXPECT_EQ(j.attempts, 1) << killedExam;
+    const int onA = startsA.count(killedExam) ? startsA.at(killedExam) : 0;
+    const int survivors = (startsB.count(killedExam) ? startsB.at(killedExam) : 0) +
+                          (startsC.count(killedExam) ? startsC.at(killedExam) : 0);
+    EXPECT_GE(onA, 1) << logA;
+    EXPECT_EQ(j.attempts, (onA - 1) + survivors) << killedExam << "\n" << logA;
   }
   EXPECT_NE((logB + logC).find("re-queued"), std::string::npos) << logB << logC;
 }
