@@ -1,7 +1,8 @@
 // The viewer in Debian's headless Chromium (web/tests/viewer.test.mjs, playwright-core)
 // against the real divitor-scp serving a phantom exam rendered by divitor-renderd, with
-// keys of the exam's clinic, another clinic and the lab. With DIVITOR_UPDATE_SCREENSHOT=1
-// its screenshot becomes the README's, docs/images/viewer.png.
+// keys of the exam's clinic, another clinic and the lab; its virtual cuts are checked
+// against cuts.xml and `divitor cut`. With DIVITOR_UPDATE_SCREENSHOT=1 its screenshots become
+// the README's, docs/images/viewer.png, and docs/viewer.md's, docs/images/viewer-cut.png.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -37,16 +38,20 @@ TEST(Viewer, HeadlessChromiumSignsInSearchesViewsMeasuresAndDownloadsAPhantomExa
   TempDir work("divitor-viewer");
   // The picture goes to the test's folder; DIVITOR_UPDATE_SCREENSHOT=1 also makes it the
   // README's (docs/images/viewer.png), so a plain run leaves the tree as it was.
-  const fs::path screenshot = work.path() / "viewer.png";
+  const fs::path screenshot = work.path() / "viewer.png", cutScreenshot = work.path() / "viewer-cut.png";
   const RunResult r = run({"/usr/bin/node", (sourceDir() / "web" / "tests" / "viewer.test.mjs").string()},
                           std::chrono::seconds(400),
                           {"DIVITOR_URL=" + a.queryUrl(), "DIVITOR_EXAM=E700", "DIVITOR_KEY_A=" + keyA,
                            "DIVITOR_KEY_B=" + keyB, "DIVITOR_KEY_LAB=" + keyLab, "DIVITOR_WORK=" + work.path().string(),
-                           "DIVITOR_SCREENSHOT=" + screenshot.string()});
+                           "DIVITOR_SCREENSHOT=" + screenshot.string(), "DIVITOR_SCREENSHOT_CUT=" + cutScreenshot.string(),
+                           "DIVITOR_CLI=" + binaryPath("divitor").string()});
   EXPECT_EQ(r.exitCode, 0) << r.out << r.err << "\nscp log:\n" << readFile(a.root() / "scp.log");
   EXPECT_GT(fs::exists(screenshot) ? fs::file_size(screenshot) : 0u, 10000u) << "the view's screenshot";
-  if (const char* update = std::getenv("DIVITOR_UPDATE_SCREENSHOT"); update && std::string(update) == "1")
+  EXPECT_GT(fs::exists(cutScreenshot) ? fs::file_size(cutScreenshot) : 0u, 10000u) << "the virtual cut's screenshot";
+  if (const char* update = std::getenv("DIVITOR_UPDATE_SCREENSHOT"); update && std::string(update) == "1") {
     fs::copy_file(screenshot, sourceDir() / "docs" / "images" / "viewer.png", fs::copy_options::overwrite_existing);
+    fs::copy_file(cutScreenshot, sourceDir() / "docs" / "images" / "viewer-cut.png", fs::copy_options::overwrite_existing);
+  }
   std::cout << r.out;
 }
 

@@ -1,12 +1,14 @@
 // The clinic's viewer: sign-in, the exam list, one exam's 3D view, measurements, pictures
 // and downloads, all through the query protocol (api.js). docs/viewer.md describes it.
 import { ApiError, attrs, escapeAttr, fileBlob, fileBytes, fileText, request, session, zipBlob } from './api.js';
+import { VirtualCut } from './cut.js';
 import { parsePly } from './ply.js';
 import { ARCHES, Scene3D, identityMatrix, matrixFromRows, toothColour } from './scene.js';
 
 const $ = (selector) => document.querySelector(selector);
 const PAGE = 20;
 let scene = null;
+let cut = null;  // the virtual cut of the scene (cut.js)
 let current = null; // { code, files: Map(name → {size, sha256}), measurements }
 let listOffset = 0;
 let rulerOn = false, rulerPoints = [];
@@ -228,6 +230,11 @@ async function loadModel(phases = {}) {
   scene.arches = {};
   scene.clearMarkers();
   scene.setModel(arches);
+  if (!cut) cut = new VirtualCut(scene, { canvas: $('#section'), summary: $('#cut-summary'), contacts: $('#cut-contacts'),
+    position: $('#cut-position'), positionOut: $('#cut-position-out'), turn: $('#cut-turn'), tilt: $('#cut-tilt') });
+  cut.teeth = [];
+  fillCutTeeth();
+  setCut(false);
   setShow(arches.maxillary && arches.mandible ? 'both' : Object.keys(arches)[0]);
   fillTeeth();
   phases.build = performance.now() - t1;
@@ -241,6 +248,7 @@ async function loadModel(phases = {}) {
     orbit: (deg) => scene.orbit(deg),
     triangles: () => { let n = 0; scene.scene.traverse((o) => { if (o.isMesh && o.visible && o.geometry.index) n += o.geometry.index.count / 3; }); return n; },
     teethDrawn: (arch) => [...scene.arches[arch].teeth.values()].filter((m) => m.visible).length,
+    cut: () => cut.report(),
   };
 }
 
@@ -316,6 +324,16 @@ function fillMeasurementTable(manifest) {
 async function loadLandmarks() {
   if (!current.files.has('measurements.xml')) return;
   current.measurementsXml = new DOMParser().parseFromString(await fileText(current.code, 'measurements.xml'), 'application/xml');
+  // Each tooth's mesiodistal width gives its buccolingual cut plane.
+  const point = (l) => ['x', 'y', 'z'].map((k) => Number(l.getAttribute(k)));
+  cut.teeth = [];
+  for (const arch of current.measurementsXml.querySelectorAll('arch')) {
+    for (const m of arch.querySelectorAll(':scope > measurement[name="mesiodistal-width"]')) {
+      const mesial = m.querySelector('landmark[name="mesial-contact"]'), distal = m.querySelector('landmark[name="distal-contact"]');
+      if (mesial && distal) cut.teeth.push({ arch: arch.getAttribute('name'), fdi: Number(m.getAttribute('tooth')), mesial: point(mesial), distal: point(distal) });
+    }
+  }
+  fillCutTeeth();
 }
 
 // The landmarks of the row's measurement (measurements.xml, in its arch's frame), marked.
@@ -407,6 +425,71 @@ $('#view').addEventListener('pointermove', (e) => {
     tip.style.top = `${e.clientY - rect.top + 12}px`;
   }
 });
+
+// --- the virtual cut (cut.js): a plane through the model, capped, its section in 2D ---
+
+function fillCutTeeth() {
+  const select = $('#cut-tooth');
+  select.replaceChildren(element('option', 'Tooth…'));
+  select.firstChild.value = '';
+  for (const t of [...cut.teeth].sort((p, q) => p.fdi - q.fdi)) {
+    const o = element('option', `${t.fdi} buccolingual`);
+    o.value = `${t.arch}:${t.fdi}`;
+    select.append(o);
+  }
+}
+function markPlane() {
+  for (const b of document.querySelectorAll('[data-plane]')) b.classList.toggle('on', cut.on && cut.preset === b.dataset.plane);
+  if (!cut.preset.startsWith('tooth:')) $('#cut-tooth').value = '';
+}
+function setCut(on) {
+  $('#cut-panel').hidden = !on;
+  $('#cut').classList.toggle('on', on);
+  cut.enable(on);
+  markPlane();
+}
+$('#cut').addEventListener('click', () => setCut(!cut.on));
+for (const b of document.querySelectorAll('[data-plane]')) b.addEventListener('click', () => { cut.choose(b.dataset.plane); markPlane(); });
+$('#cut-tooth').addEventListener('change', (e) => {
+  if (e.target.value) cut.choose('tooth:' + e.target.value);
+  markPlane();
+});
+$('#cut-position').addEventListener('input', (e) => cut.set({ position: Number(e.target.value) }));
+$('#cut-turn').addEventListener('input', (e) => cut.set({ turn: Number(e.target.value) }));
+$('#cut-tilt').addEventListener('input', (e) => cut.set({ tilt: Number(e.target.value) }));
+$('#cut-flip').addEventListener('click', () => cut.flip());
+$('#cut-face').addEventListener('click', () => cut.face());
+$('#cut-fit').addEventListener('click', () => { cut.fit(true); cut.drawPanel(); });
+$('#cut-cap').addEventListener('change', (e) => cut.setCap(e.target.checked));
+$('#cut-tolerance').addEventListener('input', (e) => cut.setTolerance(Number(e.target.value)));
+$('#section').addEventListener('wheel', (e) => {
+  e.preventDefault();
+  const r = e.target.getBoundingClientRect();
+  cut.zoom(e.deltaY < 0 ? 1.25 : 0.8, e.clientX - r.left, e.clientY - r.top);
+}, { passive: false });
+// Dragging the plane: a drag from its frame's edge (or with Shift from anywhere) moves it
+// along its normal; these capture-phase listeners keep the orbit controls and the ruler out.
+let planeDrag = null;
+$('#view').addEventListener('pointerdown', (e) => {
+  if (!cut || e.button !== 0 || !cut.grabs(e.clientX, e.clientY, e.shiftKey)) return;
+  e.stopImmediatePropagation();
+  e.preventDefault();
+  planeDrag = { x: e.clientX, y: e.clientY, id: e.pointerId };
+  $('#view').setPointerCapture(e.pointerId);
+}, { capture: true });
+$('#view').addEventListener('pointermove', (e) => {
+  if (!planeDrag || e.pointerId !== planeDrag.id) return;
+  e.stopImmediatePropagation();
+  cut.drag(e.clientX - planeDrag.x, e.clientY - planeDrag.y);
+  planeDrag.x = e.clientX;
+  planeDrag.y = e.clientY;
+}, { capture: true });
+for (const type of ['pointerup', 'pointercancel'])
+  $('#view').addEventListener(type, (e) => {
+    if (!planeDrag || e.pointerId !== planeDrag.id) return;
+    e.stopImmediatePropagation();
+    planeDrag = null;
+  }, { capture: true });
 
 // --- a picture of the view: the exam code and a 10 mm (or fitting) scale bar drawn on it ---
 

@@ -70,6 +70,7 @@ export class Scene3D {
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(1);
     this.renderer.setClearColor(0xf4f4f0, 1);
+    this.renderer.localClippingEnabled = true;  // the virtual cut clips the arches' materials only
     this.scene = new THREE.Scene();
     this.camera = new THREE.OrthographicCamera(-1, 1, 1, -1, -10000, 10000);
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x666666, 1.6));
@@ -85,6 +86,8 @@ export class Scene3D {
     this.scene.add(this.markers);
     this.show = 'both';
     this.frames = 0;
+    this.clipPlane = null;
+    this.beforeRender = [];  // run before each frame (the cut's sections follow the arches)
     new ResizeObserver(() => this.resize()).observe(canvas);
   }
 
@@ -176,17 +179,20 @@ export class Scene3D {
   // occlusal (towards the teeth of the arch shown; from above for both), frontal, left, right.
   view(name) {
     this.lastView = name;
-    const box = this.visibleBox();
-    if (box.isEmpty()) return;
-    const centre = box.getCenter(new THREE.Vector3());
-    const radius = box.getSize(new THREE.Vector3()).length() / 2;
     const dirs = {
       occlusal: [new THREE.Vector3(0, 0, this.show === 'maxillary' ? -1 : 1), new THREE.Vector3(0, -1, 0)],
       frontal: [new THREE.Vector3(0, -1, 0), new THREE.Vector3(0, 0, 1)],
       left: [new THREE.Vector3(1, 0, 0), new THREE.Vector3(0, 0, 1)],
       right: [new THREE.Vector3(-1, 0, 0), new THREE.Vector3(0, 0, 1)],
     };
-    const [dir, up] = dirs[name] || dirs.occlusal;
+    this.viewAlong(...(dirs[name] || dirs.occlusal));
+  }
+  // The camera on the side `dir` of the visible model, looking at its centre, `up` up.
+  viewAlong(dir, up) {
+    const box = this.visibleBox();
+    if (box.isEmpty()) return;
+    const centre = box.getCenter(new THREE.Vector3());
+    const radius = box.getSize(new THREE.Vector3()).length() / 2;
     this.camera.up.copy(up);
     this.camera.position.copy(centre).addScaledVector(dir, radius * 4);
     this.camera.zoom = 1;
@@ -222,12 +228,18 @@ export class Scene3D {
   // Renders at the next animation frame, once however many changes asked for it (a
   // software-rendered frame of a big model costs tens of milliseconds).
   render() {
-    if (this.pending) return;
+    if (this.pending || this.preparing) return;
     this.pending = requestAnimationFrame(() => this.renderNow());
   }
   renderNow() {
     if (this.pending) cancelAnimationFrame(this.pending);
     this.pending = 0;
+    this.preparing = true;
+    try {
+      for (const prepare of this.beforeRender) prepare();
+    } finally {
+      this.preparing = false;
+    }
     this.renderer.render(this.scene, this.camera);
     this.frames += 1;
   }
@@ -243,6 +255,20 @@ export class Scene3D {
     gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));  // waits for the frame
   }
 
+  // The arches' materials clipped by this THREE.Plane (its negative side hidden), or by none.
+  setClipping(plane) {
+    this.clipPlane = plane;
+    for (const a of Object.values(this.arches))
+      for (const material of [a.base.material, ...a.teeth.values()]) {
+        material.clippingPlanes = plane ? [plane] : null;
+        material.needsUpdate = true;
+      }
+    this.render();
+  }
+  viewDirection() {
+    return this.camera.getWorldDirection(new THREE.Vector3());
+  }
+
   // The first surface under client point (x, y): { point (occlusion frame), arch, fdi } or null.
   pick(clientX, clientY) {
     this.scene.updateMatrixWorld();  // the camera or an arch may have moved since the last frame
@@ -251,13 +277,20 @@ export class Scene3D {
     const ray = new THREE.Raycaster();
     ray.setFromCamera(ndc, this.camera);
     const targets = [];
-    for (const a of Object.values(this.arches)) if (a.group.visible) targets.push(a.base, ...(a.teethMesh ? [a.teethMesh] : []));
-    for (const m of targets) if (!m.geometry.boundsTree) m.geometry.computeBoundsTree();
+    for (const a of Object.values(this.arches)) {
+      if (!a.group.visible) continue;
+      // Indirect: the arch's BVH leaves its triangles in the order loaded, the order the
+      // cut chains its sections in (section.js, as the night's cuts).
+      if (!a.base.geometry.boundsTree) a.base.geometry.computeBoundsTree({ indirect: true });
+      if (a.teethMesh && !a.teethMesh.geometry.boundsTree) a.teethMesh.geometry.computeBoundsTree();
+      targets.push(a.base, ...(a.teethMesh ? [a.teethMesh] : []));
+    }
     // Every hit (a raycast ignores a hidden group's material), nearest first; a hidden
     // tooth's hits are dropped.
     const fdiOf = (h) => (h.object.userData.labels ? h.object.userData.labels[h.face.a] : 0);
     const hits = ray.intersectObjects(targets, false)
-      .filter((h) => !h.object.userData.teeth || h.object.userData.teeth.get(fdiOf(h))?.visible);
+      .filter((h) => !h.object.userData.teeth || h.object.userData.teeth.get(fdiOf(h))?.visible)
+      .filter((h) => !this.clipPlane || this.clipPlane.distanceToPoint(h.point) >= 0);  // not what the cut hides
     if (!hits.length) return null;
     // A tooth coincides with its arch's surface: prefer it at the same depth.
     const first = hits[0];
@@ -271,6 +304,13 @@ export class Scene3D {
     this.scene.updateMatrixWorld();
     const a = this.arches[arch];
     const p = new THREE.Vector3(x, y, z).applyMatrix4(a.group.matrix).project(this.camera);
+    const rect = this.canvas.getBoundingClientRect();
+    return { x: rect.left + ((p.x + 1) / 2) * rect.width, y: rect.top + ((1 - p.y) / 2) * rect.height };
+  }
+  // A point of the occlusion frame in client pixels.
+  projectWorld(point) {
+    this.camera.updateMatrixWorld();
+    const p = point.clone().project(this.camera);
     const rect = this.canvas.getBoundingClientRect();
     return { x: rect.left + ((p.x + 1) / 2) * rect.width, y: rect.top + ((1 - p.y) / 2) * rect.height };
   }

@@ -3,7 +3,8 @@
 // environment). Exits 1 naming every failed check. Environment:
 //   DIVITOR_URL  DIVITOR_EXAM  DIVITOR_KEY_A (the exam's clinic)  DIVITOR_KEY_B (another
 //   clinic)  DIVITOR_KEY_LAB  DIVITOR_SCREENSHOT (PNG to write)  DIVITOR_WORK (a temp folder)
-//   DIVITOR_CUT_LENGTH (cuts.xml's maxillary mid-sagittal section length, mm)
+//   DIVITOR_CLI (the divitor command line: its `cut` checks the viewer's cuts)
+//   DIVITOR_SCREENSHOT_CUT (PNG of the virtual cut to write)
 import { createHash } from 'node:crypto';
 import { execFileSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
@@ -14,6 +15,7 @@ import { env, openBrowser, openExam, signIn } from './harness.mjs';
 const url = env('DIVITOR_URL'), exam = env('DIVITOR_EXAM');
 const keyA = env('DIVITOR_KEY_A'), keyB = env('DIVITOR_KEY_B'), keyLab = env('DIVITOR_KEY_LAB');
 const work = env('DIVITOR_WORK'), screenshotPath = env('DIVITOR_SCREENSHOT');
+const cli = env('DIVITOR_CLI'), cutScreenshotPath = env('DIVITOR_SCREENSHOT_CUT');
 
 const failures = [];
 function check(ok, what) {
@@ -68,6 +70,110 @@ function manifestFiles(xml) {
 }
 const manifestXml = async (key) => (await fetch(url + '/v1/xml', { method: 'POST', headers: { Authorization: 'Bearer ' + key },
   body: `<divitor-request version="1"><exam-manifest exam="${exam}"/></divitor-request>` })).text();
+
+// --- the virtual cut's independent references ---
+
+// The arch's file vertices in the occlusion frame (occlusion.xml's rows), as doubles.
+function placed(ply, rows) {
+  const p = ply.positions, out = new Float64Array(p.length);
+  for (let i = 0; i < p.length; i += 3)
+    for (let r = 0; r < 3; ++r) out[i + r] = rows[r][0] * p[i] + rows[r][1] * p[i + 1] + rows[r][2] * p[i + 2] + rows[r][3];
+  return out;
+}
+function writePly(path, vertices, index) {
+  const head = Buffer.from(`ply\nformat binary_little_endian 1.0\nelement vertex ${vertices.length / 3}\nproperty float x\nproperty float y\n` +
+    `property float z\nelement face ${index.length / 3}\nproperty list uchar int vertex_indices\nend_header\n`, 'latin1');
+  const body = Buffer.alloc(4 * vertices.length + 13 * (index.length / 3));
+  vertices.forEach((v, i) => body.writeFloatLE(v, 4 * i));
+  for (let f = 0, at = 4 * vertices.length; f < index.length / 3; ++f, at += 13) {
+    body.writeUInt8(3, at);
+    for (let c = 0; c < 3; ++c) body.writeInt32LE(index[3 * f + c], at + 1 + 4 * c);
+  }
+  writeFileSync(path, Buffer.concat([head, body]));
+}
+// `divitor cut` (core/mesh/plane_cut.cpp, core/ortho/section_contacts.cpp) of the arches in
+// occlusion by the page's plane: each arch's sections (length, closed) and their area seen
+// from the normal, and the contacts and closest approach of the maxillary against the mandible.
+const num = '(-?[\\d.]+)', triple = `\\(${num}, ${num}, ${num}\\)`;
+function cliCut(plane) {
+  const out = {};
+  for (const [arch, other] of [['maxillary', 'mandible'], ['mandible', 'maxillary']]) {
+    const csv = join(work, `${arch}-sections.csv`);
+    const text = execFileSync(cli, ['cut', join(work, `${arch}-occlusion.ply`), '-o', join(work, 'cut.stl'), '--open',
+      '--plane', [...plane.point, ...plane.normal].join(','), '--sections', csv,
+      ...(arch === 'maxillary' ? ['--against', join(work, `${other}-occlusion.ply`)] : [])]).toString();
+    const sections = [...text.matchAll(/section \d+: (closed|open), (\d+) points, length ([\d.]+) mm/g)]
+      .map((m) => ({ closed: m[1] === 'closed', points: Number(m[2]), length: Number(m[3]) }));
+    // The signed area of every loop seen from the normal: holes run the other way round.
+    const loops = new Map();
+    for (const line of readFileSync(csv, 'utf8').trim().split('\n').slice(1)) {
+      const [section, , , x, y, z] = line.split(',');
+      if (!loops.has(section)) loops.set(section, []);
+      loops.get(section).push([Number(x), Number(y), Number(z)]);
+    }
+    let area = 0;
+    for (const loop of loops.values())
+      for (let i = 0; i < loop.length; ++i) {
+        const a = loop[i], b = loop[(i + 1) % loop.length], n = plane.normal;
+        area += 0.5 * ((a[1] * b[2] - a[2] * b[1]) * n[0] + (a[2] * b[0] - a[0] * b[2]) * n[1] + (a[0] * b[1] - a[1] * b[0]) * n[2]);
+      }
+    out[arch] = { sections, area: Math.abs(area) };
+    if (arch === 'maxillary') {
+      out.contacts = [...text.matchAll(new RegExp(`contact: ${num} mm apart over ${num} mm, at ${triple} / ${triple}`, 'g'))]
+        .map((m) => ({ distance: Number(m[1]), length: Number(m[2]), maxillary: m.slice(3, 6).map(Number), mandible: m.slice(6, 9).map(Number) }));
+      const c = text.match(new RegExp(`closest approach: ${num} mm, at ${triple}`));
+      out.closest = c ? { distance: Number(c[1]), maxillary: c.slice(2, 5).map(Number) } : null;
+    }
+  }
+  return out;
+}
+const dist3 = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+const lengths = (sections) => (sections || []).map((x) => x.length).sort((p, q) => p - q);
+const sameLengths = (a, b, tol) => a.length === b.length && a.every((x, i) => Math.abs(x - b[i]) <= tol);
+const fmt = (v) => v.map((x) => x.toFixed(3)).join(' ');
+// The page's cut against `divitor cut` for the same plane: sections, contacts, closest.
+function compareWithCli(r, what) {
+  const c = cliCut({ point: r.point, normal: r.normal });
+  for (const arch of ['maxillary', 'mandible']) {
+    const page = lengths(r.sections[arch]), ref = lengths(c[arch].sections);
+    check(page.length > 0 && sameLengths(page, ref, 0.002), `${what}: the ${arch} section is ${page.map((x) => x.toFixed(3)).join(' + ')} mm ` +
+      `long, divitor cut's ${ref.map((x) => x.toFixed(3)).join(' + ')} mm (within 0.002 mm)`);
+    check(Math.abs(r.capArea[arch] - c[arch].area) <= 0.002 * c[arch].area + 0.01,
+      `${what}: the ${arch} cap's area ${r.capArea[arch].toFixed(2)} mm² is the section's ${c[arch].area.toFixed(2)} mm²`);
+  }
+  const matched = r.contacts.length === c.contacts.length && r.contacts.every((k) => c.contacts.some((x) =>
+    Math.abs(x.distance - k.distance) <= 0.001 && Math.abs(x.length - k.length) <= 0.002 && dist3(x.maxillary, k.maxillary) <= 0.002));
+  check(matched, `${what}: ${r.contacts.length} contact(s) (${r.contacts.map((k) => `${k.distance.toFixed(3)} mm over ${k.length.toFixed(3)} mm at ${fmt(k.maxillary)}`).join('; ')}), ` +
+    `as divitor cut's ${c.contacts.length} (${c.contacts.map((k) => `${k.distance.toFixed(3)} mm over ${k.length.toFixed(3)} mm at ${fmt(k.maxillary)}`).join('; ')})`);
+  check(c.closest && r.closest && Math.abs(c.closest.distance - r.closest.distance) <= 0.001,
+    `${what}: the closest approach ${r.closest?.distance.toFixed(3)} mm is divitor cut's ${c.closest?.distance.toFixed(3)} mm`);
+  return c;
+}
+// Pixels of a canvas near an RGB colour (within 6 a channel), and their box.
+async function colourPixels(page, selector, colours) {
+  return page.evaluate(({ selector, colours }) => {
+    if (selector === '#view') window.divitorTest.render();
+    const src = document.querySelector(selector);
+    const c = document.createElement('canvas');
+    c.width = src.width;
+    c.height = src.height;
+    const g = c.getContext('2d', { willReadFrequently: true });
+    g.drawImage(src, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    const counts = colours.map(() => 0);
+    for (let i = 0; i < d.length; i += 4)
+      colours.forEach(([r, gr, b], k) => {
+        if (Math.abs(d[i] - r) <= 6 && Math.abs(d[i + 1] - gr) <= 6 && Math.abs(d[i + 2] - b) <= 6) ++counts[k];
+      });
+    return counts;
+  }, { selector, colours });
+}
+const CAP_RGB = [[0x8e, 0x5b, 0xd0], [0x1f, 0x9e, 0x89]];  // cut.js CAP_COLOURS: maxillary, mandible
+const cutReport = (page) => page.evaluate(() => { window.divitorTest.render(); return window.divitorTest.cut(); });
+async function setCutPosition(page, mm) {
+  await page.locator('#cut-position').fill(String(mm));
+  return cutReport(page);
+}
 
 const browser = await openBrowser();
 const { page } = browser;
@@ -223,6 +329,181 @@ try {
   await page.locator('fieldset[data-arch="mandible"] [data-open]').fill('8');
   await page.click('[data-view="frontal"]');
   await page.screenshot({ path: screenshotPath });
+
+  // --- the virtual cut: checked against the night's cuts.xml and `divitor cut` ---
+  await page.click('fieldset[data-arch="mandible"] [data-home]');
+  await page.click('#reset');
+  await page.click('[data-view="occlusal"]');
+  const uncut = await picture(page);
+  const occlusionXml = await (await get(`/v1/exams/${exam}/files/occlusion.xml`, keyA)).text();
+  const rowsOf = (arch) => occlusionXml.match(new RegExp(`<${arch}-transform rows="([^"]+)"`))[1].split(';').map((r) => r.trim().split(/\s+/).map(Number));
+  const placedArch = { maxillary: placed(maxillary, rowsOf('maxillary')), mandible: placed(mandible, rowsOf('mandible')) };
+  writePly(join(work, 'maxillary-occlusion.ply'), placedArch.maxillary, maxillary.index);
+  writePly(join(work, 'mandible-occlusion.ply'), placedArch.mandible, mandible.index);
+  await page.click('#cut');
+  await page.waitForSelector('#cut-panel:not([hidden])');
+  let r = await cutReport(page);
+  check(r.on && r.preset === 'sagittal', 'the Cut button opens the cut panel on the sagittal (midline) plane');
+
+  // The midline plane is the night's occluded mid-sagittal cut: the same plane, sections and closest approach.
+  const cutsXml = await (await get(`/v1/exams/${exam}/files/cuts/cuts.xml`, keyA)).text();
+  const nightCut = cutsXml.match(/<cut name="occluded-midsagittal"[^>]*point="([^"]+)" normal="([^"]+)"[^>]*>([\s\S]*?)<\/cut>/);
+  const nightPoint = nightCut[1].split(' ').map(Number), nightNormal = nightCut[2].split(' ').map(Number);
+  const nightLengths = [...nightCut[3].matchAll(/<section length-mm="([^"]+)"/g)].map((m) => Number(m[1])).sort((p, q) => p - q);
+  const nightCount = Number(nightCut[3].match(/<contacts [^>]*count="(\d+)"/)[1]);
+  const nightClosest = nightCut[3].match(/<closest distance-mm="([^"]+)" maxillary="([^"]+)"/);
+  const pageLengths = [...lengths(r.sections.maxillary), ...lengths(r.sections.mandible)].sort((p, q) => p - q);
+  check(Math.abs(r.point[0] - nightPoint[0]) <= 0.001 && dist3(r.normal, nightNormal) < 1e-9,
+    `the midline plane is cuts.xml's occluded mid-sagittal plane (x = ${r.point[0].toFixed(4)} vs ${nightPoint[0].toFixed(4)} mm, normal ${fmt(r.normal)})`);
+  check(sameLengths(pageLengths, nightLengths, 0.002), `the midline sections are ${pageLengths.map((x) => x.toFixed(3)).join(' + ')} mm long, ` +
+    `as cuts.xml's ${nightLengths.map((x) => x.toFixed(3)).join(' + ')} mm (within 0.002 mm)`);
+  check(r.contacts.length === nightCount && nightClosest && Math.abs(r.closest.distance - Number(nightClosest[1])) <= 0.001 &&
+    dist3(r.closest.maxillary, nightClosest[2].split(' ').map(Number)) <= 0.002,
+    `the midline: ${r.contacts.length} contacts (cuts.xml ${nightCount}), closest approach ${r.closest.distance.toFixed(4)} mm ` +
+    `(cuts.xml ${Number(nightClosest?.[1]).toFixed(4)} mm) at the same place`);
+  const midline = compareWithCli(r, 'midline');
+
+  // The cap: facing the cut, each arch's cap colour covers its section's area.
+  await page.click('#cut-face');
+  const mmpp = await page.evaluate(() => window.divitorTest.mmPerPixel());
+  const capped = await colourPixels(page, '#view', CAP_RGB);
+  ['maxillary', 'mandible'].forEach((arch, k) => {
+    const expected = midline[arch].area / (mmpp * mmpp);
+    check(capped[k] > 0.85 * expected && capped[k] < 1.1 * expected,
+      `facing the cut, the ${arch} cap colour covers ${capped[k]} px, its section's area ${midline[arch].area.toFixed(1)} mm² is ${expected.toFixed(0)} px`);
+  });
+  await page.locator('#cut-cap').uncheck();
+  const open = await colourPixels(page, '#view', CAP_RGB);
+  check(open[0] < 0.02 * capped[0] && open[1] < 0.02 * capped[1], `without the cap no cap colour is drawn (${open.join(', ')} px)`);
+  await page.locator('#cut-cap').check();
+  await page.screenshot({ path: cutScreenshotPath });
+
+  // The 2D panel: both outlines and the scale bar as long as its label says.
+  const outlines = await colourPixels(page, '#section', CAP_RGB);
+  check(outlines[0] > 100 && outlines[1] > 100, `the 2D panel draws both arches' section outlines (${outlines.join(', ')} px)`);
+  const bar = await page.evaluate(() => {
+    const c = document.querySelector('#section'), d = c.getContext('2d').getImageData(0, c.height - 12, c.width, 1).data;
+    let run = 0, best = 0;
+    for (let x = 0; x < c.width; ++x) {
+      run = d[4 * x] < 40 && d[4 * x + 1] < 40 && d[4 * x + 2] < 40 ? run + 1 : 0;
+      best = Math.max(best, run);
+    }
+    return { px: best, mm: Number(c.dataset.scaleMm), pxPerMm: Number(c.dataset.pxPerMm), label: c.dataset.scaleMm };
+  });
+  check(Math.abs(bar.px - bar.mm * bar.pxPerMm) <= 1.5 && r.panel.pxPerMm === bar.pxPerMm,
+    `the 2D panel's scale bar is ${bar.px} px for ${bar.mm} mm at ${bar.pxPerMm.toFixed(3)} px/mm`);
+
+  // Where the arches touch (their closest vertices, found here from the meshes): a frontal
+  // plane through it shows contacts there, as divitor cut does; 3 mm further on, none.
+  let touch = { distance: Infinity };
+  const upperLowest = Math.min(...placedArch.maxillary.filter((_, i) => i % 3 === 2)), lowerHighest = Math.max(...placedArch.mandible.filter((_, i) => i % 3 === 2));
+  const near = (w, keep) => Array.from({ length: w.length / 3 }, (_, i) => [w[3 * i], w[3 * i + 1], w[3 * i + 2]]).filter(keep);
+  const upperLow = near(placedArch.maxillary, (p) => p[2] < lowerHighest + 1), lowerHigh = near(placedArch.mandible, (p) => p[2] > upperLowest - 1);
+  for (const a of upperLow) for (const b of lowerHigh) {
+    const d = dist3(a, b);
+    if (d < touch.distance) touch = { distance: d, at: a.map((x, k) => (x + b[k]) / 2) };
+  }
+  check(touch.distance < 0.3, `the phantom's arches touch: closest vertices ${touch.distance.toFixed(3)} mm apart at ${fmt(touch.at)}`);
+  await page.click('[data-plane="frontal"]');
+  r = await cutReport(page);
+  const along = (p, q) => (p[0] - q[0]) * r.normal[0] + (p[1] - q[1]) * r.normal[1] + (p[2] - q[2]) * r.normal[2];
+  const centre = r.point.map((x, k) => x - r.position * r.normal[k]);
+  r = await setCutPosition(page, along(touch.at, centre).toFixed(1));
+  check(r.contacts.length >= 1 && r.contacts.every((k) => dist3(k.maxillary, touch.at) < 2),
+    `the frontal plane through the touching point shows ${r.contacts.length} contact(s), each within 2 mm of it`);
+  compareWithCli(r, 'frontal plane through the contact');
+  const dots = await page.evaluate((points) => {
+    const d = document.querySelector('#section').getContext('2d').getImageData(0, 0, 360, 320);
+    return points.map(([x, y]) => {
+      let red = 0;
+      for (let dy = -4; dy <= 4; ++dy) for (let dx = -4; dx <= 4; ++dx) {
+        const i = 4 * (Math.round(y + dy) * d.width + Math.round(x + dx));
+        if (d.data[i] > 200 && d.data[i + 1] < 60 && d.data[i + 2] < 60) ++red;
+      }
+      return red;
+    });
+  }, r.panel.toPanel);
+  check(dots.length === r.contacts.length && dots.every((n) => n > 20), `the 2D panel marks each contact with a red dot (${dots.join(', ')} red px)`);
+  const atContact = r;
+  r = await setCutPosition(page, (atContact.position + 3).toFixed(1));
+  check(r.contacts.length === 0 && r.closest.distance > 1, `3 mm further on the frontal plane shows no contact (closest approach ${r.closest.distance.toFixed(2)} mm)`);
+  compareWithCli(r, 'frontal plane 3 mm from the contact');
+  r = await setCutPosition(page, atContact.position);
+  await page.locator('fieldset[data-arch="mandible"] [data-open]').fill('3');
+  r = await cutReport(page);
+  check(r.contacts.length === 0 && r.closest.distance > 2.5, `the mandible opened 3 mm: no contact in that plane (closest approach ${r.closest.distance.toFixed(2)} mm)`);
+  await page.click('fieldset[data-arch="mandible"] [data-home]');
+  r = await cutReport(page);
+  check(r.contacts.length === atContact.contacts.length, `put back, the contacts are there again (${r.contacts.length})`);
+
+  // Dragging the plane by its frame: seen from above, the frontal plane is a line across
+  // the view and follows the mouse along its normal; Shift drags it from anywhere.
+  await page.click('[data-view="occlusal"]');
+  r = await cutReport(page);
+  const beforeDrag = r, panelBefore = await page.evaluate(() => document.querySelector('#section').toDataURL());
+  const grab = { x: (r.frame[0].x + r.frame[1].x) / 2, y: (r.frame[0].y + r.frame[1].y) / 2 };
+  await page.mouse.move(grab.x, grab.y);
+  await page.mouse.down();
+  await page.mouse.move(grab.x, grab.y - 60, { steps: 6 });
+  await page.mouse.up();
+  r = await cutReport(page);
+  const mmpp2 = await page.evaluate(() => window.divitorTest.mmPerPixel());
+  const moved = r.position - beforeDrag.position;
+  check(Math.abs(Math.abs(moved) - 60 * mmpp2) <= 0.05 + 0.02 * 60 * mmpp2,
+    `dragging the plane's frame 60 px moves the plane ${moved.toFixed(2)} mm (60 px are ${(60 * mmpp2).toFixed(2)} mm)`);
+  check(!sameLengths(lengths(r.sections.maxillary), lengths(beforeDrag.sections.maxillary), 0.01) &&
+    panelBefore !== (await page.evaluate(() => document.querySelector('#section').toDataURL())),
+    `the dragged plane has another section (maxillary ${lengths(beforeDrag.sections.maxillary).map((x) => x.toFixed(1)).join(' + ')} → ` +
+    `${lengths(r.sections.maxillary).map((x) => x.toFixed(1)).join(' + ')} mm) and the 2D panel changes`);
+  check(dist3(r.normal, beforeDrag.normal) < 1e-12, 'the drag moved the plane, it did not turn the view or the plane');
+  const afterFrame = r;
+  const mid = { x: box.x + box.width / 3, y: box.y + box.height / 2 };
+  await page.keyboard.down('Shift');
+  await page.mouse.move(mid.x, mid.y);
+  await page.mouse.down();
+  await page.mouse.move(mid.x, mid.y + 30, { steps: 3 });
+  await page.mouse.up();
+  await page.keyboard.up('Shift');
+  r = await cutReport(page);
+  check(Math.abs(r.position - afterFrame.position) > 0.5 * 30 * mmpp2, `Shift + drag moves the plane from anywhere (${(r.position - afterFrame.position).toFixed(2)} mm)`);
+  console.log(`cut compute per drag frame (ms): ${JSON.stringify(Object.fromEntries(Object.entries(r.ms).map(([k, v]) => [k, Number(v.toFixed(1))])))}`);
+
+  // A free plane (turned and tilted), the occlusal plane and a tooth's buccolingual plane.
+  await page.locator('#cut-turn').fill('30');
+  await page.locator('#cut-tilt').fill('20');
+  r = await cutReport(page);
+  check(Math.abs(r.normal[2]) > 0.2 && Math.abs(r.normal[0]) > 0.1, `Turn 30° and Tilt 20° make a free plane (normal ${fmt(r.normal)})`);
+  compareWithCli(r, 'free plane');
+  await page.click('[data-plane="occlusal"]');
+  r = await cutReport(page);
+  check(r.normal[2] === 1 && r.contacts.length >= 1, `the occlusal plane between the arches (z = ${r.point[2].toFixed(2)} mm) finds the contact`);
+  compareWithCli(r, 'occlusal plane');
+  const tooth = await page.evaluate(() => document.querySelector('#cut-tooth option:nth-child(2)')?.value);
+  check(!!tooth, `the tooth list offers buccolingual planes (first ${tooth})`);
+  await page.selectOption('#cut-tooth', tooth);
+  r = await cutReport(page);
+  const [toothArch, toothFdi] = tooth.split(':');
+  // Across the tooth's mesiodistal width (measurements.xml's landmarks), through its middle, upright.
+  const mXml = await (await get(`/v1/exams/${exam}/files/measurements.xml`, keyA)).text();
+  const archXml = mXml.match(new RegExp(`<arch name="${toothArch}"[\\s\\S]*?</arch>`))[0];
+  const md = archXml.match(new RegExp(`<measurement name="mesiodistal-width" tooth="${toothFdi}"[\\s\\S]*?</measurement>`))[0];
+  const landmark = (name) => {
+    const m = md.match(new RegExp(`<landmark name="${name}"[^>]* x="([^"]+)" y="([^"]+)" z="([^"]+)"`)).slice(1).map(Number);
+    const rows = rowsOf(toothArch);
+    return rows.map((row) => row[0] * m[0] + row[1] * m[1] + row[2] * m[2] + row[3]);
+  };
+  const [mesial, distal] = [landmark('mesial-contact'), landmark('distal-contact')];
+  const across = [distal[0] - mesial[0], distal[1] - mesial[1], 0], acrossLength = Math.hypot(...across);
+  const middle = mesial.map((x, k) => (x + distal[k]) / 2);
+  check(r.preset === `tooth:${tooth}` && dist3(r.normal, across.map((x) => x / acrossLength)) < 1e-6 &&
+    Math.abs(along(middle, r.point)) < 1e-6 && r.sections[toothArch].length > 0,
+    `tooth ${toothFdi}'s buccolingual plane is upright across its mesiodistal landmarks through their middle (normal ${fmt(r.normal)})`);
+  compareWithCli(r, `tooth ${toothFdi} buccolingual plane`);
+
+  // Off again: the model as it was.
+  await page.click('#cut');
+  await page.click('[data-view="occlusal"]');
+  check((await picture(page)).hash === uncut.hash && await page.isHidden('#cut-panel'), 'closing the cut gives the uncut picture again');
 
   // --- downloads: the ZIP through the page, then checked file by file ---
   const files = manifestFiles(await manifestXml(keyA));
