@@ -227,7 +227,7 @@ export class VirtualCut {
     const d = this.centre.dot(n) + this.s;
     const point = c.clone().addScaledVector(n, this.s);
     const { right, up } = this.axes(n);
-    const sections = {}, uvLoops = {};
+    const sections = {};
     for (const arch of this.visibleArches()) {
       const a = this.scene3d.arches[arch];
       const m = a.group.matrix;
@@ -249,11 +249,10 @@ export class VirtualCut {
         }
         return { world, uv, closed: l.closed, length: l.length };
       });
-      uvLoops[arch] = sections[arch];
     }
     const t1 = performance.now();
-    const both = uvLoops.maxillary && uvLoops.mandible;
-    const contacts = both ? sectionContacts(uvLoops.maxillary, uvLoops.mandible, this.tolerance) : null;
+    const both = sections.maxillary && sections.mandible;
+    const contacts = both ? sectionContacts(sections.maxillary, sections.mandible, this.tolerance) : null;
     const t2 = performance.now();
     const toWorld = ([u, v]) => c.clone().addScaledVector(right, u).addScaledVector(up, v).addScaledVector(n, this.s);
     const capArea = {};
@@ -262,6 +261,7 @@ export class VirtualCut {
     this.placeFrame(point, right, up, n);
     this.markContacts(contacts, toWorld);
     this.result = { n, d, point, right, up, sections, contacts, capArea, toWorld };
+    if (!this.view) this.fit();
     this.drawPanel();
     const t4 = performance.now();
     this.result.ms = { sections: t1 - t0, contacts: t2 - t1, caps: t3 - t2, panel: t4 - t3, total: t4 - t0 };
@@ -332,11 +332,13 @@ export class VirtualCut {
 
   // --- the 2D panel ---
 
-  fit(toSection = false) {
-    const canvas = this.panel.canvas;
+  // The panel's scale and centre: the section as it is now, at least 25 mm across (or the
+  // model when the plane misses it); kept while the plane is dragged.
+  fit() {
+    const canvas = this.sizePanel();
     let u0 = Infinity, v0 = Infinity, u1 = -Infinity, v1 = -Infinity;
     const take = (u, v) => { u0 = Math.min(u0, u); u1 = Math.max(u1, u); v0 = Math.min(v0, v); v1 = Math.max(v1, v); };
-    if (toSection && this.result) {
+    if (this.result) {
       for (const loops of Object.values(this.result.sections)) for (const l of loops) for (let i = 0; i < l.uv.length; i += 2) take(l.uv[i], l.uv[i + 1]);
     }
     if (!Number.isFinite(u0)) {
@@ -347,8 +349,8 @@ export class VirtualCut {
         take(p.dot(right), p.dot(up));
       }
     }
-    const pad = 0.9;
-    const pxPerMm = Math.min((pad * canvas.width) / Math.max(u1 - u0, 1), (pad * (canvas.height - 24)) / Math.max(v1 - v0, 1));
+    const span = (lo, hi) => Math.max(hi - lo, 25);
+    const pxPerMm = Math.min((0.9 * canvas.width) / span(u0, u1), (0.9 * (canvas.height - 24)) / span(v0, v1));
     this.view = { u: (u0 + u1) / 2, v: (v0 + v1) / 2, pxPerMm };
   }
   zoom(factor, x, y) {
@@ -369,10 +371,16 @@ export class VirtualCut {
     return { u: this.view.u + (x - c.width / 2) / this.view.pxPerMm, v: this.view.v - (y - (c.height - 24) / 2) / this.view.pxPerMm };
   }
 
-  drawPanel() {
+  // The panel's drawing buffer at its size on the page, one pixel a CSS pixel.
+  sizePanel() {
     const canvas = this.panel.canvas;
-    const w = canvas.clientWidth || 360, h = canvas.clientHeight || 360;
+    const w = canvas.clientWidth || 360, h = canvas.clientHeight || 300;
     if (canvas.width !== w || canvas.height !== h) Object.assign(canvas, { width: w, height: h });
+    return canvas;
+  }
+
+  drawPanel() {
+    const canvas = this.sizePanel(), w = canvas.width, h = canvas.height;
     if (!this.view) this.fit();
     const g = canvas.getContext('2d');
     g.fillStyle = '#ffffff';

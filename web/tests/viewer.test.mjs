@@ -413,7 +413,7 @@ try {
     `the frontal plane through the touching point shows ${r.contacts.length} contact(s), each within 2 mm of it`);
   compareWithCli(r, 'frontal plane through the contact');
   const dots = await page.evaluate((points) => {
-    const d = document.querySelector('#section').getContext('2d').getImageData(0, 0, 360, 320);
+    const c = document.querySelector('#section'), d = c.getContext('2d').getImageData(0, 0, c.width, c.height);
     return points.map(([x, y]) => {
       let red = 0;
       for (let dy = -4; dy <= 4; ++dy) for (let dx = -4; dx <= 4; ++dx) {
