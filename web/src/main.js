@@ -249,6 +249,15 @@ async function loadModel(phases = {}) {
     triangles: () => { let n = 0; scene.scene.traverse((o) => { if (o.isMesh && o.visible && o.geometry.index) n += o.geometry.index.count / 3; }); return n; },
     teethDrawn: (arch) => [...scene.arches[arch].teeth.values()].filter((m) => m.visible).length,
     cut: () => cut.report(),
+    // bench/viewer: the plane moved to `mm` and one frame drawn and finished; its milliseconds and the cut's share.
+    cutTo: (mm) => {
+      const started = performance.now();
+      cut.set({ position: mm });
+      scene.renderNow();
+      const gl = scene.renderer.getContext();
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
+      return { frame: performance.now() - started, cut: cut.result.ms.total };
+    },
   };
 }
 
