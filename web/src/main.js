@@ -172,6 +172,10 @@ async function openExam(code) {
   const files = new Map([...manifest.querySelectorAll(':scope > file')].map((f) => [f.getAttribute('name'),
     { size: Number(f.getAttribute('size')), sha256: f.getAttribute('sha256') }]));
   current = { code, files, measurementsXml: null };
+  const phases = { manifest: performance.now() - started };
+  // The meshes download while the page fills in the exam's fields and tables.
+  const model = files.size ? fetchModel(phases) : null;
+  model?.catch(() => {});  // awaited below; a failure is shown from there
   screen('exam');
   fillExam(exam);
   const attention = $('#attention');
@@ -187,8 +191,7 @@ async function openExam(code) {
     document.body.dataset.state = 'empty';
     return;
   }
-  const phases = { manifest: performance.now() - started };
-  await loadModel(phases);
+  buildModel(await model, phases);
   const beforeFrame = performance.now();
   scene.renderNow();
   scene.renderer.getContext().readPixels(0, 0, 1, 1, 0x1908, 0x1401, new Uint8Array(4));  // RGBA bytes: the frame is done
@@ -201,35 +204,42 @@ async function openExam(code) {
   loadLandmarks().catch(failed);
 }
 
-// phases: milliseconds of the downloads (with parsing) and of building the scene, for bench/viewer.
-async function loadModel(phases = {}) {
+// Every mesh and occlusion.xml at once; { arch: { ply, teeth, occlusion } }. phases: the
+// milliseconds of the downloads (with parsing, and parsing alone) for bench/viewer.
+async function fetchModel(phases) {
   const t0 = performance.now();
-  const has = (n) => current.files.has(n);
-  const transforms = {};
-  if (has('occlusion.xml')) {
-    const xml = new DOMParser().parseFromString(await fileText(current.code, 'occlusion.xml'), 'application/xml');
-    for (const arch of ARCHES) {
-      const t = xml.querySelector(arch + '-transform');
-      if (t) transforms[arch] = matrixFromRows(t.getAttribute('rows'));
-    }
-  }
+  const { code, files } = current;
+  const has = (n) => files.has(n);
+  const occlusion = has('occlusion.xml') ? fileText(code, 'occlusion.xml').then((text) => {
+    const xml = new DOMParser().parseFromString(text, 'application/xml');
+    return Object.fromEntries(ARCHES.map((arch) => [arch, xml.querySelector(arch + '-transform')])
+      .filter(([, t]) => t).map(([arch, t]) => [arch, matrixFromRows(t.getAttribute('rows'))]));
+  }) : Promise.resolve({});
+  const parse = (b, name) => {
+    const t = performance.now();
+    const out = parsePly(b, name);
+    phases.parse = (phases.parse || 0) + performance.now() - t;
+    return out;
+  };
+  const mesh = (name) => (has(name) ? fileBytes(code, name).then((b) => parse(b, name)) : null);
   const arches = {};
   await Promise.all(ARCHES.map(async (arch) => {
     if (!has(arch + '.ply')) return;
-    const [ply, teeth] = await Promise.all([
-      fileBytes(current.code, arch + '.ply').then((b) => parsePly(b, arch + '.ply')),
-      has(`teeth/${arch}-teeth.ply`) ? fileBytes(current.code, `teeth/${arch}-teeth.ply`).then((b) => parsePly(b, `teeth/${arch}-teeth.ply`)) : null,
-    ]);
+    const [ply, teeth, transforms] = await Promise.all([mesh(arch + '.ply'), mesh(`teeth/${arch}-teeth.ply`), occlusion]);
     arches[arch] = { ply, teeth, occlusion: transforms[arch] || identityMatrix() };
   }));
   phases.download = performance.now() - t0;
+  return arches;
+}
+
+function buildModel(arches, phases) {
   const t1 = performance.now();
   if (!Object.keys(arches).length) throw new ApiError(404, 'not-found', `Exam ${current.code} has no arch model (maxillary.ply, mandible.ply).`);
   if (!scene) scene = new Scene3D($('#view'));
   else for (const a of Object.values(scene.arches)) scene.scene.remove(a.group);
   scene.arches = {};
   scene.clearMarkers();
-  scene.setModel(arches);
+  scene.setModel(arches, phases);
   if (!cut) cut = new VirtualCut(scene, { canvas: $('#section'), summary: $('#cut-summary'), contacts: $('#cut-contacts'),
     position: $('#cut-position'), positionOut: $('#cut-position-out'), turn: $('#cut-turn'), tilt: $('#cut-tilt') });
   cut.teeth = [];

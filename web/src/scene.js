@@ -19,11 +19,35 @@ export function toothColour(fdi) {
   return new THREE.Color().setHSL(hue, 0.65, quadrant <= 2 ? 0.55 : 0.45);
 }
 
+// Area-weighted vertex normals as BufferGeometry.computeVertexNormals makes them, over the
+// typed arrays (a third of its time: no Vector3 per corner on 100k triangles).
+function vertexNormals(p, index) {
+  const n = new Float32Array(p.length);
+  for (let t = 0; t < index.length; t += 3) {
+    const a = 3 * index[t], b = 3 * index[t + 1], c = 3 * index[t + 2];
+    const ux = p[c] - p[b], uy = p[c + 1] - p[b + 1], uz = p[c + 2] - p[b + 2];
+    const vx = p[a] - p[b], vy = p[a + 1] - p[b + 1], vz = p[a + 2] - p[b + 2];
+    const x = uy * vz - uz * vy, y = uz * vx - ux * vz, z = ux * vy - uy * vx;
+    for (const v of [a, b, c]) {
+      n[v] += x;
+      n[v + 1] += y;
+      n[v + 2] += z;
+    }
+  }
+  for (let v = 0; v < n.length; v += 3) {
+    const length = Math.hypot(n[v], n[v + 1], n[v + 2]) || 1;
+    n[v] /= length;
+    n[v + 1] /= length;
+    n[v + 2] /= length;
+  }
+  return n;
+}
+
 function geometryOf(positions, index) {
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.BufferAttribute(positions, 3));
   g.setIndex(new THREE.BufferAttribute(index, 1));
-  g.computeVertexNormals();
+  g.setAttribute('normal', new THREE.BufferAttribute(vertexNormals(positions, index), 3));
   g.computeBoundingBox();
   return g;  // its BVH is built on the first pick: the first frame does not wait for it
 }
@@ -54,6 +78,25 @@ function teethGeometry(ply) {
   return { geometry: g, fdis };
 }
 
+// Whether WebGL here is drawn in software: the browser refuses a context that must not
+// have a "major performance caveat", or names a software renderer (Chromium started with
+// SwiftShader allowed does not refuse it).
+function softwareRendering() {
+  const probe = document.createElement('canvas');
+  const gl = probe.getContext('webgl2', { failIfMajorPerformanceCaveat: true });
+  if (!gl) return true;
+  const info = gl.getExtension('WEBGL_debug_renderer_info');
+  const renderer = info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : '';
+  gl.getExtension('WEBGL_lose_context')?.loseContext();
+  return /SwiftShader|llvmpipe|softpipe|Software|Basic Render/i.test(renderer);
+}
+
+const archMaterial = (arch) => new THREE.MeshStandardMaterial({
+  color: arch === 'maxillary' ? 0xe8dcc4 : 0xd8d0c0, roughness: 0.7, metalness: 0,
+  polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,  // the teeth drawn over it win
+});
+const toothMaterial = (fdi) => new THREE.MeshStandardMaterial({ color: toothColour(fdi), roughness: 0.5 });
+
 export const identityMatrix = () => new THREE.Matrix4();
 
 // rows "a b c d; e f g h; i j k l" (occlusion.xml) as a Matrix4.
@@ -67,7 +110,10 @@ export function matrixFromRows(rows) {
 export class Scene3D {
   constructor(canvas) {
     this.canvas = canvas;
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    // Multisampling costs a software renderer (SwiftShader, llvmpipe: a PC or VM without a
+    // GPU) three times the frame; a GPU does it for nothing.
+    this.software = softwareRendering();
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: !this.software, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(1);
     this.renderer.setClearColor(0xf4f4f0, 1);
     this.renderer.localClippingEnabled = true;  // the virtual cut clips the arches' materials only
@@ -92,23 +138,21 @@ export class Scene3D {
   }
 
   // arches: { maxillary: { ply, teeth: ply|null, occlusion: Matrix4 }, mandible: ... }
-  setModel(arches) {
+  setModel(arches, phases = {}) {
+    const t0 = performance.now();
     for (const name of ARCHES) {
       const a = arches[name];
       if (!a) continue;
       const group = new THREE.Group();
       group.matrixAutoUpdate = false;
-      const base = new THREE.Mesh(geometryOf(a.ply.positions, a.ply.index), new THREE.MeshStandardMaterial({
-        color: name === 'maxillary' ? 0xe8dcc4 : 0xd8d0c0, roughness: 0.7, metalness: 0,
-        polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
-      }));
+      const base = new THREE.Mesh(geometryOf(a.ply.positions, a.ply.index), archMaterial(name));
       base.userData = { arch: name };
       group.add(base);
       const teeth = new Map();  // FDI → its material
       let teethMesh = null;
       if (a.teeth && a.teeth.labels) {
         const { geometry, fdis } = teethGeometry(a.teeth);
-        const materials = fdis.map((fdi) => new THREE.MeshStandardMaterial({ color: toothColour(fdi), roughness: 0.5 }));
+        const materials = fdis.map(toothMaterial);
         fdis.forEach((fdi, i) => teeth.set(fdi, materials[i]));
         teethMesh = new THREE.Mesh(geometry, materials);
         teethMesh.userData = { arch: name, labels: a.teeth.labels, teeth };
@@ -119,6 +163,7 @@ export class Scene3D {
       this.arches[name] = { group, base, teeth, teethMesh, occlusion: a.occlusion, box, open: 0, turn: 0, opacity: 1 };
       this.place(name);
     }
+    phases.geometry = performance.now() - t0;
     this.resize();
     this.view('occlusal');
   }

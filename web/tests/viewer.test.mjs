@@ -369,7 +369,7 @@ try {
   const capped = await colourPixels(page, '#view', CAP_RGB);
   ['maxillary', 'mandible'].forEach((arch, k) => {
     const expected = midline[arch].area / (mmpp * mmpp);
-    check(capped[k] > 0.85 * expected && capped[k] < 1.1 * expected,
+    check(Math.abs(capped[k] - expected) < 0.05 * expected,
       `facing the cut, the ${arch} cap colour covers ${capped[k]} px, its section's area ${midline[arch].area.toFixed(1)} mm² is ${expected.toFixed(0)} px`);
   });
   await page.locator('#cut-cap').uncheck();
