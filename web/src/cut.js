@@ -16,7 +16,7 @@ const Z = new THREE.Vector3(0, 0, 1);
 const GRAB_PX = 10;
 
 // Loops in 2D: which are outer boundaries and which their holes (by nesting depth).
-function capPolygons(loops) {
+export function capPolygons(loops) {
   const inside = (uv, u, v) => {
     let odd = false;
     for (let i = 0, n = uv.length / 2, j = n - 1; i < n; j = i++) {
@@ -32,6 +32,26 @@ function capPolygons(loops) {
     outer,
     holes: closed.filter((h, j) => depth[j] === depth[i] + 1 && containers[j].includes(outer)),
   })).filter(Boolean);
+}
+
+// A cap's triangles: each outer loop triangulated with its holes (earcut, as three.js's
+// shapes); { points: [Vector2], index: [a, b, c, …], area (mm²) }.
+export function capTriangles(loops) {
+  const points = [], index = [];
+  let area = 0;
+  const ring = (l) => Array.from({ length: l.uv.length / 2 }, (_, i) => new THREE.Vector2(l.uv[2 * i], l.uv[2 * i + 1]));
+  for (const { outer, holes } of capPolygons(loops)) {
+    const contour = ring(outer), holeRings = holes.map(ring);
+    const base = points.length;
+    const faces = THREE.ShapeUtils.triangulateShape(contour, holeRings);  // may drop a repeated last point first
+    points.push(...contour, ...holeRings.flat());
+    for (const [a, b, c] of faces) {
+      const [p, q, r] = [points[base + a], points[base + b], points[base + c]];
+      index.push(base + a, base + b, base + c);
+      area += Math.abs((q.x - p.x) * (r.y - p.y) - (r.x - p.x) * (q.y - p.y)) / 2;
+    }
+  }
+  return { points, index, area };
 }
 
 export class VirtualCut {
@@ -268,30 +288,17 @@ export class VirtualCut {
     this.listContacts();
   }
 
-  // The cap of one arch: its closed loops triangulated with their holes; the area (mm²).
+  // The cap of one arch (capTriangles) in the plane; its area (mm²).
   buildCap(arch, loops, toWorld) {
     const mesh = this.caps[arch];
     mesh.geometry.dispose();
     mesh.geometry = new THREE.BufferGeometry();
     mesh.visible = this.capOn && !!loops;
     if (!loops || !this.capOn) return 0;
-    const positions = [], index = [];
-    let area = 0;
-    for (const { outer, holes } of capPolygons(loops)) {
-      const ring = (l) => Array.from({ length: l.uv.length / 2 }, (_, i) => new THREE.Vector2(l.uv[2 * i], l.uv[2 * i + 1]));
-      const contour = ring(outer), holeRings = holes.map(ring);
-      const base = positions.length / 3;
-      for (const q of [contour, ...holeRings].flat()) {
-        const w = toWorld([q.x, q.y]);
-        positions.push(w.x, w.y, w.z);
-      }
-      const all = [contour, ...holeRings].flat();
-      for (const [a, b, cc] of THREE.ShapeUtils.triangulateShape(contour, holeRings)) {
-        index.push(base + a, base + b, base + cc);
-        area += Math.abs((all[b].x - all[a].x) * (all[cc].y - all[a].y) - (all[cc].x - all[a].x) * (all[b].y - all[a].y)) / 2;
-      }
-    }
-    mesh.geometry.setAttribute('position', new THREE.Float32BufferAttribute(positions, 3));
+    const { points, index, area } = capTriangles(loops);
+    const positions = new Float32Array(3 * points.length);
+    points.forEach((q, i) => positions.set(toWorld([q.x, q.y]).toArray(), 3 * i));
+    mesh.geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
     mesh.geometry.setIndex(index);
     return area;
   }

@@ -10,6 +10,7 @@ import { execFileSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { parsePly } from '../src/ply.js';
+import { capTriangles } from '../src/cut.js';
 import { env, openBrowser, openExam, signIn } from './harness.mjs';
 
 const url = env('DIVITOR_URL'), exam = env('DIVITOR_EXAM');
@@ -173,6 +174,18 @@ const cutReport = (page) => page.evaluate(() => { window.divitorTest.render(); r
 async function setCutPosition(page, mm) {
   await page.locator('#cut-position').fill(String(mm));
   return cutReport(page);
+}
+
+// The cap's nesting (what the phantom's sections never need): a washer with an island in
+// its hole, a square apart and an open chain (not capped).
+{
+  const square = (c, r, ccw = true) => {
+    const p = [[c - r, c - r], [c + r, c - r], [c + r, c + r], [c - r, c + r]];
+    return { uv: Float64Array.from((ccw ? p : p.reverse()).flat()), closed: true };
+  };
+  const { area } = capTriangles([square(0, 6, false), square(0, 2), square(0, 10), square(30, 3),
+    { uv: Float64Array.from([40, 0, 41, 0, 41, 1]), closed: false }]);
+  check(Math.abs(area - (400 - 144 + 16 + 36)) < 1e-9, `a cap of nested loops covers the outer loops less their holes (${area} mm², 308 expected)`);
 }
 
 const browser = await openBrowser();
