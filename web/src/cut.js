@@ -54,6 +54,26 @@ export function capTriangles(loops) {
   return { points, index, area };
 }
 
+// The section of an arch's geometry (its file frame) by the plane n·x = d: only the
+// triangles whose BVH boxes meet the plane are looked at (the BVH is the picking one,
+// indirect, so the triangles keep the order loaded: section.js chains in that order).
+function sectionOf(geometry, n, d) {
+  if (!geometry.boundsTree) geometry.computeBoundsTree({ indirect: true });
+  const bvh = geometry.boundsTree, plane = new THREE.Plane(n, -d);
+  const near = [];
+  bvh.shapecast({
+    intersectsBounds: (box) => plane.intersectsBox(box),
+    intersectsRange: (offset, count) => {
+      for (let i = offset; i < offset + count; ++i) near.push(bvh.resolveTriangleIndex(i));
+      return false;
+    },
+  });
+  const triangles = Uint32Array.from(near).sort();
+  const box = geometry.boundingBox;
+  const extent = Math.max(...box.min.toArray().map(Math.abs), ...box.max.toArray().map(Math.abs));
+  return sectionLoops(geometry.getAttribute('position').array, geometry.index.array, [n.x, n.y, n.z], d, extent, triangles);
+}
+
 export class VirtualCut {
   constructor(scene3d, panel) {
     this.scene3d = scene3d;
@@ -254,9 +274,7 @@ export class VirtualCut {
       // The plane in the arch's file frame (the placement is rigid): n·(R x + t) = d.
       const nLocal = n.clone().applyMatrix3(new THREE.Matrix3().setFromMatrix4(m).transpose()).normalize();
       const t = new THREE.Vector3().setFromMatrixPosition(m);
-      const geometry = a.base.geometry;
-      const loops = sectionLoops(geometry.getAttribute('position').array, geometry.index.array,
-        [nLocal.x, nLocal.y, nLocal.z], d - n.dot(t));
+      const loops = sectionOf(a.base.geometry, nLocal, d - n.dot(t));
       const p = new THREE.Vector3();
       sections[arch] = loops.map((l) => {
         const count = l.points.length / 3, world = new Float64Array(3 * count), uv = new Float64Array(2 * count);

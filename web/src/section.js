@@ -6,33 +6,37 @@
 // nearest mandible section point is within the tolerance.
 
 // positions: Float32Array x y z; index: Uint32Array of triangles; the plane n·x = d with n
-// unit and pointing to the side cut away. Returns [{ points: Float64Array x y z …, closed,
-// length }] (mm), closed loops without their first point repeated, open chains where the
-// mesh has a hole.
-export function sectionLoops(positions, index, [nx, ny, nz], d) {
+// unit and pointing to the side cut away; extent: the largest coordinate's magnitude;
+// triangles: the numbers, ascending, of the triangles that may meet the plane (all when
+// omitted). Returns [{ points: Float64Array x y z …, closed, length }] (mm), closed loops
+// without their first point repeated, open chains where the mesh has a hole.
+export function sectionLoops(positions, index, [nx, ny, nz], d, extent = positions.reduce((m, x) => Math.max(m, Math.abs(x)), 0),
+  triangles = null) {
   const nv = positions.length / 3;
-  const dist = new Float64Array(nv);
-  let extent = 0;
-  for (let v = 0, p = 0; v < nv; ++v, p += 3) {
-    const x = positions[p], y = positions[p + 1], z = positions[p + 2];
-    dist[v] = nx * x + ny * y + nz * z - d;
-    extent = Math.max(extent, Math.abs(x), Math.abs(y), Math.abs(z));
-  }
   // Within rounding distance of the plane is on it (no zero-length segment beside a vertex).
   const snap = 1e-10 * (extent + Math.abs(d));
-  for (let v = 0; v < nv; ++v) if (Math.abs(dist[v]) <= snap) dist[v] = 0;
+  const distance = (v) => {
+    const e = nx * positions[3 * v] + ny * positions[3 * v + 1] + nz * positions[3 * v + 2] - d;
+    return Math.abs(e) <= snap ? 0 : e;
+  };
+  const dist = new Float64Array(nv).fill(NaN);  // vertex → signed distance, once looked at
+  const at = (v) => {
+    const e = dist[v];
+    return e === e ? e : (dist[v] = distance(v));
+  };
 
   const ids = new Map();  // crossing key → point number
   const xyz = [];
   const crossing = (u, w) => {  // u below, w above or on the plane
-    const key = dist[w] === 0 ? -1 - w : Math.min(u, w) * nv + Math.max(u, w);
+    const du = at(u), dw = at(w);
+    const key = dw === 0 ? -1 - w : Math.min(u, w) * nv + Math.max(u, w);
     let id = ids.get(key);
     if (id !== undefined) return id;
     id = xyz.length / 3;
     ids.set(key, id);
-    if (dist[w] === 0) xyz.push(positions[3 * w], positions[3 * w + 1], positions[3 * w + 2]);
+    if (dw === 0) xyz.push(positions[3 * w], positions[3 * w + 1], positions[3 * w + 2]);
     else {
-      const t = dist[u] / (dist[u] - dist[w]);
+      const t = du / (du - dw);
       for (let c = 0; c < 3; ++c) xyz.push(positions[3 * u + c] + (positions[3 * w + c] - positions[3 * u + c]) * t);
     }
     return id;
@@ -53,9 +57,11 @@ export function sectionLoops(positions, index, [nx, ny, nz], d) {
     const key = from * SHIFT + to;
     segments.set(key, (segments.get(key) || 0) + 1);
   };
-  for (let t = 0; t < index.length; t += 3) {
+  const count = triangles ? triangles.length : index.length / 3;
+  for (let m = 0; m < count; ++m) {
+    const t = 3 * (triangles ? triangles[m] : m);
     const a = index[t], b = index[t + 1], c = index[t + 2];
-    const ba = dist[a] < 0, bb = dist[b] < 0, bc = dist[c] < 0;
+    const ba = at(a) < 0, bb = at(b) < 0, bc = at(c) < 0;
     const n = ba + bb + bc;
     if (n === 0 || n === 3) continue;
     // The lone vertex first (the one below for n = 1, the one above for n = 2), order kept.
