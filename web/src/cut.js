@@ -77,7 +77,7 @@ function sectionOf(geometry, n, d) {
 export class VirtualCut {
   constructor(scene3d, panel) {
     this.scene3d = scene3d;
-    this.panel = panel;  // { canvas, summary, contacts, position, positionOut, turn, tilt, tooth }
+    this.panel = panel;  // { canvas, summary, contacts, position, positionOut, turn, tilt }: the cut panel's elements
     this.on = false;
     this.capOn = true;
     this.tolerance = CONTACT_TOLERANCE_MM;
