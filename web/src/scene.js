@@ -19,11 +19,35 @@ export function toothColour(fdi) {
   return new THREE.Color().setHSL(hue, 0.65, quadrant <= 2 ? 0.55 : 0.45);
 }
 
+// Area-weighted vertex normals as BufferGeometry.computeVertexNormals makes them, over the
+// typed arrays (a third of its time: no Vector3 per corner on 100k triangles).
+function vertexNormals(p, index) {
+  const n = new Float32Array(p.length);
+  for (let t = 0; t < index.length; t += 3) {
+    const a = 3 * index[t], b = 3 * index[t + 1], c = 3 * index[t + 2];
+    const ux = p[c] - p[b], uy = p[c + 1] - p[b + 1], uz = p[c + 2] - p[b + 2];
+    const vx = p[a] - p[b], vy = p[a + 1] - p[b + 1], vz = p[a + 2] - p[b + 2];
+    const x = uy * vz - uz * vy, y = uz * vx - ux * vz, z = ux * vy - uy * vx;
+    for (const v of [a, b, c]) {
+      n[v] += x;
+      n[v + 1] += y;
+      n[v + 2] += z;
+    }
+  }
+  for (let v = 0; v < n.length; v += 3) {
+    const length = Math.hypot(n[v], n[v + 1], n[v + 2]) || 1;
+    n[v] /= length;
+    n[v + 1] /= length;
+    n[v + 2] /= length;
+  }
+  return n;
+}
+
 function geometryOf(positions, index) {
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.BufferAttribute(positions, 3));
   g.setIndex(new THREE.BufferAttribute(index, 1));
-  g.computeVertexNormals();
+  g.setAttribute('normal', new THREE.BufferAttribute(vertexNormals(positions, index), 3));
   g.computeBoundingBox();
   return g;  // its BVH is built on the first pick: the first frame does not wait for it
 }
@@ -54,6 +78,25 @@ function teethGeometry(ply) {
   return { geometry: g, fdis };
 }
 
+// Whether WebGL here is drawn in software: the browser refuses a context that must not
+// have a "major performance caveat", or names a software renderer (Chromium started with
+// SwiftShader allowed does not refuse it).
+function softwareRendering() {
+  const probe = document.createElement('canvas');
+  const gl = probe.getContext('webgl2', { failIfMajorPerformanceCaveat: true });
+  if (!gl) return true;
+  const info = gl.getExtension('WEBGL_debug_renderer_info');
+  const renderer = info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : '';
+  gl.getExtension('WEBGL_lose_context')?.loseContext();
+  return /SwiftShader|llvmpipe|softpipe|Software|Basic Render/i.test(renderer);
+}
+
+const archMaterial = (arch) => new THREE.MeshStandardMaterial({
+  color: arch === 'maxillary' ? 0xe8dcc4 : 0xd8d0c0, roughness: 0.7, metalness: 0,
+  polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,  // the teeth drawn over it win
+});
+const toothMaterial = (fdi) => new THREE.MeshStandardMaterial({ color: toothColour(fdi), roughness: 0.5 });
+
 export const identityMatrix = () => new THREE.Matrix4();
 
 // rows "a b c d; e f g h; i j k l" (occlusion.xml) as a Matrix4.
@@ -67,9 +110,13 @@ export function matrixFromRows(rows) {
 export class Scene3D {
   constructor(canvas) {
     this.canvas = canvas;
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    // Multisampling costs a software renderer (SwiftShader, llvmpipe: a PC or VM without a
+    // GPU) three times the frame; a GPU does it for nothing.
+    this.software = softwareRendering();
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: !this.software, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(1);
     this.renderer.setClearColor(0xf4f4f0, 1);
+    this.renderer.localClippingEnabled = true;  // the virtual cut clips the arches' materials only
     this.scene = new THREE.Scene();
     this.camera = new THREE.OrthographicCamera(-1, 1, 1, -1, -10000, 10000);
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x666666, 1.6));
@@ -85,27 +132,27 @@ export class Scene3D {
     this.scene.add(this.markers);
     this.show = 'both';
     this.frames = 0;
+    this.clipPlane = null;
+    this.beforeRender = [];  // run before each frame (the cut's sections follow the arches)
     new ResizeObserver(() => this.resize()).observe(canvas);
   }
 
   // arches: { maxillary: { ply, teeth: ply|null, occlusion: Matrix4 }, mandible: ... }
-  setModel(arches) {
+  setModel(arches, phases = {}) {
+    const t0 = performance.now();
     for (const name of ARCHES) {
       const a = arches[name];
       if (!a) continue;
       const group = new THREE.Group();
       group.matrixAutoUpdate = false;
-      const base = new THREE.Mesh(geometryOf(a.ply.positions, a.ply.index), new THREE.MeshStandardMaterial({
-        color: name === 'maxillary' ? 0xe8dcc4 : 0xd8d0c0, roughness: 0.7, metalness: 0,
-        polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
-      }));
+      const base = new THREE.Mesh(geometryOf(a.ply.positions, a.ply.index), archMaterial(name));
       base.userData = { arch: name };
       group.add(base);
       const teeth = new Map();  // FDI → its material
       let teethMesh = null;
       if (a.teeth && a.teeth.labels) {
         const { geometry, fdis } = teethGeometry(a.teeth);
-        const materials = fdis.map((fdi) => new THREE.MeshStandardMaterial({ color: toothColour(fdi), roughness: 0.5 }));
+        const materials = fdis.map(toothMaterial);
         fdis.forEach((fdi, i) => teeth.set(fdi, materials[i]));
         teethMesh = new THREE.Mesh(geometry, materials);
         teethMesh.userData = { arch: name, labels: a.teeth.labels, teeth };
@@ -116,6 +163,7 @@ export class Scene3D {
       this.arches[name] = { group, base, teeth, teethMesh, occlusion: a.occlusion, box, open: 0, turn: 0, opacity: 1 };
       this.place(name);
     }
+    phases.geometry = performance.now() - t0;
     this.resize();
     this.view('occlusal');
   }
@@ -176,17 +224,20 @@ export class Scene3D {
   // occlusal (towards the teeth of the arch shown; from above for both), frontal, left, right.
   view(name) {
     this.lastView = name;
-    const box = this.visibleBox();
-    if (box.isEmpty()) return;
-    const centre = box.getCenter(new THREE.Vector3());
-    const radius = box.getSize(new THREE.Vector3()).length() / 2;
     const dirs = {
       occlusal: [new THREE.Vector3(0, 0, this.show === 'maxillary' ? -1 : 1), new THREE.Vector3(0, -1, 0)],
       frontal: [new THREE.Vector3(0, -1, 0), new THREE.Vector3(0, 0, 1)],
       left: [new THREE.Vector3(1, 0, 0), new THREE.Vector3(0, 0, 1)],
       right: [new THREE.Vector3(-1, 0, 0), new THREE.Vector3(0, 0, 1)],
     };
-    const [dir, up] = dirs[name] || dirs.occlusal;
+    this.viewAlong(...(dirs[name] || dirs.occlusal));
+  }
+  // The camera on the side `dir` of the visible model, looking at its centre, `up` up.
+  viewAlong(dir, up) {
+    const box = this.visibleBox();
+    if (box.isEmpty()) return;
+    const centre = box.getCenter(new THREE.Vector3());
+    const radius = box.getSize(new THREE.Vector3()).length() / 2;
     this.camera.up.copy(up);
     this.camera.position.copy(centre).addScaledVector(dir, radius * 4);
     this.camera.zoom = 1;
@@ -222,12 +273,18 @@ export class Scene3D {
   // Renders at the next animation frame, once however many changes asked for it (a
   // software-rendered frame of a big model costs tens of milliseconds).
   render() {
-    if (this.pending) return;
+    if (this.pending || this.preparing) return;
     this.pending = requestAnimationFrame(() => this.renderNow());
   }
   renderNow() {
     if (this.pending) cancelAnimationFrame(this.pending);
     this.pending = 0;
+    this.preparing = true;
+    try {
+      for (const prepare of this.beforeRender) prepare();
+    } finally {
+      this.preparing = false;
+    }
     this.renderer.render(this.scene, this.camera);
     this.frames += 1;
   }
@@ -243,6 +300,20 @@ export class Scene3D {
     gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));  // waits for the frame
   }
 
+  // The arches' materials clipped by this THREE.Plane (its negative side hidden), or by none.
+  setClipping(plane) {
+    this.clipPlane = plane;
+    for (const a of Object.values(this.arches))
+      for (const material of [a.base.material, ...a.teeth.values()]) {
+        material.clippingPlanes = plane ? [plane] : null;
+        material.needsUpdate = true;
+      }
+    this.render();
+  }
+  viewDirection() {
+    return this.camera.getWorldDirection(new THREE.Vector3());
+  }
+
   // The first surface under client point (x, y): { point (occlusion frame), arch, fdi } or null.
   pick(clientX, clientY) {
     this.scene.updateMatrixWorld();  // the camera or an arch may have moved since the last frame
@@ -251,13 +322,20 @@ export class Scene3D {
     const ray = new THREE.Raycaster();
     ray.setFromCamera(ndc, this.camera);
     const targets = [];
-    for (const a of Object.values(this.arches)) if (a.group.visible) targets.push(a.base, ...(a.teethMesh ? [a.teethMesh] : []));
-    for (const m of targets) if (!m.geometry.boundsTree) m.geometry.computeBoundsTree();
+    for (const a of Object.values(this.arches)) {
+      if (!a.group.visible) continue;
+      // Indirect: the arch's BVH leaves its triangles in the order loaded, the order the
+      // cut chains its sections in (section.js, as the night's cuts).
+      if (!a.base.geometry.boundsTree) a.base.geometry.computeBoundsTree({ indirect: true });
+      if (a.teethMesh && !a.teethMesh.geometry.boundsTree) a.teethMesh.geometry.computeBoundsTree();
+      targets.push(a.base, ...(a.teethMesh ? [a.teethMesh] : []));
+    }
     // Every hit (a raycast ignores a hidden group's material), nearest first; a hidden
     // tooth's hits are dropped.
     const fdiOf = (h) => (h.object.userData.labels ? h.object.userData.labels[h.face.a] : 0);
     const hits = ray.intersectObjects(targets, false)
-      .filter((h) => !h.object.userData.teeth || h.object.userData.teeth.get(fdiOf(h))?.visible);
+      .filter((h) => !h.object.userData.teeth || h.object.userData.teeth.get(fdiOf(h))?.visible)
+      .filter((h) => !this.clipPlane || this.clipPlane.distanceToPoint(h.point) >= 0);  // not what the cut hides
     if (!hits.length) return null;
     // A tooth coincides with its arch's surface: prefer it at the same depth.
     const first = hits[0];
@@ -271,6 +349,13 @@ export class Scene3D {
     this.scene.updateMatrixWorld();
     const a = this.arches[arch];
     const p = new THREE.Vector3(x, y, z).applyMatrix4(a.group.matrix).project(this.camera);
+    const rect = this.canvas.getBoundingClientRect();
+    return { x: rect.left + ((p.x + 1) / 2) * rect.width, y: rect.top + ((1 - p.y) / 2) * rect.height };
+  }
+  // A point of the occlusion frame in client pixels.
+  projectWorld(point) {
+    this.camera.updateMatrixWorld();
+    const p = point.clone().project(this.camera);
     const rect = this.canvas.getBoundingClientRect();
     return { x: rect.left + ((p.x + 1) / 2) * rect.width, y: rect.top + ((1 - p.y) / 2) * rect.height };
   }
