@@ -34,6 +34,7 @@ namespace divitor::ortho {
 
 struct MarkDetectionOptions {
   double metalThresholdHu = 2500;  // well above plaster (~1800), below metal (~3000)
+  double metalEdgeHu = 1000;       // half-way from air to metal: a needle's edge, above a streak line over air
   double castThresholdHu = 400;    // plaster vs air, for the cast's extent
   double minNeedleLengthMm = 4;    // shorter metal components are not needles
   double minNeedleAspect = 4;      // length over width: a needle, not a screw or a plate
