@@ -10,13 +10,27 @@
 //
 // A mark's reference point is the centre of the needle's tip face (the phantom's
 // "referenceMark.tip"), found to a fraction of a voxel:
-//  - metal voxels (HU > metalThreshold) grouped in 3D (26-connected) components; a needle
-//    is a component at least minNeedleLengthMm long along its principal axis, minNeedleAspect
-//    times longer than it is wide, within maxNeedleTiltDeg of the slice normal and within
-//    maxDistanceFromCastMm of the cast (the box's other metal fails one of these);
-//  - the needle axis: a least-squares line through the per-slice centroids of the
-//    needle's excess HU over its local background (slices where that background is
-//    uniform, i.e. the needle is in air or wholly in plaster);
+//  - metal standing in air: a seed is a voxel above metalThreshold less than a quarter of
+//    whose ring 1.5-2.5 mm around it in its slice is plaster (between the cast and metal
+//    thresholds); a component grows from its seeds (26-connected) through the voxels above
+//    metalEdgeHu standing in air. Metal streaks make both errors of a plain threshold: bright
+//    lines over plaster pass it (sheets through the needle across the base and the crowns)
+//    and a dark line between two metal parts cuts the needle below it; a streak line covers
+//    less of a ring than a quarter, plaster behind it more. Pieces of one needle (split where
+//    it passes a crown) one after the other along one axis, with metal between them, are
+//    joined;
+//  - a needle is a component at least minNeedleLengthMm long along its principal axis,
+//    minNeedleAspect times longer than it is wide, within maxNeedleTiltDeg of the slice
+//    normal and within maxDistanceFromCastMm of the cast (the box's other metal fails one of
+//    these); needle-like metal that gives no mark (its end towards the crowns in plaster,
+//    too short in air) is dropped before two are called ambiguous;
+//  - the needle axis: a line fitted (outliers beyond three robust deviations left out)
+//    through the sections' centres in the slices standing in clear air (the slice and its
+//    neighbours in air, the ring's median at the needle's air level): a slice that the base
+//    face crosses in part of its thickness has a background sloping across the section,
+//    which moves its centroid. A section's centre is the centroid of its excess HU over the
+//    ring's mean in a disc re-centred on it until it settles: the needle's own streak lines
+//    run through its centre, so the field is point-symmetric there;
 //  - the tip along the slices: the end-region metal volume (sum of excess HU beyond a
 //    reference slice, divided by one full slice's excess) — the volume of a cylinder
 //    between a plane and its end face is the full-slice area times the axial distance

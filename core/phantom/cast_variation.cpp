@@ -170,9 +170,10 @@ Variety drawVariety(uint64_t seed) {
   c.baseForm = form < 0.4 ? BaseForm::Flat : form < 0.6 ? BaseForm::Trimmed : form < 0.8 ? BaseForm::Rounded : BaseForm::Chamfered;
   c.baseEdge = c.baseForm == BaseForm::Flat ? 0.0 : c.baseForm == BaseForm::Trimmed ? r.uniform(3, 6) : r.uniform(1, 3);
   if (r.uniform() < 0.4) {
-    // Up to 150 HU: stronger streaks through the needle break today's mark detection
-    // (README, "Cast family": variety 3 at 300 HU), which the family should not hide
-    // behind every other variation; --metal-streaks reaches them.
+    // Up to 150 HU: the marks are found under stronger streaks (to 1000 HU), but the
+    // occlusion misses its 0.1 degree beyond about 300 HU (docs/algorithms.md, "Occlusion
+    // correction"), which the family should not hide behind every other variation;
+    // --metal-streaks reaches them.
     c.metalStreakHu = r.uniform(50, 150);
     c.metalStreakCount = 2 + static_cast<int>(r.uniform() * 7);  // 2..8
   }
