@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <thread>
+
+#include <atomic>
+
 #include "core/error/error.h"
 #include "tests/archive/archive_fixture.h"
 
@@ -103,6 +107,49 @@ TEST_P(IndexTest, MissingUidsAreRefused) {
   EXPECT_THROW(index->recordArrival(a, DuplicateAction::Keep), Error);
   a = makeArrival("", "1.2.3", "1.1", 1);
   EXPECT_THROW(index->recordArrival(a, DuplicateAction::Keep), Error);
+}
+
+// Several SCP nodes poll one index: one claim per series at a time, from another
+// connection too; an expired claim is taken over; completing or failing ends it.
+TEST_P(IndexTest, OneNodeAtATimeClaimsASeriesAndAnExpiredClaimIsTakenOver) {
+  index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.1", 1000), DuplicateAction::Keep);
+  index->recordArrival(makeArrival("1.2", "1.2.4", "1.2.4.1", 1000), DuplicateAction::Keep);
+  const auto other = openAnother();
+  const std::chrono::milliseconds lease(60000);
+  EXPECT_TRUE(index->claimSeries("1.2.3", "node-a:1", 2000, lease));
+  EXPECT_FALSE(other->claimSeries("1.2.3", "node-b:2", 2001, lease)) << "held by node-a";
+  EXPECT_FALSE(index->claimSeries("1.2.3", "node-a:1", 2002, lease)) << "a claim is not re-entrant";
+  EXPECT_TRUE(other->claimSeries("1.2.4", "node-b:2", 2003, lease)) << "another series is free";
+  EXPECT_FALSE(other->claimSeries("1.2.3", "node-b:2", 62000, lease)) << "until the lease has passed";
+  EXPECT_TRUE(other->claimSeries("1.2.3", "node-b:2", 62001, lease)) << "node-a died mid-completion";
+  other->markSeriesComplete("1.2.3", "dicom/1.2/1.2.3/series.xml");
+  EXPECT_FALSE(index->claimSeries("1.2.3", "node-a:1", 70000, lease)) << "complete: nothing to claim";
+  index->markSeriesFailed("1.2.4", "missing-slices: 1 gap");
+  // A new instance puts a series back to receiving, unclaimed: it completes again.
+  index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.2", 80000), DuplicateAction::Keep);
+  EXPECT_TRUE(index->claimSeries("1.2.3", "node-a:1", 90000, lease));
+  EXPECT_FALSE(index->claimSeries("9.9.9", "node-a:1", 90000, lease)) << "no such series";
+  EXPECT_THROW(index->claimSeries("1.2.3", "", 90000, lease), Error);
+}
+
+// Claims racing from many connections at once: exactly one wins each series.
+TEST_P(IndexTest, ConcurrentClaimsGiveEachSeriesToOneNode) {
+  for (int s = 0; s < 10; ++s)
+    index->recordArrival(makeArrival("1.2", "1.2." + std::to_string(s), "1.2.9." + std::to_string(s), 1000),
+                         DuplicateAction::Keep);
+  std::atomic<int> wins[10] = {};
+  std::vector<std::thread> nodes;
+  for (int n = 0; n < 4; ++n) {
+    nodes.emplace_back([&, n] {
+      const auto mine = openAnother();
+      for (int s = 0; s < 10; ++s)
+        if (mine->claimSeries("1.2." + std::to_string(s), "node-" + std::to_string(n) + ":1", 2000,
+                              std::chrono::milliseconds(60000)))
+          ++wins[s];
+    });
+  }
+  for (auto& t : nodes) t.join();
+  for (int s = 0; s < 10; ++s) EXPECT_EQ(wins[s].load(), 1) << "series 1.2." << s;
 }
 
 TEST_P(IndexTest, StableSeriesAndCompletion) {

@@ -48,6 +48,30 @@ TEST_P(JobsTest, APartialExamFinishesWithAttentionOnJobAndExamUntilItIsRenderedA
   EXPECT_TRUE(index->listExamVersions("E2").empty());
 }
 
+// The series tracker's render key: the same exam state queued twice (two SCP nodes
+// completing an exam's two series at once) is one job, whether it is still pending,
+// already running on a host or finished; another state, or no key, is a new job.
+TEST_P(JobsTest, TheSameRenderKeyQueuesAnExamOnce) {
+  const RowId first = index->addRenderJob("E1", "spool/pending/E1.render.xml", 100, "", "tracker:k1");
+  EXPECT_EQ(openAnother()->addRenderJob("E1", "spool/pending/E1.render.xml", 101, "", "tracker:k1"), first);
+  ASSERT_TRUE(index->claimRenderJob("host:1", 200, milliseconds(5000)));
+  EXPECT_EQ(index->addRenderJob("E1", "spool/pending/E1.render.xml", 201, "", "tracker:k1"), first) << "running";
+  EXPECT_EQ(index->findExam("E1")->state, ExamState::Rendering) << "the exam is not put back to queued";
+  ASSERT_TRUE(index->finishRenderJob(first, "host:1", 300));
+  EXPECT_EQ(index->addRenderJob("E1", "spool/pending/E1.render.xml", 301, "", "tracker:k1"), first) << "finished";
+  EXPECT_EQ(index->findExam("E1")->state, ExamState::Finished);
+  EXPECT_EQ(index->listRenderJobs(std::nullopt).size(), 1u);
+
+  const RowId rescan = index->addRenderJob("E1", "spool/pending/E1.render.xml", 400, "", "tracker:k2");
+  EXPECT_NE(rescan, first) << "a re-scan (other arrivals) renders again";
+  EXPECT_EQ(index->addRenderJob("E1", "spool/taken/E1.1.render.xml", 401), rescan) << "no key: the pending job, updated";
+  EXPECT_EQ(index->findRenderJob(rescan)->batchPath, "spool/taken/E1.1.render.xml");
+  // A failed job does not stand for its key: the same state may be queued again.
+  ASSERT_TRUE(index->claimRenderJob("host:1", 500, milliseconds(5000)));
+  ASSERT_EQ(index->failRenderJob(rescan, "host:1", "bad", 501, {0, milliseconds(0)}), JobState::Failed);
+  EXPECT_NE(index->addRenderJob("E1", "spool/pending/E1.render.xml", 600, "", "tracker:k2"), rescan);
+}
+
 TEST_P(JobsTest, AddClaimFinish) {
   const RowId id = index->addRenderJob("E1", "spool/pending/E1.render.xml", 100);
   EXPECT_EQ(index->findExam("E1")->state, ExamState::Queued);
