@@ -98,9 +98,11 @@
        waits retry-backoff, each further one twice as long; lease: how long a claimed job stays
        ours without renewal (renewed while it runs); poll: how often the spool and index are scanned;
        surface-cache: how long an exam's arch surfaces are kept (archive cache/surfaces) so that a
-       re-render after a correction reuses the ones whose inputs did not change (0s: off). -->
+       re-render after a correction reuses the ones whose inputs did not change (0s: off);
+       stop-timeout: at SIGTERM, how long running jobs may finish and publish before the rest
+       are stopped and re-queued (under the unit's TimeoutStopSec=30). -->
   <renderd workers="auto" threads-per-worker="auto" window="always" job-timeout="1h" retries="2" retry-backoff="60s"
-           memory-limit="4GiB" lease="60s" poll="5s" surface-cache="30d"/>
+           memory-limit="4GiB" lease="60s" poll="5s" surface-cache="30d" stop-timeout="20s"/>
 
   <!-- level: trace | debug | info | warn | error | critical | off (patient names never at info);
        file: also log to this file (e.g. file="log/{program}.log": {program} is the daemon's
