@@ -84,6 +84,9 @@ uint32_t otherCorner(const Triangle& t, uint32_t u, uint32_t v) {
   return t[0];
 }
 
+
+}  // namespace
+
 bool facesIntersect(const Mesh& m, const Triangle& a, const Triangle& b) {
   uint32_t s[3];
   const int n = sharedCorners(a, b, s);
@@ -104,8 +107,6 @@ bool facesIntersect(const Mesh& m, const Triangle& a, const Triangle& b) {
   }
   return trianglesSharingVertexOverlap(P[s[0]], P[a1], P[a2], P[b1], P[b2]);
 }
-
-}  // namespace
 
 SelfIntersections findSelfIntersections(const Mesh& mesh, size_t maxPairs, const std::vector<uint32_t>* groups) {
   SelfIntersections out;

@@ -20,6 +20,10 @@ struct SelfIntersections {
 // validation reports them on their own.
 // groups (optional, one per face): faces of one group are not tested against each other
 // (a surface built in pieces, each known to be clean on its own).
+// Two faces of `mesh` meet other than along the edges and corners they share (the test
+// findSelfIntersections applies to each candidate pair). @pre both faces non-degenerate.
+bool facesIntersect(const Mesh& mesh, const Triangle& a, const Triangle& b);
+
 SelfIntersections findSelfIntersections(const Mesh& mesh, size_t maxPairs = 1000,
                                         const std::vector<uint32_t>* groups = nullptr);
 

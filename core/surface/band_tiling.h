@@ -19,18 +19,36 @@ namespace divitor::surface {
 // P on one plane and Q on a parallel one (any heights: an affine map keeps intersections).
 bool bandFolds(const std::vector<Vec2>& p, const std::vector<Vec2>& q, const std::vector<BandTriangle>& triangles);
 
-enum class BandFold { None, Retiled, Kept };  // Kept: the minimal-area band folds too
+// Retiled: by minimal area; Untangled: the minimal-area band folds too, the adaptive one
+// is untangled (untangle) and folds no more; Kept: it still folds.
+enum class BandFold { None, Retiled, Untangled, Kept };
 
 // height: the distance between P's layer and Q's, which the areas are measured at.
 // @pre as tileAdaptive, height > 0. @post as tileAdaptive; the adaptive band unless it
 //      folds or lags (three times the minimal area) and the minimal-area band does not
-//      fold. fold (optional) receives which happened (a lagging band retiled: Retiled).
+//      fold; a folding adaptive band whose minimal-area band folds too is untangled, so
+//      what is returned folds only where untangle could not resolve it (Kept).
+//      fold (optional) receives which happened (a lagging band retiled: Retiled).
 std::vector<BandTriangle> tileBand(const std::vector<Vec2>& p, const std::vector<Vec2>& q, double height,
                                    BandFold* fold = nullptr);
 
 // The minimal-area band (from the first start on P whose band does not fold, else the
-// first): for an adaptive band that does not fold on itself but lags across another
-// loop's band of the slab. @pre as tileAdaptive.
-std::vector<BandTriangle> tileMinimalArea(const std::vector<Vec2>& p, const std::vector<Vec2>& q);
+// first, untangled): for an adaptive band that does not fold on itself but lags across
+// another loop's band of the slab. @pre as tileAdaptive. folds (optional): whether the
+// band returned still folds (then the caller keeps what it had).
+std::vector<BandTriangle> tileMinimalArea(const std::vector<Vec2>& p, const std::vector<Vec2>& q, bool* folds = nullptr);
+
+// Where a contour zigzags within a pixel (scanner noise on a shallow face) across a band
+// that leans several millimetres in one slab, the cross-section of any band running
+// straight through the zigzag turns back on itself and the band folds, whichever of the
+// two tilings. The band's path is repaired move by move: a move takes one step of the
+// path (within two steps of a folding triangle) and puts it back up to eight steps away,
+// which changes only the triangles in between; the move that removes the most
+// intersecting pairs is made, until none is left or no move removes one.
+// @pre as tileAdaptive; path a band of p and q (band.h).
+// @post a band of p and q (m+n triangles, each loop edge once) with never more
+//       intersecting triangle pairs than path's; none where a single move at each stage
+//       sufficed.
+BandPath untangle(const std::vector<Vec2>& p, const std::vector<Vec2>& q, BandPath path);
 
 }  // namespace divitor::surface

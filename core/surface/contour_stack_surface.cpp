@@ -45,6 +45,7 @@ StackSurfaceStats& StackSurfaceStats::operator+=(const StackSurfaceStats& o) {
   domeCaps += o.domeCaps;
   retiledBands += o.retiledBands;
   foldedBands += o.foldedBands;
+  untangledBands += o.untangledBands;
   unboundedBands += o.unboundedBands;
   boundedSteps += o.boundedSteps;
   notes.insert(notes.end(), o.notes.begin(), o.notes.end());
@@ -59,7 +60,8 @@ std::string StackSurfaceStats::summary() const {
          std::to_string(births) + ", deaths " + std::to_string(deaths) + ", fallbacks " + std::to_string(fallbacks) +
          ", unresolved " + std::to_string(unresolved) + ", cap failures " + std::to_string(capFailures) +
          ", dome caps " + std::to_string(domeCaps) +
-         ", re-tiled bands " + std::to_string(retiledBands) + ", folded bands " + std::to_string(foldedBands) +
+         ", re-tiled bands " + std::to_string(retiledBands) + ", untangled bands " + std::to_string(untangledBands) +
+         ", folded bands " + std::to_string(foldedBands) +
          ", unbounded bands " + std::to_string(unboundedBands) + ", bounded steps " + std::to_string(boundedSteps);
 }
 
@@ -276,8 +278,9 @@ class SlabBuilder {
     BandFold fold = BandFold::None;
     std::vector<BandTriangle> band = tileBand(p, q, hi_.z - lo_.z, &fold);
     if (&p != &q && !bounded(p, q, band)) {
-      std::vector<BandTriangle> minimal = tileMinimalArea(p, q);
-      if (bounded(p, q, minimal)) {
+      bool folds = false;
+      std::vector<BandTriangle> minimal = tileMinimalArea(p, q, &folds);
+      if (!folds && bounded(p, q, minimal)) {
         band = std::move(minimal);
         ++out_.stats.retiledBands;
       } else {
@@ -285,6 +288,7 @@ class SlabBuilder {
       }
     }
     if (fold == BandFold::Retiled) ++out_.stats.retiledBands;
+    if (fold == BandFold::Untangled) ++out_.stats.untangledBands;
     if (fold == BandFold::Kept) ++out_.stats.foldedBands;
     for (const auto& t : band) {
       Triangle tri;
@@ -736,7 +740,8 @@ class SlabBuilder {
     const std::vector<Triangle> triangles(out_.triangles.begin() + static_cast<std::ptrdiff_t>(from), out_.triangles.end());
     const std::vector<Vec3> extra(out_.extra.begin() + static_cast<std::ptrdiff_t>(extraFrom), out_.extra.end());
     const std::vector<PlainBand> bands(plainBands_.begin() + static_cast<std::ptrdiff_t>(bandsFrom), plainBands_.end());
-    const size_t retiled = out_.stats.retiledBands, folded = out_.stats.foldedBands, unbounded = unbounded_;
+    const size_t retiled = out_.stats.retiledBands, untangled = out_.stats.untangledBands, folded = out_.stats.foldedBands;
+    const size_t unbounded = unbounded_;
     auto truncate = [&] {
       out_.triangles.resize(from);
       out_.extra.resize(extraFrom);
@@ -747,6 +752,7 @@ class SlabBuilder {
     if (attempt()) return true;
     truncate();
     out_.stats.retiledBands = retiled;
+    out_.stats.untangledBands = untangled;
     out_.stats.foldedBands = folded;
     unbounded_ = unbounded;
     out_.triangles.insert(out_.triangles.end(), triangles.begin(), triangles.end());
@@ -940,7 +946,9 @@ class SlabBuilder {
       if (pb.to == pb.from || !rangeMeetsOthers(pb.from, pb.to, pb.leaningOnly)) continue;
       const auto& p = *pb.p;
       const auto& q = *pb.q;
-      const std::vector<BandTriangle> tiled = tileMinimalArea(p, q);
+      bool folds = false;
+      const std::vector<BandTriangle> tiled = tileMinimalArea(p, q, &folds);
+      if (folds) continue;  // it would cross itself instead: the adaptive band stays
       const std::vector<Triangle> old(out_.triangles.begin() + static_cast<std::ptrdiff_t>(pb.from),
                                       out_.triangles.begin() + static_cast<std::ptrdiff_t>(pb.to));
       const std::vector<Triangle> after(out_.triangles.begin() + static_cast<std::ptrdiff_t>(pb.to), out_.triangles.end());

@@ -43,7 +43,8 @@ struct StackSurfaceStats {
   size_t capFailures = 0;     // caps the triangulation refused (the mesh is then open there)
   size_t domeCaps = 0;        // caps rising to a summit (a cusp's tip) instead of flat
   size_t retiledBands = 0;    // adaptive bands that folded, tiled again (band_tiling.h)
-  size_t foldedBands = 0;     // ... whose minimal-area band folds too: kept, they self-intersect
+  size_t untangledBands = 0;  // ... whose minimal-area band folds too, untangled (band_tiling.h untangle)
+  size_t foldedBands = 0;     // ... that untangling leaves folding: kept, they self-intersect
   size_t unboundedBands = 0;  // bands that leave their slab's footprint (slab_footprint.h) however tiled: kept
   size_t boundedSteps = 0;    // one-to-one bands that left it, stepped (wall and flat ring) though under stepRatio
   std::vector<std::string> notes;  // one line per fallback / unresolved event: where and what
