@@ -47,38 +47,47 @@ class Untangler {
   }
 
   BandPath run() {
-    // Each accepted move removes at least one pair; the bound only stops a pathological band.
-    constexpr int kMaxMoves = 256;
+    // A band that leans over a shallow face has long triangles whose boxes overlap many
+    // others, so weighing a move costs exact tests by the hundred: each band has a budget
+    // of weighed moves (the folded bands of the cast family resolve within a few hundred).
+    constexpr int kBudget = 3000;
     constexpr int kReach = 2, kShift = 8;  // steps around a folding triangle moved, and how far
+    int budget = kBudget;
     SelfIntersections folds = findSelfIntersections(mesh_, kMaxPairs);
-    for (int move = 0; move < kMaxMoves && !folds.pairs.empty(); ++move) {
-      std::set<int> moved;
+    // A zigzag folds a band in a few to a few tens of pairs (3 to 26 in the cast family);
+    // hundreds are a band joining the wrong stretches of its loops, which moving steps
+    // cannot mend (and would spend the whole budget on): left to the event's other
+    // constructions.
+    if (folds.truncated) return path_;
+    while (!folds.pairs.empty() && budget > 0) {
+      std::set<int> movable;
       for (const auto& [a, b] : folds.pairs)
         for (const uint32_t t : {a, b})
-          for (int d = -kReach; d <= kReach; ++d) moved.insert(static_cast<int>(t) + d);
+          for (int d = -kReach; d <= kReach; ++d) movable.insert(static_cast<int>(t) + d);
+      // The first move that removes a pair, nearest moves first (they change the fewest triangles).
       const int steps = static_cast<int>(path_.steps.size());
-      long best = 0;
-      std::pair<int, int> bestMove{-1, -1};
-      for (const int from : moved) {
-        if (from < 0 || from >= steps) continue;
-        for (int to = std::max(0, from - kShift); to <= std::min(steps - 1, from + kShift); ++to) {
-          if (path_.steps[static_cast<size_t>(to)] == path_.steps[static_cast<size_t>(from)]) continue;
-          const long delta = gain(from, to);
-          if (delta < best) {
-            best = delta;
-            bestMove = {from, to};
+      bool moved = false;
+      for (int d = 1; d <= kShift && !moved && budget > 0; ++d)
+        for (auto it = movable.begin(); it != movable.end() && !moved && budget > 0; ++it)
+          for (const int to : {*it - d, *it + d}) {
+            const int from = *it;
+            if (from < 0 || from >= steps || to < 0 || to >= steps) continue;
+            if (path_.steps[static_cast<size_t>(to)] == path_.steps[static_cast<size_t>(from)]) continue;
+            --budget;
+            if (gain(from, to) < 0) {
+              apply(from, to);
+              moved = true;
+              break;
+            }
           }
-        }
-      }
-      if (bestMove.first < 0) break;  // no move lowers the count: kept as it is
-      apply(bestMove.first, bestMove.second);
+      if (!moved) break;  // no move removes a pair: kept as it is
       folds = findSelfIntersections(mesh_, kMaxPairs);
     }
     return path_;
   }
 
  private:
-  static constexpr size_t kMaxPairs = 100000;
+  static constexpr size_t kMaxPairs = 100;
 
   void refresh(size_t k) {
     const Triangle& t = mesh_.triangles[k];

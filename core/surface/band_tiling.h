@@ -43,12 +43,13 @@ std::vector<BandTriangle> tileMinimalArea(const std::vector<Vec2>& p, const std:
 // straight through the zigzag turns back on itself and the band folds, whichever of the
 // two tilings. The band's path is repaired move by move: a move takes one step of the
 // path (within two steps of a folding triangle) and puts it back up to eight steps away,
-// which changes only the triangles in between; the move that removes the most
-// intersecting pairs is made, until none is left or no move removes one.
+// which changes only the triangles in between; the first move (nearest first) that
+// lowers the number of intersecting pairs is made, until none is left, no move lowers
+// it, or the band's budget of weighed moves (3000) is spent. A band folding in 100 pairs
+// or more is returned as it is (not a zigzag: a band across the wrong stretches).
 // @pre as tileAdaptive; path a band of p and q (band.h).
 // @post a band of p and q (m+n triangles, each loop edge once) with never more
-//       intersecting triangle pairs than path's; none where a single move at each stage
-//       sufficed.
+//       intersecting triangle pairs than path's.
 BandPath untangle(const std::vector<Vec2>& p, const std::vector<Vec2>& q, BandPath path);
 
 }  // namespace divitor::surface

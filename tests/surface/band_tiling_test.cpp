@@ -7,7 +7,9 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <random>
 
+#include "core/mesh/self_intersections.h"
 #include "core/surface/adaptive_triangulation.h"
 #include "core/surface/optimal_tiling.h"
 #include "tests/surface/shape_stacks.h"
@@ -94,6 +96,80 @@ TEST(BandTiling, ABandThatDoesNotFoldStaysAdaptive) {
   EXPECT_EQ(tileBand(p, q, 1.0, &fold), tileAdaptive(p, q));
   EXPECT_EQ(fold, BandFold::None);
   EXPECT_FALSE(bandFolds(p, q, tileAdaptive(p, q)));
+}
+
+// A rectangle 20 mm high whose right side stands at `right`, every point moved by Gaussian
+// noise; zigzag: the right side turns back on itself within a pixel around y = 10 (up to
+// 10.4, back to 9.85, on again), as a contour does where scanner noise crosses a shallow face.
+std::vector<Vec2> noisyRectangle(double right, bool zigzag, double noise, std::mt19937& rng) {
+  std::normal_distribution<double> g(0, noise);
+  const double out = zigzag ? 0.3 : 0;  // the upper loop a little wider on the other sides
+  std::vector<Vec2> loop;
+  for (double y = 0; y < 20; y += 0.5) {
+    if (zigzag && y >= 9.5 && y <= 10.9) continue;
+    if (zigzag && y > 10.9 && loop.back().y < 10.9)
+      for (const Vec2 z : {Vec2{-0.05, 10.0}, {-0.07, 10.4}, {0.12, 10.35}, {0.05, 10.1}, {-0.03, 9.9}, {0.15, 9.85}, {0.2, 10.2}})
+        loop.push_back({right + z.x, z.y});
+    loop.push_back({right + g(rng), y + 0.2 * g(rng)});
+  }
+  for (double x = right; x > 0; x -= 0.5) loop.push_back({x + g(rng), 20 + out + g(rng)});
+  for (double y = 20; y > 0; y -= 0.5) loop.push_back({g(rng) - out, y + g(rng)});
+  for (double x = 0; x < right; x += 0.5) loop.push_back({x + g(rng), g(rng) - out});
+  return loop;
+}
+
+size_t foldingPairs(const std::vector<Vec2>& p, const std::vector<Vec2>& q, const std::vector<BandTriangle>& tris) {
+  Mesh band;
+  for (const Vec2 v : p) band.vertices.push_back({v.x, v.y, 0.0});
+  for (const Vec2 v : q) band.vertices.push_back({v.x, v.y, 1.0});
+  for (const auto& t : tris) band.triangles.push_back({static_cast<uint32_t>(t[0]), static_cast<uint32_t>(t[1]), static_cast<uint32_t>(t[2])});
+  return findSelfIntersections(band, 100000).pairs.size();
+}
+
+// Issue 17 (variety 4 maxillary, slab 18: 14 pairs): the upper contour zigzags within a
+// pixel while the band leans 9 mm over a shallow face; both tilings fold there, and the
+// untangled adaptive band does not.
+TEST(BandTiling, ABandAcrossASubPixelZigzagIsUntangled) {
+  std::mt19937 rng(90);
+  std::uniform_real_distribution<double> u(0, 1);
+  const double lean = 3 + 9 * u(rng), noise = 0.03 + 0.09 * u(rng);
+  const std::vector<Vec2> p = noisyRectangle(20, false, noise, rng), q = noisyRectangle(20 + lean, true, noise, rng);
+  const int m = static_cast<int>(p.size()), n = static_cast<int>(q.size());
+  EXPECT_TRUE(bandFolds(p, q, tileAdaptive(p, q)));
+  EXPECT_TRUE(bandFolds(p, q, bandTriangles(optimalPath(p, 0, q, 1), m, n)));  // every start
+  BandFold fold = BandFold::None;
+  const auto tris = tileBand(p, q, 0.45, &fold);
+  EXPECT_EQ(fold, BandFold::Untangled);
+  expectBandInvariants(tris, m, n);
+  EXPECT_FALSE(bandFolds(p, q, tris));
+}
+
+// The rule over the family (seeds 1-30, lean 3-12 mm, noise 0.03-0.12 mm): untangling
+// never adds a folding pair, and tileBand returns what untangling left. Today 25 of the
+// 30 are untangled to no fold and 2 still fold (fewer pairs; the zigzag's noise can make
+// the loop itself nearly touch): the floor below.
+TEST(BandTiling, UntanglingNeverAddsAFoldOverTheZigzagFamily) {
+  int untangled = 0, kept = 0;
+  for (unsigned seed = 1; seed <= 30; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0, 1);
+    const double lean = 3 + 9 * u(rng), noise = 0.03 + 0.09 * u(rng);
+    const std::vector<Vec2> p = noisyRectangle(20, false, noise, rng), q = noisyRectangle(20 + lean, true, noise, rng);
+    const int m = static_cast<int>(p.size()), n = static_cast<int>(q.size());
+    const BandPath walk = adaptivePath(p, q);
+    const size_t before = foldingPairs(p, q, bandTriangles(walk, m, n));
+    const auto after = bandTriangles(untangle(p, q, walk), m, n);
+    expectBandInvariants(after, m, n);
+    EXPECT_LE(foldingPairs(p, q, after), before);
+    BandFold fold = BandFold::None;
+    const auto tiled = tileBand(p, q, 0.45, &fold);
+    EXPECT_EQ(bandFolds(p, q, tiled), fold == BandFold::Kept);
+    untangled += fold == BandFold::Untangled;
+    kept += fold == BandFold::Kept;
+  }
+  std::printf("zigzag family: %d untangled, %d still folding\n", untangled, kept);
+  EXPECT_GE(untangled, 25);
 }
 
 }  // namespace
