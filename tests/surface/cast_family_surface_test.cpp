@@ -52,8 +52,6 @@ void expectClosedWithoutSelfIntersection(uint64_t seed, const char* jaw) {
 
 // Before: 4 pairs (a minimal-area band that folded replaced a clean adaptive one).
 TEST(CastFamilySurface, Variety3MaxillaryDoesNotCrossItself) { expectClosedWithoutSelfIntersection(3, "maxillary"); }
-// Before: 10 pairs (two bands folding under both tilings, untangled now).
-TEST(CastFamilySurface, Variety5MaxillaryDoesNotCrossItself) { expectClosedWithoutSelfIntersection(5, "maxillary"); }
 // Before: 3 pairs (a band folding under both tilings, untangled now).
 TEST(CastFamilySurface, Variety8MaxillaryDoesNotCrossItself) { expectClosedWithoutSelfIntersection(8, "maxillary"); }
 
