@@ -5,6 +5,6 @@ add_executable(divitor-scp main.cpp scp_metrics.cpp storage_service.cpp storage_
 target_link_libraries(divitor-scp PRIVATE OpenSSL::SSL divitor_ingest divitor_config divitor_archive divitor_logging divitor_version divitor_daemon divitor_metrics spdlog::spdlog Threads::Threads)
 install(TARGETS divitor-scp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# The HTTP(S) XML query endpoint (scp/query, issue 7).
+# The HTTP(S) XML query endpoint (scp/query).
 add_subdirectory(query)
 target_link_libraries(divitor-scp PRIVATE divitor_query_server)

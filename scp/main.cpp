@@ -179,7 +179,7 @@ int run(const Arguments& args) {
   trackerLoop.setLiveness(liveness.add("series-tracker", std::chrono::minutes(5)));
   trackerLoop.start();
 
-  // The HTTP(S) query endpoint (issue 7); nullptr when <query enabled="false">.
+  // The HTTP(S) query endpoint; nullptr when <query enabled="false">.
   const scp::OpsOptions ops{cfg.archive, &registry, &floor};
   const std::unique_ptr<scp::QueryServer> query =
       scp::startQueryServer(cfg, &ops, cfg.query.enabled ? &liveness.add("query-endpoint", loopAllowance) : nullptr);

@@ -40,7 +40,7 @@ if(TARGET test_web)
 endif()
 # Install and package tests: cmake --install and cpack of this build tree.
 divitor_test_folder(install DEPS divitor_config)
-# Operations: health, metrics, the disk floor, systemd notifications, backups (issue 23).
+# Operations: health, metrics, the disk floor, systemd notifications, backups.
 divitor_test_folder(ops DEPS divitor_core)
 foreach(folder cli scp renderd query mesh web install ops)
   if(TARGET test_${folder})

@@ -82,7 +82,7 @@ struct PatientRecord {
   friend bool operator==(const PatientRecord&, const PatientRecord&) = default;
 };
 
-// What the lab registers for a plaster, before or after its scan (issue 7).
+// What the lab registers for a plaster, before or after its scan.
 struct Receipt {
   std::string clinic;  // the exam belongs to this clinic
   std::string patientId, patientName;

@@ -1,5 +1,5 @@
 #pragma once
-// The numbered tooth grid of one arch (issue 5 item 2): on key images (slices of the
+// The numbered tooth grid of one arch: on key images (slices of the
 // arch's volume) a rectangular cell per tooth, numbered in FDI ISO 3950 (11–18, 21–28
 // upper; 31–38, 41–48 lower; 51–55 … 81–85 deciduous). The grid is set on key images and
 // predicted for every other slice of the sequence: interpolated between the key images

@@ -1,6 +1,6 @@
 #pragma once
 // Which plaster voxels belong to which tooth, slice by slice from the crown tips down to
-// the base, inside the tooth grid's cells (the numbered-grid method of issue 5):
+// the base, inside the tooth grid's cells (the numbered-grid method, docs/algorithms.md):
 //  - a pixel keeps the tooth it had on the slice above when that tooth's cell holds it;
 //    the rest of the plaster in the cells is claimed by a breadth-first race from those
 //    pixels, brightest first (a watershed: between touching crowns the split follows the

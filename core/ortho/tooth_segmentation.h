@@ -1,5 +1,5 @@
 #pragma once
-// Teeth by numbered grid (issue 5 item 2): one closed mesh per FDI tooth of an arch, in
+// Teeth by numbered grid: one closed mesh per FDI tooth of an arch, in
 // place (the arch's patient frame), and all of them as one labelled model.
 //
 //   volume ─▶ plaster threshold ─▶ cast levels (base slab, crown side, reference slice)

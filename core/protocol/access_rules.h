@@ -1,5 +1,5 @@
 #pragma once
-// Who may see what (issue 7): a clinic key sees only exams whose receipt names its
+// Who may see what: a clinic key sees only exams whose receipt names its
 // clinic; a lab key sees every exam and alone may register receipts and set fields; an
 // exam without a receipt belongs to no clinic, so only the lab sees it. Pure functions:
 // the endpoint calls them, tests call them without sockets.

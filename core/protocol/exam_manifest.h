@@ -1,7 +1,7 @@
 #pragma once
 // archive/exams/<exam>/manifest.xml: the list of a finished exam's files with size and
 // SHA-256, and every measurement of its measurements.xml, written last by the render daemon when it publishes an
-// exam (issue 6). The query endpoint serves only files this manifest names. Format:
+// exam. The query endpoint serves only files this manifest names. Format:
 //   <exam-manifest version="1" exam="E2026-0042">
 //     <measurement name="inter-molar-width" arch="maxillary" value="45.200" unit="mm"/>
 //     <measurement name="mesiodistal-width" arch="mandible" tooth="46" value="11.020" unit="mm"/>

@@ -1,4 +1,4 @@
-# The HTTP(S) XML query endpoint of divitor-scp (issue 7), as a library the daemon links.
+# The HTTP(S) XML query endpoint of divitor-scp, as a library the daemon links.
 add_library(divitor_query_server STATIC query_server.cpp query_router.cpp burst_log.cpp compressed_reply.cpp
             exam_zip.cpp security_headers.cpp static_files.cpp ops_routes.cpp)
 target_include_directories(divitor_query_server PUBLIC ${PROJECT_SOURCE_DIR})

@@ -187,7 +187,7 @@ TEST_P(IndexTest, StableSeriesAndCompletion) {
 }
 
 TEST_P(IndexTest, StableStateSurvivesReopen) {
-  // The restart case of issue 3: the last arrival is in the index, not in memory.
+  // The restart case: the last arrival is in the index, not in memory.
   index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.1", 1000), DuplicateAction::Keep);
   reopen();
   const auto stable = index->listStableSeries(31000);

@@ -1,4 +1,4 @@
-// libFuzzer target for the received-dataset gate (issue 19): any bytes go through
+// libFuzzer target for the received-dataset gate: any bytes go through
 // checkDatasetBounds (as a Part 10 file or a bare dataset, as the SCP receives them), and
 // what it lets through is parsed by DCMTK on a thread with the stack sized for the limits,
 // as readReceivedInstance does. A crash in either (a stack overflow included), a sanitizer

@@ -1,5 +1,5 @@
 #pragma once
-// Hand-made DICOM files with private sequences nested N deep (the attack of issue 19: 8,000
+// Hand-made DICOM files with private sequences nested N deep (the stack-overflow attack: 8,000
 // levels in ~420 KB overflowed DCMTK's recursive parser), in every encoding the bounds
 // scanner follows: explicit / implicit VR, little / big endian, defined / undefined lengths,
 // and UN of undefined length (read as implicit little endian inside). Each level is an item

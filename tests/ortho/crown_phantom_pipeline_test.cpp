@@ -5,7 +5,7 @@
 //  - a grid built from the ground truth (each crown's section on one key slice) finds every
 //    tooth once;
 //  - the proposed grid finds every tooth once, where its crown is;
-//  - DISABLED_ (issue 17): the segmented widths within the goals fail today on real crowns
+//  - DISABLED_: the segmented widths within the goals fail today on real crowns
 //    (a canine takes its neighbour's plaster, the lower incisors lose their lingual foot);
 //    the figures are printed when run by hand (--gtest_also_run_disabled_tests).
 #include <gtest/gtest.h>

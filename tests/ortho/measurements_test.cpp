@@ -26,7 +26,7 @@ using phantom::ExamMode;
 using phantom::Jaw;
 using testing::OracleArch;
 
-constexpr double kTolerance = 0.3;  // mm, issue 5
+constexpr double kTolerance = 0.3;  // mm, the measurement goal (docs/algorithms.md)
 
 batch::Arch archOf(Jaw j) { return j == Jaw::Maxillary ? batch::Arch::Maxillary : batch::Arch::Mandible; }
 

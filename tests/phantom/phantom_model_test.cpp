@@ -316,7 +316,7 @@ TEST(PhantomExam, PairTransformBringsTheMandibleIntoOcclusion) {
   for (size_t i = 0; i < scanned.size(); i += 101)
     ASSERT_LT(norm(toOcclusion.apply(scanned[i].position) - occluded[i].position), 1e-9);
 
-  // The occlusion method's frame (issue 5): Z = unit mark vector, Y from patient y, X = Y × Z.
+  // The occlusion method's frame: Z = unit mark vector, Y from patient y, X = Y × Z.
   const Vec3 Z = normalized(upTip - lowTip);
   const Vec3 Y = normalized(Vec3{0, 1, 0} - Z * Z.y);
   const Vec3 X = cross(Y, Z);

@@ -1,4 +1,4 @@
-// The query endpoint under attack (issue 19): slow connections from one address, a burst of
+// The query endpoint under attack: slow connections from one address, a burst of
 // wrong keys, unknown transfer codings, weak TLS suites. The real divitor-scp, curl and
 // openssl s_client, and raw sockets for the slow clients.
 #include <arpa/inet.h>

@@ -177,7 +177,7 @@ TEST_F(QueryEndpoint, WrongMissingOrRevokedKeyIs401) {
   const std::string again = live.addKey("clinic-a");
   EXPECT_EQ(live.post(again, xml).status, 200);
   EXPECT_EQ(live.post(keyA, xml).status, 401);
-  // Logged once per burst with a count (issue 19), not a line per attempt.
+  // Logged once per burst with a count, not a line per attempt.
   const auto logged = [&] { return readFile(live.log()).find("missing or wrong API key") != std::string::npos; };
   for (int i = 0; i < 100 && !logged(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   EXPECT_TRUE(logged()) << readFile(live.log());

@@ -1,4 +1,4 @@
-// divitor-scp under attack (issue 19): one dataset must not kill it, one socket must not
+// divitor-scp under attack: one dataset must not kill it, one socket must not
 // block it. The real binary, storescu/echoscu, and a raw-socket peer for what the tools
 // never do on purpose.
 #include <gtest/gtest.h>

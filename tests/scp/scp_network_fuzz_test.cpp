@@ -1,4 +1,4 @@
-// The network path fuzzed (issue 19): the real divitor-scp gets sessions of mutated PDUs
+// The network path fuzzed: the real divitor-scp gets sessions of mutated PDUs
 // (tests/scp/network_mutator.h) from four peers at once, while a fifth checks that it still
 // answers a C-ECHO. Afterwards it must still store a valid series, stop cleanly, leave
 // nothing half-received, and have stored only files DIVITOR's reader opens.
