@@ -103,6 +103,19 @@ std::string phantomUid(uint64_t seed, const std::string& canonicalOptions, const
   return buf;
 }
 
+ExamOptions varietyExam(const Variety& v) {
+  ExamOptions e;
+  e.mode = ExamMode::Pair;
+  e.variation = v.cast;
+  e.size = v.scan.size;
+  e.spacing = v.scan.inPlane;
+  e.sliceSpacing = v.scan.sliceSpacing;
+  e.tiltX = v.scan.tiltX;
+  e.tiltY = v.scan.tiltY;
+  e.seed = v.seed;
+  return e;
+}
+
 ExamLayout layoutExam(const ExamOptions& options) {
   ExamLayout layout;
   layout.options = options;

@@ -80,6 +80,10 @@ struct ExamLayout {
 // Pre: options.validate() passed. Throws Usage when the casts do not fit the field of view.
 ExamLayout layoutExam(const ExamOptions& options);
 
+// The pair exam a variety draws, as `divitor phantom --pair --variety SEED` scans it: its
+// cast, matrix size, spacings, bed tilt and seed (the scanner noise is the request's).
+ExamOptions varietyExam(const Variety& v);
+
 // "2.25." + a decimal hash of (seed, canonical options, role): deterministic, unique in practice.
 std::string phantomUid(uint64_t seed, const std::string& canonicalOptions, const std::string& role);
 

@@ -59,11 +59,7 @@ TEST(GridProposal, AMissingCentralIncisorsSpaceStaysOnItsSide) {
     const phantom::Variety v = phantom::drawVariety(seed);
     ASSERT_TRUE(v.cast.missing.count(21));
     phantom::PhantomRequest request;
-    request.exam.mode = phantom::ExamMode::Pair;  // as bench/robustness scans it
-    request.exam.variation = v.cast;
-    request.exam.size = v.scan.size, request.exam.spacing = v.scan.inPlane, request.exam.sliceSpacing = v.scan.sliceSpacing;
-    request.exam.tiltX = v.scan.tiltX, request.exam.tiltY = v.scan.tiltY;
-    request.exam.seed = seed;
+    request.exam = phantom::varietyExam(v);  // as bench/robustness scans it
     request.noiseSigma = v.scan.noiseHu;
     expectNumberedRight(request, phantom::Jaw::Maxillary);
   }

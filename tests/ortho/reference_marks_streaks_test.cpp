@@ -33,13 +33,9 @@ TEST(MarksUnderStreaks, FoundAndWithinTheirTipsAcrossStrengthsAndSeeds) {
   for (const uint64_t seed : {3u, 4u, 9u})
     for (const double hu : {300.0, 600.0, 1000.0}) {
       const phantom::Variety v = phantom::drawVariety(seed);
-      phantom::ExamOptions e;
-      e.mode = phantom::ExamMode::Pair;
-      e.variation = v.cast;
+      phantom::ExamOptions e = phantom::varietyExam(v);
       e.variation.metalStreakHu = hu;
       e.variation.metalStreakCount = v.cast.metalStreakCount > 0 ? v.cast.metalStreakCount : 4;
-      e.size = v.scan.size, e.spacing = v.scan.inPlane, e.sliceSpacing = v.scan.sliceSpacing;
-      e.tiltX = v.scan.tiltX, e.tiltY = v.scan.tiltY, e.seed = v.seed;
       const std::string name = "variety " + std::to_string(seed) + " at " + std::to_string(static_cast<int>(hu)) + " HU x " +
                                std::to_string(e.variation.metalStreakCount);
       SCOPED_TRACE(name);

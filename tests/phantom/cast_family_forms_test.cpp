@@ -204,11 +204,7 @@ TEST(CastFamilyForms, EveryVarietyFitsItsFieldOfViewAndDrawsTheNewParametersInRa
   std::set<BaseForm> forms;
   for (uint64_t seed = 1; seed <= 200; ++seed) {
     const Variety v = drawVariety(seed);
-    ExamOptions o;
-    o.mode = ExamMode::Pair;
-    o.variation = v.cast;
-    o.size = v.scan.size, o.spacing = v.scan.inPlane, o.sliceSpacing = v.scan.sliceSpacing;
-    o.tiltX = v.scan.tiltX, o.tiltY = v.scan.tiltY;
+    ExamOptions o = varietyExam(v);
     EXPECT_NO_THROW(layoutExam(o)) << "seed " << seed;
     for (const auto& [fdi, t] : v.cast.teeth) tipped += t.tipMesiodistalDeg != 0;
     third += !v.cast.thirdMolars.empty();

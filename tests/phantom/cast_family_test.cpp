@@ -42,11 +42,7 @@ TEST(CastFamily, VarietyDrawsEveryParameterInItsRangeAndTheSameForTheSameSeed) {
   for (uint64_t seed = 1; seed <= 200; ++seed) {
     const Variety v = drawVariety(seed);
     EXPECT_EQ(v.cast.canonical(), drawVariety(seed).cast.canonical());
-    ExamOptions o;
-    o.mode = ExamMode::Pair;
-    o.variation = v.cast;
-    o.size = v.scan.size, o.spacing = v.scan.inPlane, o.sliceSpacing = v.scan.sliceSpacing;
-    o.tiltX = v.scan.tiltX, o.tiltY = v.scan.tiltY;
+    ExamOptions o = varietyExam(v);
     EXPECT_NO_THROW(o.validate()) << "seed " << seed;
     EXPECT_GE(v.scan.inPlane, 0.2);
     EXPECT_LE(v.scan.inPlane, 0.5);

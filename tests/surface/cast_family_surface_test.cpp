@@ -26,11 +26,7 @@ void expectClosedWithoutSelfIntersection(uint64_t seed, const char* jaw) {
   const phantom::Variety v = phantom::drawVariety(seed);
   testing::TempDir dir("cast-family-surface");
   phantom::PhantomRequest request;
-  request.exam.mode = phantom::ExamMode::Pair;
-  request.exam.variation = v.cast;
-  request.exam.size = v.scan.size, request.exam.spacing = v.scan.inPlane, request.exam.sliceSpacing = v.scan.sliceSpacing;
-  request.exam.tiltX = v.scan.tiltX, request.exam.tiltY = v.scan.tiltY;
-  request.exam.seed = v.seed;
+  request.exam = phantom::varietyExam(v);
   request.noiseSigma = v.scan.noiseHu;
   request.surfaceSpacing = 2;  // the true surface is not used here
   request.out = dir.path();
