@@ -34,13 +34,18 @@ void SeriesTrackerLoop::run() {
     if (liveness_) liveness_->beat();
     try {
       for (const ingest::SeriesCompletion& c : tracker_.poll(archive::systemNow())) {
+        if (c.again) {
+          spdlog::info("series {}: instances arrived while it completed with {}: it completes again", c.seriesUid,
+                       c.instances);
+          continue;
+        }
         for (const std::string& w : c.warnings) spdlog::warn("series {}: {}", c.seriesUid, w);
         (c.ok ? metrics_.seriesCompleted : metrics_.seriesFailed).inc();
         if (!c.ok) {
           spdlog::error("series {}: failed: {}", c.seriesUid, c.error);
           continue;
         }
-        spdlog::info("series {}: complete, exam {}, arch {}{}", c.seriesUid, c.examCode,
+        spdlog::info("series {}: complete, {} instances, exam {}, arch {}{}", c.seriesUid, c.instances, c.examCode,
                      c.arch ? batch::archName(*c.arch) : "unknown",
                      c.splitSlice ? " split at slice " + std::to_string(*c.splitSlice) : "");
         if (c.batchFile) spdlog::info("exam {}: both arches present, render batch {} written, job queued", c.examCode, c.batchFile->string());

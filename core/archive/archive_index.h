@@ -59,6 +59,12 @@ class ArchiveIndex {
   virtual bool claimSeries(const std::string& seriesUid, const std::string& owner, Timestamp now,
                            std::chrono::milliseconds lease) = 0;
   virtual void markSeriesComplete(const std::string& seriesUid, const std::string& headerPath) = 0;
+  // The series tracker's completion: complete unless an instance arrived since the
+  // completion read the series (its instance count or last arrival moved on; on any node).
+  // Then its claim ends and it stays receiving, to complete again with it: false.
+  // BadInput if no such series.
+  virtual bool completeSeriesIfUnchanged(const std::string& seriesUid, const std::string& headerPath,
+                                         std::int64_t instancesSeen, Timestamp lastArrivalSeen) = 0;
   virtual void markSeriesFailed(const std::string& seriesUid, const std::string& reason) = 0;
   virtual void setSeriesArch(const std::string& seriesUid, std::optional<batch::Arch> arch) = 0;
   virtual void attachSeriesToExam(const std::string& seriesUid, const std::string& examCode) = 0;

@@ -335,6 +335,20 @@ void PgIndex::markSeriesComplete(const std::string& seriesUid, const std::string
   if (r.affected() != 1) throwBadInput("series " + seriesUid, "no such series in the index");
 }
 
+bool PgIndex::completeSeriesIfUnchanged(const std::string& seriesUid, const std::string& headerPath,
+                                        std::int64_t instancesSeen, Timestamp lastArrivalSeen) {
+  std::lock_guard lock(impl_->mutex);
+  PgResult r = impl_->db.exec(
+      "UPDATE series SET state = 'complete', header_path = $1, error = '', claim_owner = '', claim_until = 0 "
+      "WHERE series_uid = $2 AND instance_count = $3 AND last_arrival <= $4",
+      params(headerPath, seriesUid, instancesSeen, lastArrivalSeen));
+  if (r.affected() == 1) return true;
+  PgResult release =
+      impl_->db.exec("UPDATE series SET claim_owner = '', claim_until = 0 WHERE series_uid = $1", params(seriesUid));
+  if (release.affected() != 1) throwBadInput("series " + seriesUid, "no such series in the index");
+  return false;
+}
+
 void PgIndex::markSeriesFailed(const std::string& seriesUid, const std::string& reason) {
   std::lock_guard lock(impl_->mutex);
   PgResult r = impl_->db.exec(

@@ -347,6 +347,20 @@ void SqliteIndex::markSeriesComplete(const std::string& seriesUid, const std::st
   if (q.changes() != 1) throwBadInput("series " + seriesUid, "no such series in the index");
 }
 
+bool SqliteIndex::completeSeriesIfUnchanged(const std::string& seriesUid, const std::string& headerPath,
+                                            std::int64_t instancesSeen, Timestamp lastArrivalSeen) {
+  std::lock_guard lock(impl_->mutex);
+  Statement q = impl_->db.prepare(
+      "UPDATE series SET state = 'complete', header_path = ?, error = '', claim_owner = '', claim_until = 0 "
+      "WHERE series_uid = ? AND instance_count = ? AND last_arrival <= ?");
+  q.bind(1, headerPath).bind(2, seriesUid).bind(3, instancesSeen).bind(4, lastArrivalSeen).run();
+  if (q.changes() == 1) return true;
+  Statement release = impl_->db.prepare("UPDATE series SET claim_owner = '', claim_until = 0 WHERE series_uid = ?");
+  release.bind(1, seriesUid).run();
+  if (release.changes() != 1) throwBadInput("series " + seriesUid, "no such series in the index");
+  return false;
+}
+
 void SqliteIndex::markSeriesFailed(const std::string& seriesUid, const std::string& reason) {
   std::lock_guard lock(impl_->mutex);
   Statement q = impl_->db.prepare(

@@ -43,6 +43,8 @@ class SqliteIndex final : public ArchiveIndex {
   bool claimSeries(const std::string& seriesUid, const std::string& owner, Timestamp now,
                    std::chrono::milliseconds lease) override;
   void markSeriesComplete(const std::string& seriesUid, const std::string& headerPath) override;
+  bool completeSeriesIfUnchanged(const std::string& seriesUid, const std::string& headerPath, std::int64_t instancesSeen,
+                                 Timestamp lastArrivalSeen) override;
   void markSeriesFailed(const std::string& seriesUid, const std::string& reason) override;
   void setSeriesArch(const std::string& seriesUid, std::optional<batch::Arch> arch) override;
   void attachSeriesToExam(const std::string& seriesUid, const std::string& examCode) override;

@@ -130,6 +130,7 @@ SeriesCompletion SeriesTracker::complete(const archive::SeriesRecord& series, ar
       const auto& trusted = options_.trustedResenders;
       trustedSenders = trustedSenders && std::find(trusted.begin(), trusted.end(), row.callingAe) != trusted.end();
     }
+    out.instances = files.size();
     dicom::AssembleOptions assemble;
     assemble.seriesInstanceUid = series.seriesUid;
     dicom::AssembledSeries assembled = dicom::assembleSeries(files, assemble);
@@ -166,7 +167,11 @@ SeriesCompletion SeriesTracker::complete(const archive::SeriesRecord& series, ar
 
     index_.setSeriesArch(series.seriesUid, out.arch);
     index_.attachSeriesToExam(series.seriesUid, exam.code);
-    index_.markSeriesComplete(series.seriesUid, headerRelative.string());
+    if (!index_.completeSeriesIfUnchanged(series.seriesUid, headerRelative.string(),
+                                          static_cast<std::int64_t>(files.size()), series.lastArrival)) {
+      out.again = true;  // its next completion rewrites series.xml and the batch with them
+      return out;
+    }
     out.batchFile = writeBatchIfReady(exam.code, now);
     out.ok = true;
   } catch (const std::exception& e) {

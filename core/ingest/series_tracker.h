@@ -39,7 +39,9 @@ struct SeriesTrackerOptions {
 
 struct SeriesCompletion {
   std::string seriesUid;
+  std::size_t instances = 0;             // the instances assembled
   bool ok = false;
+  bool again = false;                    // instances arrived while it completed: it completes again
   std::string error;                     // why it failed (the series is marked failed)
   std::vector<std::string> warnings;     // named issues of assembly (uneven-spacing, ...)
   std::string examCode;

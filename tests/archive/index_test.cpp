@@ -132,6 +132,25 @@ TEST_P(IndexTest, OneNodeAtATimeClaimsASeriesAndAnExpiredClaimIsTakenOver) {
   EXPECT_THROW(index->claimSeries("1.2.3", "", 90000, lease), Error);
 }
 
+// An instance that arrives (on another node) while a series completes is not lost: the
+// completion does not take, the claim ends and the series completes again with it.
+TEST_P(IndexTest, ACompletionOverTakenByAnArrivalLeavesTheSeriesReceiving) {
+  index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.1", 1000), DuplicateAction::Keep);
+  index->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.2", 1100), DuplicateAction::Keep);
+  const std::chrono::milliseconds lease(60000);
+  ASSERT_TRUE(index->claimSeries("1.2.3", "node-a:1", 5000, lease));
+  openAnother()->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.3", 900), DuplicateAction::Keep);  // a slow clock
+  EXPECT_FALSE(index->completeSeriesIfUnchanged("1.2.3", "dicom/1.2/1.2.3/series.xml", 2, 1100));
+  EXPECT_EQ(index->findSeries("1.2.3")->state, SeriesState::Receiving);
+  EXPECT_TRUE(index->claimSeries("1.2.3", "node-b:2", 5001, lease)) << "the claim ended";
+  openAnother()->recordArrival(makeArrival("1.2", "1.2.3", "1.2.3.2", 6000), DuplicateAction::Replace);
+  EXPECT_FALSE(index->completeSeriesIfUnchanged("1.2.3", "dicom/1.2/1.2.3/series.xml", 3, 1100)) << "replaced since";
+  ASSERT_TRUE(index->claimSeries("1.2.3", "node-b:2", 7000, lease));
+  EXPECT_TRUE(index->completeSeriesIfUnchanged("1.2.3", "dicom/1.2/1.2.3/series.xml", 3, 6000));
+  EXPECT_EQ(index->findSeries("1.2.3")->state, SeriesState::Complete);
+  EXPECT_THROW(index->completeSeriesIfUnchanged("9.9", "x", 1, 1), Error);
+}
+
 // Claims racing from many connections at once: exactly one wins each series.
 TEST_P(IndexTest, ConcurrentClaimsGiveEachSeriesToOneNode) {
   for (int s = 0; s < 10; ++s)

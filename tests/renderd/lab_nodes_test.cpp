@@ -68,12 +68,15 @@ std::set<std::string> examsSeenBy(int port, const std::string& key, const fs::pa
   return codes;
 }
 
-// "series UID: complete" lines of the SCP logs, per series.
-std::map<std::string, int> completionsIn(const std::string& logs) {
-  std::map<std::string, int> out;
-  static const std::regex line("series ([0-9.]+): complete, exam");
+// "series UID: complete, N instances" lines of the SCP logs: per series, how often each
+// number of instances was completed. A series that went quiet for stable-seconds while its
+// sender paused completes with what it had and again once the rest arrived (a new state);
+// two nodes completing one state would show the same N twice.
+std::map<std::string, std::map<int, int>> completionsIn(const std::string& logs) {
+  std::map<std::string, std::map<int, int>> out;
+  static const std::regex line("series ([0-9.]+): complete, ([0-9]+) instances, exam");
   for (auto it = std::sregex_iterator(logs.begin(), logs.end(), line); it != std::sregex_iterator(); ++it)
-    ++out[(*it)[1].str()];
+    ++out[(*it)[1].str()][std::stoi((*it)[2].str())];
   return out;
 }
 
@@ -89,9 +92,11 @@ TEST(LabOnPostgresql, TwoScpNodesAndThreeRenderHostsRenderEveryExamOnce) {
     n.queryPort = freeLoopbackPort();
     n.config = dir.path() / ("node" + std::to_string(i) + ".xml");
     n.log = dir.path() / ("scp" + std::to_string(i) + ".log");
+    // stable-seconds well above the senders' pauses on a loaded 2-core machine (2 s were
+    // exceeded once in CI: a series completed with part of its instances, then again).
     writeFile(n.config, "<divitor>\n  <archive root=\"" + archiveRoot.string() + "\" index=\"postgresql\" connection=\"" +
                             connection + "\"/>\n  <scp aet=\"DIVITOR\" bind=\"127.0.0.1\" port=\"" +
-                            std::to_string(n.dicomPort) + "\" stable-seconds=\"2\"/>\n  <query bind=\"127.0.0.1\" port=\"" +
+                            std::to_string(n.dicomPort) + "\" stable-seconds=\"10\"/>\n  <query bind=\"127.0.0.1\" port=\"" +
                             std::to_string(n.queryPort) +
                             "\"/>\n  <renderd workers=\"1\" window=\"always\" job-timeout=\"600s\" retries=\"1\" "
                             "retry-backoff=\"0s\" lease=\"5s\" poll=\"1s\"/>\n  <log level=\"info\"/>\n</divitor>\n");
@@ -191,10 +196,17 @@ TEST(LabOnPostgresql, TwoScpNodesAndThreeRenderHostsRenderEveryExamOnce) {
   EXPECT_EQ(rows, total);
   EXPECT_EQ(countFiles(archiveRoot / "dicom", ".dcm"), total);
 
-  // Every series completed once, by one node; every exam one job, published once.
+  // Every series state completed once, by one node, the last one with all its instances;
+  // every exam one published version.
   const auto completions = completionsIn(scpLogs);
   EXPECT_EQ(completions.size(), 2u * kExams) << scpLogs.substr(0, 20000);
-  for (const auto& [series, n] : completions) EXPECT_EQ(n, 1) << "series " << series << " completed " << n << " times";
+  for (const auto& [series, byCount] : completions) {
+    for (const auto& [instances, n] : byCount)
+      EXPECT_EQ(n, 1) << "series " << series << " completed " << n << " times with " << instances << " instances";
+    const auto row = index->findSeries(series);
+    ASSERT_TRUE(row) << series;
+    EXPECT_EQ(byCount.rbegin()->first, row->instanceCount) << "series " << series << ": the last completion had all";
+  }
   std::map<std::string, int> jobsPerExam;
   for (const auto& j : index->listRenderJobs(std::nullopt)) ++jobsPerExam[j.examCode];
   EXPECT_TRUE(index->listRenderJobs(JobState::Running).empty()) << "a job left claimed";
