@@ -34,14 +34,21 @@ std::uint64_t envNumber(const char* name, std::uint64_t fallback) {
   return v && *v ? std::strtoull(v, nullptr, 10) : fallback;
 }
 
-// An association, a C-ECHO and the release, as a scanner's echoscu would: true when all answered.
-bool rawEcho(int port) {
+// An association, a C-ECHO and the release, as a scanner's echoscu would: "" when all
+// were answered, else what went wrong.
+std::string rawEcho(int port) {
   RawPeer peer(port);
-  if (!peer.connected() || !peer.send(RawPeer::associateRequest("CT01", "DIVITOR")) || peer.receivePduType() != 0x02)
-    return false;
-  if (!peer.send(RawPeer::pdv(0x03, RawPeer::cEchoCommand())) || peer.receivePduType() != 0x04) return false;
-  return peer.send(RawPeer::releaseRequest()) && peer.receivePduType() == 0x06;
+  if (!peer.connected()) return "cannot connect";
+  if (!peer.send(RawPeer::associateRequest("CT01", "DIVITOR"))) return "cannot send A-ASSOCIATE-RQ";
+  if (const int t = peer.receivePduType(); t != 0x02) return "A-ASSOCIATE-RQ answered by PDU type " + std::to_string(t);
+  if (!peer.send(RawPeer::pdv(0x03, RawPeer::cEchoCommand()))) return "cannot send C-ECHO-RQ";
+  if (const int t = peer.receivePduType(); t != 0x04) return "C-ECHO-RQ answered by PDU type " + std::to_string(t);
+  if (!peer.send(RawPeer::releaseRequest())) return "cannot send A-RELEASE-RQ";
+  if (const int t = peer.receivePduType(); t != 0x06) return "A-RELEASE-RQ answered by PDU type " + std::to_string(t);
+  return "";
 }
+
+std::string tail(const std::string& text, std::size_t n) { return text.size() > n ? text.substr(text.size() - n) : text; }
 
 // The dataset of a Part 10 file (explicit VR little endian): what follows its meta group.
 std::string datasetOf(const fs::path& file) {
@@ -112,7 +119,7 @@ std::uint64_t residentKiB(int pid) {
 TEST(ScpNetworkFuzz, MutatedSessionsNeverStopTheServerNorLeaveWrongData) {
   ScpUnderTest scp({"stable-seconds=\"1\" max-connections-per-host=\"64\" artim-timeout=\"2s\" idle-timeout=\"2s\"", ""});
   scp.start();
-  ASSERT_TRUE(rawEcho(scp.port())) << scp.log();
+  ASSERT_EQ(rawEcho(scp.port()), "") << scp.log();
   const std::uint64_t sessions = envNumber("DIVITOR_NETFUZZ_SESSIONS", 1200);
   const std::uint64_t seconds = envNumber("DIVITOR_NETFUZZ_SECONDS", 0);
   const std::uint64_t firstSeed = envNumber("DIVITOR_NETFUZZ_SEED", 1);
@@ -147,8 +154,8 @@ TEST(ScpNetworkFuzz, MutatedSessionsNeverStopTheServerNorLeaveWrongData) {
       break;
     }
     const auto t0 = Clock::now();
-    if (!rawEcho(scp.port())) {
-      failure = "no C-ECHO answer after session seeds " + std::to_string(firstSeed + lastChecked) + ".." +
+    if (const std::string echo = rawEcho(scp.port()); !echo.empty()) {
+      failure = "C-ECHO check: " + echo + ", after session seeds " + std::to_string(firstSeed + lastChecked) + ".." +
                 std::to_string(firstSeed + next.load());
       break;
     }
@@ -165,7 +172,7 @@ TEST(ScpNetworkFuzz, MutatedSessionsNeverStopTheServerNorLeaveWrongData) {
   std::cout << "network fuzz: " << sent << " sessions, " << bytes / 1024 << " KiB sent, seeds " << firstSeed << ".."
             << firstSeed + sent - 1 << "; " << checks << " C-ECHO checks, worst " << worstEcho
             << " s; server RSS " << rssFirst / 1024 << " MiB after the start, " << rssMax / 1024 << " MiB at most\n";
-  ASSERT_TRUE(failure.empty()) << failure << "\n" << scp.log().substr(0, 20000);
+  ASSERT_TRUE(failure.empty()) << failure << "\n" << tail(scp.log(), 30000);
   EXPECT_LT(worstEcho, 5.0) << "a C-ECHO waited behind the fuzzing peers";
   // Flat memory: a leak per session would grow with the number of sessions.
   EXPECT_LT(rssMax, rssFirst + 64 * 1024) << "RSS grew from " << rssFirst << " KiB to " << rssMax << " KiB";
