@@ -97,7 +97,7 @@
        job-timeout, memory-limit: per worker; retries: after the first attempt, the first retry
        waits retry-backoff, each further one twice as long; lease: how long a claimed job stays
        ours without renewal (renewed while it runs); poll: how often the spool and index are scanned;
-       surface-cache: how long an exam's arch surfaces are kept (archive cache/surfaces) so that a
+       surface-cache: how long an exam's arch surfaces and teeth are kept (archive cache/surfaces) so a
        re-render after a correction reuses the ones whose inputs did not change (0s: off);
        stop-timeout: at SIGTERM, how long running jobs may finish and publish before the rest
        are stopped and re-queued (under the unit's TimeoutStopSec=30). -->

@@ -19,7 +19,7 @@
 #include "core/protocol/exam_manifest.h"
 #include "core/render/exam_pipeline.h"
 #include "core/render/exam_publication.h"
-#include "core/render/surface_cache.h"
+#include "core/render/stage_cache.h"
 #include "core/render/spool_intake.h"
 #include "renderd/local_clock.h"
 #include "renderd/worker_process.h"
@@ -294,9 +294,9 @@ int RenderDaemon::run(const std::atomic<bool>& stopRequested) {
   const std::string host = s.options.owner.substr(0, s.options.owner.rfind(':'));
   if (const int n = render::removeStagingLeftovers(s.config.archive.examsDir()))
     spdlog::warn("removed {} unpublished exam folder(s) left by a worker that died", n);
-  // Surfaces kept for re-renders expire (all of them when the cache is off).
-  if (const int n = render::removeStaleSurfaces(render::surfaceCacheDir(s.config.archive.root), s.config.renderd.surfaceCache))
-    spdlog::info("removed the cached surfaces of {} exam(s) older than surface-cache", n);
+  // Surfaces and teeth kept for re-renders expire (all of them when the cache is off).
+  if (const int n = render::removeStaleEntries(render::stageCacheDir(s.config.archive.root), s.config.renderd.surfaceCache))
+    spdlog::info("removed the cached surfaces and teeth of {} exam(s) older than surface-cache", n);
   if (const int n = requeueAbandonedJobs(s.index, host, t0)) spdlog::warn("re-queued {} job(s) left running by a dead daemon", n);
   spdlog::info("renderd owner={} workers={} threads-per-worker={} window={}{}", s.options.owner, s.workers,
                s.threadsPerWorker, s.config.renderd.window.toString(), s.options.once ? " (--now: window ignored)" : "");

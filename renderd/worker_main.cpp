@@ -14,7 +14,7 @@
 #include "core/batch/render_batch.h"
 #include "core/error/error.h"
 #include "core/render/exam_pipeline.h"
-#include "core/render/surface_cache.h"
+#include "core/render/stage_cache.h"
 #include "core/render/exam_publication.h"
 #include "renderd/worker_process.h"
 
@@ -77,7 +77,7 @@ int runWorker(const config::Config& config, const fs::path& batchFile, long long
     render::PipelineOptions options;
     options.archiveRoot = config.archive.root;
     options.threads = threads;
-    if (config.renderd.surfaceCache.count() > 0) options.surfaceCache = render::surfaceCacheDir(config.archive.root);
+    if (config.renderd.surfaceCache.count() > 0) options.stageCache = render::stageCacheDir(config.archive.root);
     if (fault.kind == "stage" || fault.kind == "stage-transient") options.fault = stageFault(fault, b.examCode);
     const auto t0 = std::chrono::steady_clock::now();
     const auto result = render::renderExam(b, batchFile, staging, options, [&](const render::StageTime& st) {
@@ -89,6 +89,8 @@ int runWorker(const config::Config& config, const fs::path& batchFile, long long
       spdlog::info("job={} exam={} arch={} triangles={} vertices={} components={} closed={} fallback-slabs={} surface={}",
                    jobId, b.examCode, a.role, a.triangles, a.vertices, a.components, a.closed ? "yes" : "no",
                    a.fallbackSlabs, a.surfaceReused ? "reused" : "computed");
+    for (const auto& role : result.teethReused)
+      spdlog::info("job={} exam={} arch={} teeth=reused", jobId, b.examCode, role);
     for (const auto& o : result.outcomes)
       if (o.status != render::StageStatus::Done)
         spdlog::warn("job={} exam={} stage={} {}: {}", jobId, b.examCode, o.stage, render::stageStatusName(o.status),

@@ -26,7 +26,7 @@
 #include "core/render/manifest_measurements.h"
 #include "core/render/model_views.h"
 #include "core/render/occlusion_stage.h"
-#include "core/render/surface_cache.h"
+#include "core/render/stage_cache.h"
 #include "core/render/teeth_stage.h"
 #include "core/surface/volume_surface.h"
 
@@ -63,8 +63,8 @@ struct PlannedArch {
   std::optional<ArchVolume> volume;
 };
 
-// Every batch value surfaceOptions reads, as canonical text: the surface cache's key
-// (surface_cache.h) must change with each of them.
+// Every batch value surfaceOptions reads, as canonical text: the surface's stage-cache key
+// (stage_cache.h) must change with each of them.
 std::string surfaceSettings(const batch::RenderBatch& b) {
   const auto& p = b.preprocessing;
   char text[256];
@@ -226,7 +226,7 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
   PipelineResult result;
   const ExamFolder folder(outDir);
   StageRunner runner(result, observer, options.fault, folder);
-  const SurfaceCache cache(options.surfaceCache);
+  const StageCache cache(options.stageCache);
   for (const char* sub : {"cuts", "snapshots", "volume", "previews"}) fs::create_directories(outDir / sub);
 
   // Each series is loaded by its own stage: an arch whose series cannot be read is missing
@@ -270,9 +270,15 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
     if (occlusion) runner.run(role + "/marks", {volumeStage}, [&] { model.mark = archReferenceMark(*volume, b.referenceMarks); });
     std::optional<surface::VolumeSurface> s;
     bool reused = false;
+    std::string digest;  // of the arch's voxels, for the keys of its cached stages
+    auto keyOf = [&](std::string_view stage, std::string_view settings) {
+      if (!cache.enabled()) return std::string();
+      if (digest.empty()) digest = volumeDigest(volume->volume);
+      return stageKey(digest, stage, settings);
+    };
     runner.run(surfaceStage, {volumeStage}, [&] {
-      const std::string key = cache.enabled() ? surfaceKey(volume->volume, surfaceSettings(b)) : "";
-      if (auto hit = cache.find(b.examCode, role, key)) {
+      const std::string key = keyOf("surface", surfaceSettings(b));
+      if (auto hit = findSurface(cache, b.examCode, role, key)) {
         s.emplace();
         s->mesh = std::move(hit->mesh);
         s->isoValue = hit->isoValue;
@@ -282,7 +288,7 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
       }
       s = surface::surfaceFromVolume(volume->volume, surfaceOptions(b, volume->volume, options.threads));
       if (s->mesh.triangles.empty()) throwBadInput(volume->seriesDirectory.string(), "no plaster surface found in the " + role + " series");
-      cache.store(b.examCode, role, key, s->mesh, s->isoValue, s->stats.fallbacks + s->stats.unresolved);
+      storeSurface(cache, b.examCode, role, key, {s->mesh, s->isoValue, s->stats.fallbacks + s->stats.unresolved});
     });
     runner.run(validateStage, {surfaceStage}, [&] {
       ValidationOptions vo;
@@ -294,7 +300,14 @@ PipelineResult renderExam(const batch::RenderBatch& b, const fs::path& batchFile
     });
     if (teethWanted) {
       runner.run(role + "/teeth", {volumeStage}, [&] {
-        model.teeth = segmentArchTeeth(*volume, b, options.threads);
+        const TeethKey teethKey = [&](std::string_view settings) { return keyOf("teeth", settings); };
+        if (auto hit = findArchTeeth(cache, b.examCode, *volume, b, teethKey)) {
+          model.teeth = std::move(*hit);
+          result.teethReused.push_back(role);
+        } else {
+          model.teeth = segmentArchTeeth(*volume, b, options.threads);
+          storeArchTeeth(cache, b.examCode, *volume, b, teethKey, model.teeth);
+        }
         // No grid could be proposed: the arch has no teeth, and the exam says so (the
         // failure stays in model.teeth for teeth.xml).
         if (!model.teeth.failure.empty())

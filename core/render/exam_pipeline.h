@@ -29,9 +29,9 @@ struct StageFault {
 struct PipelineOptions {
   std::filesystem::path archiveRoot;  // relative series directories in the batch resolve against it
   int threads = 1;                    // threads for volume decoding and surface extraction
-  // Folder of the surfaces of earlier renders (surface_cache.h), reused when their inputs
-  // did not change; empty: every surface is computed.
-  std::filesystem::path surfaceCache;
+  // Folder of the surfaces and teeth of earlier renders (stage_cache.h), reused when their
+  // inputs did not change; empty: every stage is computed.
+  std::filesystem::path stageCache;
   StageFault fault;
 };
 
@@ -45,7 +45,7 @@ struct ArchSummary {
   size_t triangles = 0, vertices = 0, components = 0;
   bool closed = false;
   int fallbackSlabs = 0;  // slabs the contour tiler could not resolve (local volumetric method)
-  bool surfaceReused = false;  // taken from the surface cache (an earlier render of the same inputs)
+  bool surfaceReused = false;  // taken from the stage cache (an earlier render of the same inputs)
 };
 
 enum class StageStatus { Done, Skipped, Failed };
@@ -64,6 +64,7 @@ struct PipelineResult {
   std::vector<StageOutcome> outcomes;            // every stage that was due, in order
   std::vector<protocol::MissingOutput> missing;  // as in manifest.xml; empty for a complete exam
   std::vector<std::string> files;                // artifact names written (relative to the output folder)
+  std::vector<std::string> teethReused;          // the arches whose teeth came from the stage cache
 };
 
 // "missing occluded-model (maxillary/marks: ...)": what the lab must look at; "" when complete.

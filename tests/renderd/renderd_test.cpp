@@ -718,14 +718,22 @@ TEST(RenderdRerender, CorrectedMarksGiveANewVersionWhileTheOldOneStaysServedThro
   EXPECT_FALSE(hasStagingFolder(a));
   // Only the marks changed: both surfaces are reused, and they give the very files a fresh
   // computation gives (REF computed them from the same series and settings).
+  // So are both arches' teeth (the grid did not change either).
   for (const std::string arch : {"maxillary", "mandible"}) {
     const size_t at = r.err.find("exam=R1 arch=" + arch + " ");
     ASSERT_NE(at, std::string::npos) << r.err;
     const std::string line = r.err.substr(at, r.err.find('\n', at) - at);
     EXPECT_NE(line.find("surface=reused"), std::string::npos) << line;
-    for (const std::string& file : {arch + ".stl", arch + ".ply", "cuts/" + arch + "-midsagittal.stl", "volume/" + arch + ".nrrd"})
+    EXPECT_NE(r.err.find("exam=R1 arch=" + arch + " teeth=reused"), std::string::npos) << r.err;
+    std::vector<std::string> files{arch + ".stl", arch + ".ply", "cuts/" + arch + "-midsagittal.stl",
+                                   "volume/" + arch + ".nrrd", "teeth/" + arch + "-teeth.ply"};
+    for (const auto& tooth : fs::directory_iterator(a.examDir("REF") / "teeth" / arch))
+      files.push_back("teeth/" + arch + "/" + tooth.path().filename().string());
+    ASSERT_GE(files.size(), 5u + 10u) << arch;
+    for (const std::string& file : files)
       EXPECT_EQ(readFile(a.examDir("R1") / file), readFile(a.examDir("REF") / file)) << file;
   }
+  EXPECT_EQ(readFile(a.examDir("R1") / "measurements.csv"), readFile(a.examDir("REF") / "measurements.csv"));
 
   const auto versions = a.index()->listExamVersions("R1");
   ASSERT_EQ(versions.size(), 2u);
@@ -742,6 +750,37 @@ TEST(RenderdRerender, CorrectedMarksGiveANewVersionWhileTheOldOneStaysServedThro
                           a.config().string()});
   EXPECT_EQ(wrong.exitCode, 1) << wrong.err;
 
+  // The lab corrects the mandible's grid (the proposal's, as the night wrote it): one tooth
+  // less. Only the mandible's teeth are made again; the surfaces and the maxillary's teeth
+  // are reused.
+  batch::RenderBatch regrid = batch::readRenderBatchFile(a.examDir("R1") / "teeth/tooth-grid.render.xml");
+  int dropped = 0;
+  for (batch::KeyImage& key : regrid.toothGrid)
+    if (key.role == batch::Arch::Mandible && !key.cells.empty()) {
+      dropped = key.cells.back().fdi;
+      key.cells.pop_back();
+    }
+  ASSERT_NE(dropped, 0);
+  ASSERT_TRUE(fs::exists(a.examDir("R1") / ("teeth/mandible/tooth-" + std::to_string(dropped) + ".stl")));
+  writeFile(corrected, batch::renderBatchToXml(regrid));
+  ASSERT_EQ(run({binaryPath("divitor").string(), "rerender", "R1", "--batch", corrected.string(), "--reason",
+                 "grid corrected", "--config", a.config().string()})
+                .exitCode,
+            0);
+  const auto regridded = a.renderNow();
+  ASSERT_EQ(regridded.exitCode, 0) << regridded.err;
+  EXPECT_NE(regridded.err.find("exam=R1 arch=maxillary teeth=reused"), std::string::npos) << regridded.err;
+  EXPECT_EQ(regridded.err.find("exam=R1 arch=mandible teeth=reused"), std::string::npos) << regridded.err;
+  for (const std::string arch : {"maxillary", "mandible"}) {
+    const size_t at = regridded.err.find("exam=R1 arch=" + arch + " triangles=");
+    ASSERT_NE(at, std::string::npos) << regridded.err;
+    EXPECT_NE(regridded.err.substr(at, regridded.err.find('\n', at) - at).find("surface=reused"), std::string::npos);
+  }
+  EXPECT_FALSE(fs::exists(a.examDir("R1") / ("teeth/mandible/tooth-" + std::to_string(dropped) + ".stl")));
+  EXPECT_EQ(readFile(a.examDir("R1") / "teeth/maxillary-teeth.ply"), readFile(a.examDir("REF") / "teeth/maxillary-teeth.ply"));
+  EXPECT_NE(readFile(a.examDir("R1") / "teeth/mandible-teeth.ply"), readFile(a.examDir("REF") / "teeth/mandible-teeth.ply"));
+  b = regrid;
+
   // Another threshold changes the surfaces: they are computed again.
   b.segmentation.thresholdHu = 600;
   writeFile(corrected, batch::renderBatchToXml(b));
@@ -755,6 +794,7 @@ TEST(RenderdRerender, CorrectedMarksGiveANewVersionWhileTheOldOneStaysServedThro
     EXPECT_NE(again.err.find("exam=R1 arch=" + arch + " "), std::string::npos) << again.err;
   EXPECT_EQ(again.err.find("surface=reused"), std::string::npos) << again.err;
   EXPECT_NE(again.err.find("surface=computed"), std::string::npos) << again.err;
+  EXPECT_EQ(again.err.find("teeth=reused"), std::string::npos) << again.err;
 }
 
 }  // namespace divitor::testing
