@@ -7,6 +7,8 @@
 #include <cerrno>
 #include <vector>
 
+#include "core/dicom/associate_request.h"
+
 namespace divitor::scp {
 
 const char* requestArrivalName(RequestArrival arrival) {
@@ -16,6 +18,7 @@ const char* requestArrivalName(RequestArrival arrival) {
     case RequestArrival::Closed: return "closed by the peer before an A-ASSOCIATE-RQ";
     case RequestArrival::NotAssociateRq: return "not an A-ASSOCIATE-RQ";
     case RequestArrival::TooLong: return "an A-ASSOCIATE-RQ longer than accepted";
+    case RequestArrival::Malformed: return "a malformed A-ASSOCIATE-RQ";
     case RequestArrival::Stopping: return "the server is stopping";
   }
   return "?";
@@ -37,7 +40,7 @@ RequestArrival waitForFirstBytes(int fd, std::chrono::steady_clock::time_point d
 }
 
 RequestArrival waitForAssociateRequest(int fd, std::chrono::steady_clock::time_point deadline, std::uint32_t maxBytes,
-                                       const std::atomic<bool>& stopping) {
+                                       const std::atomic<bool>& stopping, std::string& problem) {
   std::vector<unsigned char> buf(6);
   std::size_t want = 6;  // the PDU header first (type, reserved, 4-byte big endian length), then all of it
   bool header = false;
@@ -55,7 +58,10 @@ RequestArrival waitForAssociateRequest(int fd, std::chrono::steady_clock::time_p
       header = true;
       continue;
     }
-    if (header && got > 0 && static_cast<std::size_t>(got) == want) return RequestArrival::Complete;
+    if (header && got > 0 && static_cast<std::size_t>(got) == want) {
+      problem = dicom::associateRequestProblem(buf);
+      return problem.empty() ? RequestArrival::Complete : RequestArrival::Malformed;
+    }
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) return RequestArrival::TimedOut;
     if (stopping.load()) return RequestArrival::Stopping;

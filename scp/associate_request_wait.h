@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <string>
 
 namespace divitor::scp {
 
@@ -15,6 +16,7 @@ enum class RequestArrival {
   Closed,            // the peer closed or reset the connection first
   NotAssociateRq,    // the first PDU is of another type
   TooLong,           // it announces more than maxBytes
+  Malformed,         // a whole A-ASSOCIATE-RQ whose items do not frame (dicom::associateRequestProblem)
   Stopping,          // the server is stopping
 };
 
@@ -25,8 +27,9 @@ const char* requestArrivalName(RequestArrival arrival);
 RequestArrival waitForFirstBytes(int fd, std::chrono::steady_clock::time_point deadline, const std::atomic<bool>& stopping);
 
 // Precondition: fd is a connected stream socket. maxBytes bounds the PDU (header included);
-// stopping is looked at every 200 ms at most.
+// stopping is looked at every 200 ms at most. A whole request is checked for its framing
+// before Complete is returned; when Malformed, `problem` says what is wrong.
 RequestArrival waitForAssociateRequest(int fd, std::chrono::steady_clock::time_point deadline, std::uint32_t maxBytes,
-                                       const std::atomic<bool>& stopping);
+                                       const std::atomic<bool>& stopping, std::string& problem);
 
 }  // namespace divitor::scp

@@ -174,11 +174,12 @@ void StorageServer::listen() {
 
 void StorageServer::serve(int fd, const std::string& peer, bool overHostLimit, bool tls) {
   const auto deadline = std::chrono::steady_clock::now() + service_.scp().artimTimeout;
+  std::string problem;
   const RequestArrival arrival = tls ? waitForFirstBytes(fd, deadline, stopping_)
-                                     : waitForAssociateRequest(fd, deadline, kMaxAssociateRequest, stopping_);
+                                     : waitForAssociateRequest(fd, deadline, kMaxAssociateRequest, stopping_, problem);
   if (arrival != RequestArrival::Complete) {
-    spdlog::warn("{}connection from {} closed before any association: {}", tls ? "TLS " : "", peer,
-                 requestArrivalName(arrival));
+    spdlog::warn("{}connection from {} closed before any association: {}{}{}", tls ? "TLS " : "", peer,
+                 requestArrivalName(arrival), problem.empty() ? "" : ": ", problem);
     ::close(fd);
     return;
   }

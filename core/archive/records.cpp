@@ -1,5 +1,12 @@
 #include "core/archive/records.h"
 
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "core/error/error.h"
+
 namespace divitor::archive {
 
 namespace {
@@ -16,6 +23,12 @@ std::optional<E> fromName(const std::string& name, const E (&values)[N], const c
 Timestamp systemNow() {
   using namespace std::chrono;
   return duration_cast<milliseconds>(system_clock::now().time_since_epoch()).count();
+}
+
+Timestamp fileModifiedAt(const std::filesystem::path& file) {
+  struct stat st {};
+  if (::stat(file.c_str(), &st) != 0) throwIo(file.string(), std::string("cannot stat: ") + std::strerror(errno));
+  return static_cast<Timestamp>(st.st_mtim.tv_sec) * 1000 + st.st_mtim.tv_nsec / 1000000;
 }
 
 const char* seriesStateName(SeriesState s) {

@@ -3,6 +3,7 @@
 // epoch (UTC), always passed in by the caller so that tests can choose them.
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <string>
@@ -15,6 +16,8 @@ namespace divitor::archive {
 using Timestamp = std::int64_t;  // ms since 1970-01-01 UTC
 using RowId = std::int64_t;
 Timestamp systemNow();           // the wall clock, for daemons
+// The file's last modification, to the millisecond. @throws Io naming the file.
+Timestamp fileModifiedAt(const std::filesystem::path& file);
 inline Timestamp toTimestamp(std::chrono::milliseconds d) { return d.count(); }
 
 enum class SeriesState { Receiving, Complete, Failed };

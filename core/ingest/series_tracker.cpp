@@ -2,7 +2,6 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -88,12 +87,6 @@ class ExamFileLock {
  private:
   int fd_ = -1;
 };
-
-archive::Timestamp modifiedAt(const fs::path& file) {
-  struct stat st {};
-  if (::stat(file.c_str(), &st) != 0) throwIo(file.string(), "cannot stat the batch file");
-  return static_cast<archive::Timestamp>(st.st_mtim.tv_sec) * 1000 + st.st_mtim.tv_nsec / 1000000;
-}
 
 // The file's bytes, or "" when it does not exist.
 std::string readIfExists(const fs::path& file) {
@@ -227,7 +220,7 @@ std::optional<fs::path> SeriesTracker::writeBatchIfReady(const std::string& exam
   // renderd's intake takes a pending batch file that changed after its job was created, so
   // the job is never older than the file: a pass that completes many series writes its last
   // batch files seconds after the pass's `now` (found with two nodes under load).
-  index_.addRenderJob(examCode, file.string(), std::max(now, modifiedAt(file)), "", "tracker:" + archive::sha256Hex(key));
+  index_.addRenderJob(examCode, file.string(), std::max(now, archive::fileModifiedAt(file)), "", "tracker:" + archive::sha256Hex(key));
   return file;
 }
 

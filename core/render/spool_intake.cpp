@@ -1,6 +1,5 @@
 #include "core/render/spool_intake.h"
 
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -21,12 +20,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::string_view kSuffix = ".render.xml";
-
-archive::Timestamp modifiedAt(const fs::path& file) {
-  struct stat st {};
-  if (::stat(file.c_str(), &st) != 0) throwIo(file.string(), "cannot stat the batch file");
-  return static_cast<archive::Timestamp>(st.st_mtim.tv_sec) * 1000 + st.st_mtim.tv_nsec / 1000000;
-}
 
 // A job already stands for this file when it names the file and was created after the
 // file's last change.
@@ -88,7 +81,7 @@ IntakeResult takeSpoolFiles(const SpoolFolders& spool, archive::ArchiveIndex& in
     }
     archive::Timestamp mtime = 0;
     try {
-      mtime = modifiedAt(file);
+      mtime = archive::fileModifiedAt(file);
     } catch (const Error&) {
       continue;  // taken by another daemon meanwhile
     }

@@ -131,6 +131,30 @@ TEST(ScpAttack, APeerHoldingItsSocketAfterRefusalOrReleaseDoesNotDelayTheNextEch
   EXPECT_TRUE(released.closedByServerWithin(std::chrono::seconds(10)));
 }
 
+// A request whose items do not frame (a sub-item longer than its presentation context) is
+// refused before DCMTK's parser sees it (that parser leaks what it built when it fails
+// part-way), named in the log, and the server goes on serving.
+TEST(ScpAttack, AMalformedAssociateRequestIsRefusedBeforeDcmtkParsesIt) {
+  ScpUnderTest scp({"stable-seconds=\"60\"", ""});
+  scp.start();
+  std::string request = RawPeer::associateRequest("CT01", "DIVITOR");
+  const std::size_t abstract = request.find(std::string("\x30\x00", 2));
+  ASSERT_NE(abstract, std::string::npos);
+  request[abstract + 3] = static_cast<char>(request[abstract + 3] + 40);  // past its context's end
+  for (int i = 0; i < 20; ++i) {
+    RawPeer peer(scp.port());
+    ASSERT_TRUE(peer.send(request));
+    EXPECT_TRUE(peer.closedByServerWithin(std::chrono::seconds(10)));
+  }
+  int code = -1;
+  EXPECT_LT(echoSeconds(scp, "20 malformed requests", &code), 5.0);
+  EXPECT_EQ(code, 0);
+  const std::string log = scp.log();
+  EXPECT_NE(log.find("closed before any association: a malformed A-ASSOCIATE-RQ: item 0x30 at byte"), std::string::npos)
+      << log;
+  EXPECT_EQ(log.find("dropped before any association"), std::string::npos) << "DCMTK never parsed one\n" << log;
+}
+
 TEST(ScpAttack, SilentConnectionsDoNotDelayAnEchoAndEndAtTheArtimTimeout) {
   ScpUnderTest scp({"stable-seconds=\"60\" artim-timeout=\"3s\"", ""});
   scp.start();

@@ -116,7 +116,22 @@ std::uint64_t residentKiB(int pid) {
 
 }  // namespace
 
+// DCMTK allocates a command element's value for its claimed length before the bytes arrive
+// (DcmElement::newValueField: 4 GiB for a length of 0xfffffffe). Outside the sanitizers that
+// is virtual memory nobody touches; under ASan the allocation and its shadow take seconds and
+// gigabytes. Sanitized, such allocations fail instead (as on a host with a memory limit), and
+// DCMTK's nothrow new turns that into a failed read of the command: the path under test.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
 TEST(ScpNetworkFuzz, MutatedSessionsNeverStopTheServerNorLeaveWrongData) {
+  if (kSanitized) {
+    const char* given = std::getenv("ASAN_OPTIONS");
+    ::setenv("ASAN_OPTIONS", (std::string(given ? given : "") + ":allocator_may_return_null=1:max_allocation_size_mb=256").c_str(), 1);
+  }
   ScpUnderTest scp({"stable-seconds=\"1\" max-connections-per-host=\"64\" artim-timeout=\"2s\" idle-timeout=\"2s\"", ""});
   scp.start();
   ASSERT_EQ(rawEcho(scp.port()), "") << scp.log();
@@ -174,8 +189,12 @@ TEST(ScpNetworkFuzz, MutatedSessionsNeverStopTheServerNorLeaveWrongData) {
             << " s; server RSS " << rssFirst / 1024 << " MiB after the start, " << rssMax / 1024 << " MiB at most\n";
   ASSERT_TRUE(failure.empty()) << failure << "\n" << tail(scp.log(), 30000);
   EXPECT_LT(worstEcho, 5.0) << "a C-ECHO waited behind the fuzzing peers";
-  // Flat memory: a leak per session would grow with the number of sessions.
-  EXPECT_LT(rssMax, rssFirst + 64 * 1024) << "RSS grew from " << rssFirst << " KiB to " << rssMax << " KiB";
+  // Flat memory: a leak per session would grow with the number of sessions. (Not under
+  // ASan: its quarantine keeps freed memory on purpose; LeakSanitizer checks leaks there.)
+  if (!kSanitized) {
+    EXPECT_LT(rssMax, rssFirst + 64 * 1024) << "RSS grew from " << rssFirst << " KiB to " << rssMax << " KiB\n"
+                                          << tail(scp.log(), 30000);
+  }
 
   // Still a working node: a valid series is stored whole.
   ingest::testing::SyntheticSeries valid;
@@ -185,7 +204,7 @@ TEST(ScpNetworkFuzz, MutatedSessionsNeverStopTheServerNorLeaveWrongData) {
   const RunResult store = scp.storescu(ingest::testing::writeSyntheticSeries(valid, scp.dir() / "valid"));
   const auto statuses = storeResponses(store.out + store.err);
   EXPECT_EQ(std::count(statuses.begin(), statuses.end(), "Success"), 3) << store.err;
-  EXPECT_EQ(scp.stop(), 0) << "a clean stop";
+  EXPECT_EQ(scp.stop(), 0) << "a clean stop\n" << tail(scp.log(), 30000);
 
   // Nothing half-received is left. The SCP stores what parses as received (a mutated
   // dataset may still be valid DICOM); DIVITOR's image reader then opens each stored file
