@@ -8,11 +8,6 @@
 
 namespace divitor::archive {
 
-bool isPlainText(std::string_view text, std::size_t maxSize) {
-  return !text.empty() && text.size() <= maxSize &&
-         std::none_of(text.begin(), text.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20; });
-}
-
 bool isHexDigest(std::string_view text) {
   return text.size() == 64 &&
          std::all_of(text.begin(), text.end(), [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });

@@ -12,7 +12,6 @@ namespace divitor::archive {
 
 inline constexpr std::size_t kMaxErrorText = 4000;
 
-bool isPlainText(std::string_view text, std::size_t maxSize);  // 1..maxSize chars, no controls
 bool isHexDigest(std::string_view text);                      // 64 lower-case hex digits
 void requireExamCode(const std::string& code);                // BadInput unless isValidExamCode
 inline Timestamp leaseEnd(Timestamp now, std::chrono::milliseconds lease) { return now + lease.count(); }

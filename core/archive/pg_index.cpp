@@ -7,6 +7,7 @@
 #include "core/archive/index_rules.h"
 #include "core/archive/pg_schema.h"
 #include "core/error/error.h"
+#include "core/vocabulary/plain_text.h"
 
 namespace divitor::archive {
 
@@ -475,7 +476,7 @@ void PgIndex::setExamFields(const std::string& code, const std::map<std::string,
   PgTransaction tx(m.db);
   const RowId exam = m.requireExamId(code);
   for (const auto& [name, value] : fields) {
-    if (!isPlainText(name, 128)) throwBadInput("exam " + code, "field name must be 1..128 characters without controls");
+    if (name.empty() || !vocabulary::isPlainText(name, 128)) throwBadInput("exam " + code, "field name must be 1..128 characters without controls");
     if (value.empty()) {
       m.db.exec("DELETE FROM exam_fields WHERE exam_id = $1 AND name = $2", params(exam, name));
     } else {
@@ -704,7 +705,7 @@ std::vector<RenderJob> PgIndex::listRenderJobs(std::optional<JobState> state) {
 // ---------------------------------------------------------------- clinics
 
 ClinicRecord PgIndex::addClinic(const std::string& name, ClinicRole role, const std::string& keyHash, Timestamp now) {
-  if (!isPlainText(name, 128)) throwBadInput("clinic " + name, "a clinic name is 1..128 characters without controls");
+  if (name.empty() || !vocabulary::isPlainText(name, 128)) throwBadInput("clinic " + name, "a clinic name is 1..128 characters without controls");
   if (!isHexDigest(keyHash)) throwBadInput("clinic " + name, "the key hash must be 64 lower-case hex digits");
   std::lock_guard lock(impl_->mutex);
   PgResult r = impl_->db.exec(

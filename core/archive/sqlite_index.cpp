@@ -9,6 +9,7 @@
 #include "core/archive/sqlite_connection.h"
 #include "core/archive/sqlite_schema.h"
 #include "core/error/error.h"
+#include "core/vocabulary/plain_text.h"
 
 namespace divitor::archive {
 
@@ -513,7 +514,7 @@ void SqliteIndex::setExamFields(const std::string& code, const std::map<std::str
   Transaction tx(m.db);
   const RowId exam = m.requireExamId(code);
   for (const auto& [name, value] : fields) {
-    if (!isPlainText(name, 128)) throwBadInput("exam " + code, "field name must be 1..128 characters without controls");
+    if (name.empty() || !vocabulary::isPlainText(name, 128)) throwBadInput("exam " + code, "field name must be 1..128 characters without controls");
     if (value.empty()) {
       m.db.prepare("DELETE FROM exam_fields WHERE exam_id = ? AND name = ?").bind(1, exam).bind(2, name).run();
     } else {
@@ -792,7 +793,7 @@ std::vector<RenderJob> SqliteIndex::listRenderJobs(std::optional<JobState> state
 
 ClinicRecord SqliteIndex::addClinic(const std::string& name, ClinicRole role, const std::string& keyHash,
                                     Timestamp now) {
-  if (!isPlainText(name, 128)) throwBadInput("clinic " + name, "a clinic name is 1..128 characters without controls");
+  if (name.empty() || !vocabulary::isPlainText(name, 128)) throwBadInput("clinic " + name, "a clinic name is 1..128 characters without controls");
   if (!isHexDigest(keyHash)) throwBadInput("clinic " + name, "the key hash must be 64 lower-case hex digits");
   std::lock_guard lock(impl_->mutex);
   Statement q = impl_->db.prepare(

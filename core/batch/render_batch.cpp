@@ -13,6 +13,8 @@
 #include "core/batch/exam_code.h"
 #include "core/batch/strict_xml.h"
 #include "core/error/error.h"
+#include "core/vocabulary/plain_text.h"
+#include "core/vocabulary/uid.h"
 
 namespace divitor::batch {
 
@@ -36,22 +38,6 @@ class Reporter {
   virtual ~Reporter() = default;
   [[noreturn]] virtual void fail(Place place, const char* attribute, const std::string& what) const = 0;
 };
-
-bool isUid(std::string_view uid) {
-  if (uid.empty() || uid.size() > 64 || uid.front() == '.' || uid.back() == '.') return false;
-  for (std::size_t i = 0; i < uid.size(); ++i) {
-    const char c = uid[i];
-    if (c == '.' && uid[i + 1] == '.') return false;
-    if (c != '.' && (c < '0' || c > '9')) return false;
-  }
-  return true;
-}
-
-// Text that is safe in a path or log line: no control characters, bounded length.
-bool isPlainText(std::string_view text, std::size_t maxSize) {
-  return text.size() <= maxSize &&
-         std::none_of(text.begin(), text.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; });
-}
 
 bool hasSeriesRole(const RenderBatch& b, Arch role) {
   return std::any_of(b.series.begin(), b.series.end(), [&](const BatchSeries& s) { return s.role == role; });
@@ -86,11 +72,11 @@ void checkSeries(const RenderBatch& b, const Reporter& r) {
   for (std::size_t i = 0; i < b.series.size(); ++i) {
     const BatchSeries& s = b.series[i];
     const Place p{Part::Series, i};
-    if (!isUid(s.seriesUid)) r.fail(p, "series-uid", "not a DICOM UID (digits and dots, at most 64)");
-    if (!isUid(s.studyUid)) r.fail(p, "study-uid", "not a DICOM UID (digits and dots, at most 64)");
+    if (!vocabulary::isValidUid(s.seriesUid)) r.fail(p, "series-uid", "not a DICOM UID (digits and dots, at most 64)");
+    if (!vocabulary::isValidUid(s.studyUid)) r.fail(p, "study-uid", "not a DICOM UID (digits and dots, at most 64)");
     if (s.directory.empty()) r.fail(p, "directory", "missing");
-    if (!isPlainText(s.directory, 4096)) r.fail(p, "directory", "control characters or longer than 4096");
-    if (!isPlainText(s.header, 4096)) r.fail(p, "header", "control characters or longer than 4096");
+    if (!vocabulary::isPlainText(s.directory, 4096)) r.fail(p, "directory", "control characters or longer than 4096");
+    if (!vocabulary::isPlainText(s.header, 4096)) r.fail(p, "header", "control characters or longer than 4096");
     if (s.instances && (*s.instances < 1 || *s.instances > 100000)) r.fail(p, "instances", "must be in 1..100000");
     for (std::size_t j = 0; j < i; ++j) {
       if (b.series[j].role == s.role) r.fail(p, "role", std::string("two series with role ") + archName(s.role));
@@ -157,7 +143,7 @@ void check(const RenderBatch& b, const Reporter& r) {
                std::to_string(kRenderBatchVersion) + ")");
   if (!isValidExamCode(b.examCode))
     r.fail({Part::Exam}, "code", "exam code must be 1..64 of A-Z a-z 0-9 . _ - (not starting with . or -)");
-  if (!isPlainText(b.clinic, 128)) r.fail({Part::Exam}, "clinic", "control characters or longer than 128");
+  if (!vocabulary::isPlainText(b.clinic, 128)) r.fail({Part::Exam}, "clinic", "control characters or longer than 128");
   checkSeries(b, r);
   checkImageSettings(b, r);
   checkMarks(b, r);

@@ -9,6 +9,7 @@
 #include "core/batch/strict_xml.h"
 #include "core/config/duration.h"
 #include "core/error/error.h"
+#include "core/vocabulary/uid.h"
 
 namespace divitor::config {
 
@@ -52,15 +53,6 @@ bool isAeTitle(const std::string& aet) {
   if (aet.empty() || aet.size() > 16) return false;
   if (std::all_of(aet.begin(), aet.end(), [](char c) { return c == ' '; })) return false;
   return std::all_of(aet.begin(), aet.end(), [](char c) { return c >= 0x20 && c < 0x7f && c != '\\'; });
-}
-
-// Digits separated by single dots, at most 64 characters.
-bool isUid(const std::string& uid) {
-  if (uid.empty() || uid.size() > 64 || uid.front() == '.' || uid.back() == '.') return false;
-  for (std::size_t i = 0; i < uid.size(); ++i) {
-    if (uid[i] == '.' ? uid[i + 1] == '.' : (uid[i] < '0' || uid[i] > '9')) return false;
-  }
-  return true;
 }
 
 // Readers of one attribute each: they keep the default when the attribute is absent.
@@ -199,7 +191,7 @@ void readScp(const Reader& r, pugi::xml_node n, ScpConfig& s) {
     for (pugi::xml_node c : classes.children("sop-class")) {
       x.allowOnly(c, {"uid"});
       const std::string uid = x.requiredText(c, "uid");
-      if (!isUid(uid)) x.failAttribute(c, "uid", "not a DICOM UID");
+      if (!vocabulary::isValidUid(uid)) x.failAttribute(c, "uid", "not a DICOM UID");
       if (std::find(s.sopClasses.begin(), s.sopClasses.end(), uid) != s.sopClasses.end())
         x.failAttribute(c, "uid", "given twice");
       s.sopClasses.push_back(uid);

@@ -12,7 +12,7 @@
 #include "core/error/error.h"
 #include "core/ingest/dataset_fingerprint.h"
 #include "core/ingest/durable_file.h"
-#include "core/ingest/uid.h"
+#include "core/vocabulary/uid.h"
 
 namespace divitor::ingest {
 
@@ -134,7 +134,7 @@ StoreResult DurableStore::commit(const StoreRequest& request) {
     return result(StoreOutcome::CannotUnderstand, e.what());
   }
   for (const std::string* uid : {&instance.studyUid, &instance.seriesUid, &instance.sopInstanceUid}) {
-    if (!isValidUid(*uid)) return result(StoreOutcome::CannotUnderstand, file.string() + ": invalid UID '" + *uid + "'", &instance);
+    if (!vocabulary::isValidUid(*uid)) return result(StoreOutcome::CannotUnderstand, file.string() + ": invalid UID '" + *uid + "'", &instance);
   }
   if (instance.sopInstanceUid != request.sopInstanceUid || instance.sopClassUid != request.sopClassUid) {
     return result(StoreOutcome::SopMismatch,
@@ -290,13 +290,13 @@ RecoveryReport DurableStore::recover() {
 void DurableStore::indexOrphanFile(const fs::path& file, RecoveryReport& report) {
   const fs::path relative = fs::relative(file, archive_.root);
   const std::string sop = file.stem().string();
-  if (isValidUid(sop)) {
+  if (vocabulary::isValidUid(sop)) {
     const std::optional<archive::InstanceRecord> row = index_.findInstance(sop);
     if (row && fs::path(row->path) == relative) return;
   }
   try {
     const ReceivedInstance instance = readReceivedInstance(file, limits_);
-    if (relativeInstancePath(instance) != relative || !isValidUid(instance.studyUid) || !isValidUid(instance.seriesUid)) {
+    if (relativeInstancePath(instance) != relative || !vocabulary::isValidUid(instance.studyUid) || !vocabulary::isValidUid(instance.seriesUid)) {
       warn("recovery: " + relative.string() + ": its UIDs do not match its path; left in place, not indexed");
       ++report.filesRefused;
       return;

@@ -1,10 +1,10 @@
-#include "core/ingest/uid.h"
+#include "core/vocabulary/uid.h"
 
 #include <gtest/gtest.h>
 
 #include <string>
 
-namespace divitor::ingest {
+namespace divitor::vocabulary {
 
 TEST(Uid, AcceptsDigitsAndDots) {
   EXPECT_TRUE(isValidUid("1"));
@@ -22,4 +22,4 @@ TEST(Uid, RefusesAnythingThatCouldBecomeAHostilePath) {
   EXPECT_FALSE(isValidUid(std::string("1.2\0.3", 6)));
 }
 
-}  // namespace divitor::ingest
+}  // namespace divitor::vocabulary

@@ -1,6 +1,6 @@
-#include "core/ingest/uid.h"
+#include "core/vocabulary/uid.h"
 
-namespace divitor::ingest {
+namespace divitor::vocabulary {
 
 bool isValidUid(std::string_view uid) {
   if (uid.empty() || uid.size() > 64) return false;
@@ -18,4 +18,4 @@ bool isValidUid(std::string_view uid) {
   return !componentEmpty;
 }
 
-}  // namespace divitor::ingest
+}  // namespace divitor::vocabulary
