@@ -45,6 +45,9 @@ foreach(dir scp renderd web)
   endif()
 endforeach()
 
+# bench/scale's helper (built only on request: its target is EXCLUDE_FROM_ALL).
+add_subdirectory(bench/scale)
+
 include(cmake/Install.cmake)
 
 enable_testing()

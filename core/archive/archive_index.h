@@ -12,7 +12,7 @@
 namespace divitor::archive {
 
 // The index schema's version, the same on every backend (sqlite_schema.h, pg_schema.h).
-inline constexpr int kSchemaVersion = 5;
+inline constexpr int kSchemaVersion = 6;
 
 enum class DuplicateAction {
   Keep,     // an existing SOP Instance UID is left as it is (outcome Duplicate)

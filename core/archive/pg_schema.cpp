@@ -160,8 +160,14 @@ ALTER TABLE series ADD COLUMN claim_until BIGINT NOT NULL DEFAULT 0;
 ALTER TABLE render_jobs ADD COLUMN render_key TEXT COLLATE "C" NOT NULL DEFAULT '';
 )sql";
 
+// v6: a clinic's exams by state and by patient, in the endpoint's order (as sqlite_schema.cpp says).
+constexpr const char* kVersion6 = R"sql(
+CREATE INDEX exams_by_clinic_state ON exams (clinic, state, study_date DESC, code);
+CREATE INDEX exams_by_clinic_patient ON exams (clinic, patient_id, study_date DESC, code);
+)sql";
+
 const std::vector<const char*>& steps() {
-  static const std::vector<const char*> all = {kVersion1, kVersion2, kVersion3, kVersion4, kVersion5};
+  static const std::vector<const char*> all = {kVersion1, kVersion2, kVersion3, kVersion4, kVersion5, kVersion6};
   return all;
 }
 

@@ -125,6 +125,21 @@ void SqliteConnection::switchToWal() {
   }
 }
 
+std::vector<SqliteStatementStats> SqliteConnection::statementStats() const {
+  std::vector<SqliteStatementStats> out;
+  for (const auto& [sql, stmt] : cache_) {
+    SqliteStatementStats s;
+    s.sql = sql;
+    s.runs = sqlite3_stmt_status(stmt, SQLITE_STMTSTATUS_RUN, 0);
+    s.vmSteps = sqlite3_stmt_status(stmt, SQLITE_STMTSTATUS_VM_STEP, 0);
+    s.fullScanSteps = sqlite3_stmt_status(stmt, SQLITE_STMTSTATUS_FULLSCAN_STEP, 0);
+    s.sorts = sqlite3_stmt_status(stmt, SQLITE_STMTSTATUS_SORT, 0);
+    s.autoIndexes = sqlite3_stmt_status(stmt, SQLITE_STMTSTATUS_AUTOINDEX, 0);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 std::int64_t SqliteConnection::lastInsertRowId() const { return sqlite3_last_insert_rowid(db_); }
 
 int SqliteConnection::changes() const { return sqlite3_changes(db_); }

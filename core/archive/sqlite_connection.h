@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 struct sqlite3;
 struct sqlite3_stmt;
@@ -15,6 +16,19 @@ struct sqlite3_stmt;
 namespace divitor::archive {
 
 class SqliteConnection;
+
+// What one cached statement has cost since it was prepared (sqlite3_stmt_status): how
+// often it ran, its virtual machine steps, the rows it stepped through in full scans of a
+// table or index, its sorts and the automatic indexes it built. Steps per run that grow
+// with the index's size mean a scan where a search was meant.
+struct SqliteStatementStats {
+  std::string sql;
+  std::int64_t runs = 0;
+  std::int64_t vmSteps = 0;
+  std::int64_t fullScanSteps = 0;
+  std::int64_t sorts = 0;
+  std::int64_t autoIndexes = 0;
+};
 
 // A prepared statement in use: binds by 1-based index; reset when it goes out of scope.
 class Statement {
@@ -67,6 +81,8 @@ class SqliteConnection {
   // holds the write lock, SQLite answers the switch BUSY without calling the busy handler
   // (waiting on our shared lock would deadlock).
   void switchToWal();
+  // Every cached statement's costs (see SqliteStatementStats), in SQL order.
+  std::vector<SqliteStatementStats> statementStats() const;
   std::int64_t lastInsertRowId() const;
   int changes() const;
   const std::filesystem::path& path() const { return path_; }

@@ -204,6 +204,11 @@ int SqliteIndex::schemaVersion() {
   return readSchemaVersion(impl_->db);
 }
 
+std::vector<SqliteStatementStats> SqliteIndex::statementStats() {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->db.statementStats();
+}
+
 // ---------------------------------------------------------------- instances, series
 
 ArrivalResult SqliteIndex::recordArrival(const InstanceArrival& a, DuplicateAction onDuplicate) {
@@ -535,22 +540,25 @@ ExamPage SqliteIndex::queryExams(const ExamQuery& query) {
   if (query.limit < 1 || query.limit > 100000) throwBadInput("exam query", "limit must be 1..100000");
   // The WHERE clause is assembled from fixed fragments (one per filter present); values
   // only travel through binds, and each shape is prepared once and cached.
-  std::string where = "WHERE 1 = 1";
+  // Without any filter there is no WHERE at all: SQLite then counts the exams from the
+  // b-tree (0.02 ms at 10^5 exams) instead of stepping through every row (1.7 ms).
+  std::string where;
   std::vector<std::string> values;
   auto filter = [&](const std::optional<std::string>& value, const char* fragment) {
     if (!value) return;
+    where += where.empty() ? "WHERE " : " AND ";
     where += fragment;
     values.push_back(*value);
   };
-  filter(query.code, " AND e.code = ?");
-  filter(query.patientId, " AND e.patient_id = ?");
+  filter(query.code, "e.code = ?");
+  filter(query.patientId, "e.patient_id = ?");
   if (query.patientName) {
-    filter(likeSubstringPattern(*query.patientName), " AND e.patient_name LIKE ? ESCAPE '\\'");
+    filter(likeSubstringPattern(*query.patientName), "e.patient_name LIKE ? ESCAPE '\\'");
   }
-  filter(query.dateFrom, " AND e.study_date >= ?");
-  if (query.dateTo) filter(query.dateTo, " AND e.study_date <> '' AND e.study_date <= ?");
-  if (query.state) filter(std::string(examStateName(*query.state)), " AND e.state = ?");
-  filter(query.clinic, " AND e.clinic = ?");
+  filter(query.dateFrom, "e.study_date >= ?");
+  if (query.dateTo) filter(query.dateTo, "e.study_date <> '' AND e.study_date <= ?");
+  if (query.state) filter(std::string(examStateName(*query.state)), "e.state = ?");
+  filter(query.clinic, "e.clinic = ?");
 
   std::lock_guard lock(impl_->mutex);
   Impl& m = *impl_;
@@ -778,11 +786,11 @@ std::optional<RenderJob> SqliteIndex::findRenderJob(RowId job) {
 
 std::vector<RenderJob> SqliteIndex::listRenderJobs(std::optional<JobState> state) {
   std::lock_guard lock(impl_->mutex);
-  Statement q = impl_->db.prepare(sql(kJobColumns, "WHERE ?1 IS NULL OR j.state = ?1 ORDER BY j.id"));
-  if (state)
-    q.bind(1, jobStateName(*state));
-  else
-    q.bind(1, std::nullopt);
+  // Two statements: "?1 IS NULL OR state = ?1" is one plan for both, a scan of every job
+  // (10^5 finished ones at scale) for the few pending ones renderd counts every 5 s.
+  Statement q = state ? impl_->db.prepare(sql(kJobColumns, "WHERE j.state = ? ORDER BY j.id"))
+                      : impl_->db.prepare(sql(kJobColumns, "ORDER BY j.id"));
+  if (state) q.bind(1, jobStateName(*state));
   std::vector<RenderJob> out;
   while (q.step()) out.push_back(readJob(q));
   return out;

@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "core/archive/archive_index.h"
+#include "core/archive/sqlite_connection.h"
 
 namespace divitor::archive {
 
@@ -29,6 +30,9 @@ class SqliteIndex final : public ArchiveIndex {
   SqliteIndex& operator=(const SqliteIndex&) = delete;
 
   int schemaVersion() override;
+  // The costs of every statement this connection has prepared (diagnostics and tests: a
+  // hot statement whose steps per run grow with the index scans where it should search).
+  std::vector<SqliteStatementStats> statementStats();
 
   ArrivalResult recordArrival(const InstanceArrival& arrival, DuplicateAction onDuplicate) override;
   std::optional<InstanceRecord> findInstance(const std::string& sopInstanceUid) override;

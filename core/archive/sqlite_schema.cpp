@@ -158,8 +158,17 @@ ALTER TABLE series ADD COLUMN claim_until INTEGER NOT NULL DEFAULT 0;
 ALTER TABLE render_jobs ADD COLUMN render_key TEXT NOT NULL DEFAULT '';
 )sql";
 
+// v6: the query endpoint held at 10^5 exams. A clinic's exams in one state (finished ones,
+// most of the index) and a clinic's patient were found through exams_by_state and
+// exams_by_clinic, visiting every exam of that state or of the clinic; these are ranges of
+// the clinic's own rows, in the endpoint's order (study date descending, code).
+constexpr const char* kVersion6 = R"sql(
+CREATE INDEX exams_by_clinic_state ON exams (clinic, state, study_date DESC, code);
+CREATE INDEX exams_by_clinic_patient ON exams (clinic, patient_id, study_date DESC, code);
+)sql";
+
 const std::vector<const char*>& steps() {
-  static const std::vector<const char*> all = {kVersion1, kVersion2, kVersion3, kVersion4, kVersion5};
+  static const std::vector<const char*> all = {kVersion1, kVersion2, kVersion3, kVersion4, kVersion5, kVersion6};
   return all;
 }
 
