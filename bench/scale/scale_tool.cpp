@@ -1,13 +1,22 @@
 // divitor-scale: what bench/scale needs beyond the product's own binaries.
 //
 //   divitor-scale fill-sqlite INDEX --exams N [--series-per-exam 2] [--instances-per-series 5]
-//                 [--clinics K] [--clinic-prefix P] [--tag T] [--seed S]
+//                 [--clinics K] [--clinic-prefix P] [--tag T] [--seed S] [--instance-path PATH]
 //       Creates (or migrates) the SQLite index with SqliteIndex, then adds N exams by direct
 //       inserts through the index's own tables, in one transaction: per exam a patient, a
 //       study, its series and instances (complete, attached to the exam), one finished
 //       render job and one published version, the exam finished, in clinic P000..P(K-1).
 //       UIDs carry a random part (as scanners' do), so new UIDs land all over the unique
-//       indexes. Prints what it added and how long it took.
+//       indexes. --instance-path: every instance row names this file (relative to the archive
+//       root) instead of its own: divitor-scp's start-up recovery drops rows whose file is
+//       missing, and 10^6 real files are not what is measured. Prints what it added and how
+//       long it took.
+//
+//   divitor-scale sqlite-arrivals INDEX [--count 3000] [--per-series 300]
+//       What the durable store asks of the index per new instance, timed (see below).
+//
+//   divitor-scale sqlite-queries INDEX [--rounds 2000] [--clinics 10]
+//       The query endpoint's index work for bench/scale/run's mix, CPU time per query.
 //
 //   divitor-scale pg-claims CONNECTION --jobs N [--hosts 3] [--workers 8]
 //       N pending jobs (one per exam, added by direct inserts), then WORKERS threads spread
@@ -20,6 +29,7 @@
 //       as divitor-renderd does; this process adds N jobs through PgIndex at random
 //       intervals. Prints the delay from each job's creation to its claim by the host.
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -109,6 +119,7 @@ int fillSqlite(const std::filesystem::path& path, const std::map<std::string, st
   const long clinics = std::max(1L, option(o, "clinics", 200));
   const std::string prefix = textOption(o, "clinic-prefix", "clinic");
   const std::string tag = textOption(o, "tag", "F");
+  const std::string instancePath = textOption(o, "instance-path", "");
   std::mt19937_64 random(static_cast<std::uint64_t>(option(o, "seed", 22)));
   if (exams < 1) usage("fill-sqlite needs --exams N (N >= 1)");
   if (seriesPerExam < 1 || seriesPerExam > 2) usage("--series-per-exam is 1 or 2");
@@ -192,7 +203,7 @@ int fillSqlite(const std::filesystem::path& path, const std::map<std::string, st
               "?, 'CT01', ?)")
             .bind(1, series)
             .bind(2, sop)
-            .bind(3, dir + "/" + sop + ".dcm")
+            .bind(3, instancePath.empty() ? dir + "/" + sop + ".dcm" : instancePath)
             .bind(4, fingerprint)
             .bind(5, at + k * 100)
             .run();
@@ -273,6 +284,68 @@ int sqliteArrivals(const std::filesystem::path& path, const std::map<std::string
               "worst %.3f ms\n",
               count, path.c_str(), static_cast<double>(count) / total, percentile(times, 50) * 1e3,
               percentile(times, 99) * 1e3, *std::max_element(times.begin(), times.end()) * 1e3);
+  return 0;
+}
+
+// ------------------------------------------------------------------ sqlite-queries
+
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) / 1e9;
+}
+
+// The query endpoint's work in the index for the wrk mix of bench/scale/run (a clinic key's
+// look-up, then its list pages, codes, patient IDs, names, states, date ranges, manifests)
+// on the probe clinics of fill-sqlite --clinic-prefix probe --tag Q, without HTTP: per
+// kind, the median and p99 of the thread's CPU time (what the machine's load cannot
+// stretch) and the wall median.
+int sqliteQueries(const std::filesystem::path& path, const std::map<std::string, std::string>& o) {
+  const long rounds = std::max(1L, option(o, "rounds", 2000));
+  const long clinics = std::max(1L, option(o, "clinics", 10));
+  std::mt19937 random(5);
+  SqliteIndex index(path);
+  const char* kinds[] = {"list page", "code", "patient id", "patient name", "state", "date range", "manifest"};
+  std::map<std::string, std::vector<double>> cpu, wall;
+  for (long r = 0; r < rounds; ++r) {
+    for (const char* kind : kinds) {
+      const long clinic = static_cast<long>(random() % clinics);
+      const std::string exam = padded(clinic + clinics * static_cast<long>(random() % 100), 7);
+      const double c0 = threadCpuSeconds();
+      const auto w0 = Clock::now();
+      index.findClinicByKeyHash(std::string(64, 'a'));
+      ExamQuery q;
+      q.clinic = "probe" + padded(clinic, 3);
+      q.limit = 20;
+      const std::string k = kind;
+      if (k == "list page") q.offset = 20 * static_cast<int>(random() % 5);
+      if (k == "code") q.code = "Q" + exam;
+      if (k == "patient id") q.patientId = "QP" + exam;
+      if (k == "patient name") q.patientName = "q" + exam;
+      if (k == "state") q.state = ExamState::Finished;
+      if (k == "date range") {
+        q.dateFrom = "20240101";
+        q.dateTo = "20240630";
+      }
+      if (k == "manifest") {
+        if (!index.findExam("Q" + exam)) throw std::runtime_error("no exam Q" + exam + " in " + path.string());
+        index.listExamSeries("Q" + exam);
+      } else if (index.queryExams(q).total == 0 && k != "date range") {
+        throw std::runtime_error(k + " of clinic " + *q.clinic + " found nothing in " + path.string());
+      }
+      cpu[k].push_back(threadCpuSeconds() - c0);
+      wall[k].push_back(secondsSince(w0));
+    }
+  }
+  std::vector<double> all;
+  for (const char* kind : kinds) {
+    const auto& c = cpu[kind];
+    all.insert(all.end(), c.begin(), c.end());
+    std::printf("sqlite-queries %-12s CPU median %.3f ms p99 %.3f ms, wall median %.3f ms\n", kind,
+                percentile(c, 50) * 1e3, percentile(c, 99) * 1e3, percentile(wall[kind], 50) * 1e3);
+  }
+  std::printf("sqlite-queries all: CPU median %.3f ms, p99 %.3f ms (%ld rounds of %zu kinds)\n", percentile(all, 50) * 1e3,
+              percentile(all, 99) * 1e3, rounds, std::size(kinds));
   return 0;
 }
 
@@ -526,6 +599,7 @@ int main(int argc, char** argv) {
     const auto o = options(argc, argv, 3);
     if (command == "fill-sqlite") return fillSqlite(argv[2], o);
     if (command == "sqlite-arrivals") return sqliteArrivals(argv[2], o);
+    if (command == "sqlite-queries") return sqliteQueries(argv[2], o);
     if (command == "pg-claims") return pgClaims(argv[2], o);
     if (command == "pg-notify") return pgNotify(argv[2], o);
     usage("unknown command '" + command + "'");
