@@ -697,8 +697,9 @@ std::vector<RenderJob> PgIndex::listRenderJobs(std::optional<JobState> state) {
   std::lock_guard lock(impl_->mutex);
   std::optional<std::string> name;
   if (state) name = jobStateName(*state);
-  // Two statements: a prepared "$1 IS NULL OR state = $1" gets a generic plan that scans
-  // every job (10^5 finished ones at scale) for the few pending ones renderd counts.
+  // Two statements: a prepared "$1 IS NULL OR state = $1" may be given a generic plan,
+  // which cannot use render_jobs_by_state and scans every job (10^5 finished ones at
+  // scale) for the few pending ones renderd counts.
   PgResult r = name ? impl_->db.exec(sql(kJobColumns, "WHERE j.state = $1 ORDER BY j.id"), params(*name))
                     : impl_->db.exec(sql(kJobColumns, "ORDER BY j.id"));
   return readAll<RenderJob>(r, [](const PgRow& row) { return readJob(row); });
