@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/archive/records.h"
+#include "core/error/error.h"
 
 namespace divitor::archive {
 
@@ -33,6 +34,15 @@ inline constexpr const char* kClinicColumns = "SELECT id, name, role, revoked, c
 
 inline std::string sql(const char* columns, const char* rest) { return std::string(columns) + rest; }
 
+// A state column holding a name this build does not know is a broken row (a newer schema, a
+// hand edit), not a state: it stops the read, naming the table and row, instead of passing
+// as another state.
+template <typename State>
+State stateOf(std::optional<State> state, const char* table, std::int64_t id, const std::string& stored) {
+  if (!state) throw Error(ErrorKind::Internal, std::string(table) + " row " + std::to_string(id), "unknown state '" + stored + "'");
+  return *state;
+}
+
 template <typename Row>
 SeriesRecord readSeries(const Row& q) {
   SeriesRecord r;
@@ -47,7 +57,7 @@ SeriesRecord readSeries(const Row& q) {
   r.protocolName = q.text(8);
   r.bodyPartExamined = q.text(9);
   if (auto n = q.optionalInt64(10)) r.number = static_cast<int>(*n);
-  r.state = seriesStateFromName(q.text(11)).value_or(SeriesState::Failed);
+  r.state = stateOf(seriesStateFromName(q.text(11)), "series", r.id, q.text(11));
   if (auto arch = q.optionalText(12)) r.arch = batch::archFromName(*arch);
   r.directory = q.text(13);
   r.headerPath = q.text(14);
@@ -85,7 +95,7 @@ ExamRecord readExam(const Row& q) {
   r.patientName = q.text(4);
   r.studyDate = q.text(5);
   r.studyUid = q.text(6);
-  r.state = examStateFromName(q.text(7)).value_or(ExamState::Failed);
+  r.state = stateOf(examStateFromName(q.text(7)), "exams", r.id, q.text(7));
   r.clinic = q.optionalText(8);
   r.receiptAt = q.int64(9);
   if (r.receiptAt != 0)
@@ -102,7 +112,7 @@ RenderJob readJob(const Row& q) {
   r.id = q.int64(0);
   r.examCode = q.text(1);
   r.batchPath = q.text(2);
-  r.state = jobStateFromName(q.text(3)).value_or(JobState::Failed);
+  r.state = stateOf(jobStateFromName(q.text(3)), "render_jobs", r.id, q.text(3));
   r.attempts = q.int32(4);
   r.leaseOwner = q.text(5);
   r.leaseExpiry = q.int64(6);

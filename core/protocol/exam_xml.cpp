@@ -5,6 +5,7 @@
 
 #include "core/batch/exam_code.h"
 #include "core/error/error.h"
+#include "core/protocol/xml_attributes.h"
 
 namespace divitor::protocol {
 
@@ -47,10 +48,6 @@ std::optional<archive::Timestamp> parseIsoTimestamp(std::string_view text) {
 }
 
 namespace {
-
-void setIfNotEmpty(pugi::xml_node node, const char* name, const std::string& value) {
-  if (!value.empty()) node.append_attribute(name) = value.c_str();
-}
 
 std::string optionalText(const batch::StrictXml& xml, pugi::xml_node node, const char* name) {
   return xml.text(node, name).value_or("");

@@ -5,6 +5,7 @@
 #include "core/batch/exam_code.h"
 #include "core/batch/strict_xml.h"
 #include "core/error/error.h"
+#include "core/protocol/xml_attributes.h"
 
 namespace divitor::protocol {
 
@@ -110,10 +111,6 @@ SetFieldsRequest readSetFields(const batch::StrictXml& xml, pugi::xml_node node)
 
 void setIf(pugi::xml_node node, const char* name, const std::optional<std::string>& value) {
   if (value) node.append_attribute(name) = value->c_str();
-}
-
-void setIfNotEmpty(pugi::xml_node node, const char* name, const std::string& value) {
-  if (!value.empty()) node.append_attribute(name) = value.c_str();
 }
 
 struct RequestWriter {

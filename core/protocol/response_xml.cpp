@@ -7,14 +7,11 @@
 #include "core/error/error.h"
 #include "core/protocol/exam_manifest.h"
 #include "core/protocol/exam_xml.h"
+#include "core/protocol/xml_attributes.h"
 
 namespace divitor::protocol {
 
 namespace {
-
-void setIfNotEmpty(pugi::xml_node node, const char* name, const std::string& value) {
-  if (!value.empty()) node.append_attribute(name) = value.c_str();
-}
 
 std::string formatDouble(double v) {
   char buffer[32];

@@ -93,6 +93,25 @@ TEST(Migration, ReopeningAtTheLatestVersionChangesNothing) {
   EXPECT_EQ(c.schemaVersion(), kSchemaVersion);
 }
 
+// A state this build does not know (a newer schema's, a hand edit past the CHECK) is a
+// broken row named by table and id, never read as another state.
+TEST(Migration, AnUnknownStoredStateIsAnInternalErrorNamingTheRow) {
+  testing::TempDir dir;
+  const auto path = dir / "index.sqlite";
+  SqliteIndex index(path);
+  index.upsertExamForStudy({"ACC1", "ACC1", "P1", "", "20260101", "1.2"}, 100);
+  ASSERT_TRUE(index.findExam("ACC1"));
+  sqlExec(path, "PRAGMA ignore_check_constraints = ON; UPDATE exams SET state = 'archived' WHERE code = 'ACC1'");
+  try {
+    index.findExam("ACC1");
+    FAIL() << "read as a state";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::Internal);
+    EXPECT_NE(std::string(e.what()).find("exams row "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("unknown state 'archived'"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Migration, ConnectionSettings) {
   testing::TempDir dir;
   const auto path = dir / "index.sqlite";
