@@ -13,6 +13,7 @@ enum class RequestArrival {
   Complete,          // a whole A-ASSOCIATE-RQ PDU is buffered, unread
   TimedOut,          // nothing or only part of it before the deadline
   Closed,            // the peer closed or reset the connection first
+  Truncated,         // the peer stopped sending (closed or half-closed) with part of a PDU sent
   NotAssociateRq,    // the first PDU is of another type
   TooLong,           // it announces more than maxBytes
   Stopping,          // the server is stopping

@@ -40,6 +40,8 @@ class RawPeer {
   bool send(const std::string& bytes) {
     return ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(bytes.size());
   }
+  // Half-closes: the server reads the end of what this peer sends (a FIN), and can still answer.
+  void finishSending() { ::shutdown(fd_, SHUT_WR); }
   // The type of the next PDU (its body read and dropped); 0 when the connection closed or timed out.
   int receivePduType() {
     unsigned char head[6];
