@@ -44,6 +44,8 @@ foreach(dir scp renderd web)
     add_subdirectory(${dir})
   endif()
 endforeach()
+# The fuzz harnesses over the SCP (and, with DIVITOR_FUZZ, the libFuzzer targets).
+add_subdirectory(fuzz)
 
 include(cmake/Install.cmake)
 

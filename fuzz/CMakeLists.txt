@@ -8,6 +8,9 @@ target_include_directories(divitor_fuzz_harness PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(divitor_fuzz_harness PUBLIC divitor_scp_server divitor_ingest divitor_archive divitor_metrics)
 
 if(NOT DIVITOR_FUZZ)
+  # Fuzzer inputs replayed in an ordinary build, without sanitizers: fuzz/replay.cpp.
+  add_executable(divitor-fuzz-replay replay.cpp)
+  target_link_libraries(divitor-fuzz-replay PRIVATE divitor_fuzz_harness)
   return()
 endif()
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

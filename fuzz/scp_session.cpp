@@ -36,6 +36,7 @@ constexpr std::size_t kAnswerKept = 64 * 1024;
 // The peer gives up on a server that neither reads nor answers for this long; the fuzzer's
 // own -timeout (a hang) is the finding then, not this.
 constexpr int kPeerPatienceMs = 60000;
+constexpr int kSocketBuffer = 4 << 20;  // net.core.wmem_max's default; the kernel caps it there
 
 bool emptyFolder(const fs::path& folder) {
   std::error_code ec;
@@ -101,6 +102,21 @@ class Peer {
     wake_.wait(lock, [this] { return !busy_; });
   }
 
+  // After the server closed its end: what it left in the socket.
+  static void readAnswer(int fd, SessionResult& result) {
+    unsigned char buffer[16384];
+    for (;;) {
+      const ssize_t n = ::recv(fd, buffer, sizeof buffer, MSG_DONTWAIT);
+      if (n <= 0) return;
+      keep(result, buffer, static_cast<std::size_t>(n));
+    }
+  }
+  static void keep(SessionResult& result, const unsigned char* data, std::size_t n) {
+    result.answerBytes += n;
+    const std::size_t room = kAnswerKept - result.answer.size();
+    result.answer.insert(result.answer.end(), data, data + std::min(n, room));
+  }
+
  private:
   void loop() {
     for (;;) {
@@ -150,9 +166,7 @@ class Peer {
           if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) continue;
           break;  // reset by the server
         }
-        result.answerBytes += static_cast<std::size_t>(n);
-        const std::size_t keep = std::min<std::size_t>(static_cast<std::size_t>(n), kAnswerKept - result.answer.size());
-        result.answer.insert(result.answer.end(), buffer, buffer + keep);
+        keep(result, buffer, static_cast<std::size_t>(n));
       }
     }
     result.peerBytesTaken = sent;
@@ -250,9 +264,30 @@ SessionResult ScpSession::run(std::span<const std::uint8_t> peerBytes) {
   if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, pair) != 0) {
     throw std::runtime_error(std::string("socketpair: ") + std::strerror(errno));
   }
-  impl_->peer.begin(pair[1], peerBytes, result);
-  impl_->server.serveConnection(pair[0], "fuzz-peer");
-  impl_->peer.wait();
+  // The socket buffers take the whole input and the server's answers (16-64 KiB inputs:
+  // answers are of the same order): the peer's bytes and its half-close are written before
+  // the server starts, and the answers read after it is done, all on this thread, so that a
+  // session needs no thread switch. An input the buffer does not take goes to the peer thread.
+  const int buffer = kSocketBuffer;
+  ::setsockopt(pair[0], SOL_SOCKET, SO_SNDBUF, &buffer, sizeof buffer);
+  ::setsockopt(pair[1], SOL_SOCKET, SO_SNDBUF, &buffer, sizeof buffer);
+  std::size_t sent = 0;
+  while (sent < peerBytes.size()) {
+    const ssize_t n = ::send(pair[1], peerBytes.data() + sent, peerBytes.size() - sent, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n <= 0) break;
+    sent += static_cast<std::size_t>(n);
+  }
+  if (sent == peerBytes.size()) {
+    ::shutdown(pair[1], SHUT_WR);
+    impl_->server.serveConnection(pair[0], "fuzz-peer");
+    Peer::readAnswer(pair[1], result);
+    result.peerBytesTaken = sent;
+    ::close(pair[1]);
+  } else {
+    impl_->peer.begin(pair[1], peerBytes, result);
+    impl_->server.serveConnection(pair[0], "fuzz-peer");
+    impl_->peer.wait();
+  }
 
   std::error_code ec;
   int stored = 0;

@@ -4,9 +4,13 @@
 // (scp/main.cpp), on an archive of its own, with the listener thread left out. Each
 // session is one connection: a socket pair whose server end goes to
 // StorageServer::serveConnection (the ARTIM wait, the A-ASSOCIATE-RQ, DCMTK's DUL and DIMSE,
-// C-ECHO, C-STORE into incoming/, the durable store, the teardown) on the calling thread,
-// while a peer thread (started once, reused) writes the given bytes as the peer's side of
-// the conversation, then half-closes, and reads what the server answers until it closes.
+// C-ECHO, C-STORE into incoming/, the durable store, the teardown) on the calling thread.
+// The given bytes are the peer's side of the conversation: written into the pair and
+// half-closed before the server starts (a peer that sends all it has without waiting for
+// answers), the answers read once the server has closed, all on the calling thread, so that
+// a session costs no thread switch. The socket buffers are set to 4 MiB, which holds the
+// fuzzer's inputs and their answers; an input the buffer does not take is played by a peer
+// thread (started once, reused) that writes and reads interleaved.
 //
 // After every session the harness checks what the SCP promises once an association is
 // over: nothing left in incoming/, no association still counted against max-associations,

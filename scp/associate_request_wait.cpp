@@ -5,9 +5,90 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <string>
 #include <vector>
 
 namespace divitor::scp {
+
+namespace {
+
+std::uint32_t be16(std::span<const unsigned char> b, std::size_t at) { return (std::uint32_t{b[at]} << 8) | b[at + 1]; }
+
+std::string where(const char* what, std::size_t offset) { return std::string(what) + " at byte " + std::to_string(offset); }
+
+// Items of a 1-byte type, a reserved byte and a 2-byte big endian length, tiling [begin, end)
+// of the PDU exactly; each one's value handed to check (its type, value offset, value length).
+template <typename Check>
+std::optional<std::string> tile(std::span<const unsigned char> pdu, std::size_t begin, std::size_t end, const char* what,
+                                Check&& check) {
+  std::size_t at = begin;
+  while (at < end) {
+    if (end - at < 4) return where((std::string(what) + ": an item header cut short").c_str(), at);
+    const std::size_t length = be16(pdu, at + 2);
+    if (length > end - at - 4) {
+      return where((std::string(what) + ": item 0x" + "0123456789ABCDEF"[pdu[at] >> 4] + "0123456789ABCDEF"[pdu[at] & 15] +
+                    " of length " + std::to_string(length) + " runs past its container").c_str(), at);
+    }
+    if (auto wrong = check(pdu[at], at + 4, length)) return wrong;
+    at += 4 + length;
+  }
+  return std::nullopt;
+}
+
+// A value of 2-byte-length-prefixed fields, then fixed bytes: fills exactly its length.
+bool prefixedFieldsFill(std::span<const unsigned char> pdu, std::size_t value, std::size_t length, int fields,
+                        std::size_t fixedAfter) {
+  std::size_t at = 0;
+  for (int f = 0; f < fields; ++f) {
+    if (length - at < 2) return false;
+    const std::size_t n = be16(pdu, value + at);
+    if (n > length - at - 2) return false;
+    at += 2 + n;
+  }
+  return length - at == fixedAfter;
+}
+
+std::optional<std::string> userInformationDefect(std::span<const unsigned char> pdu, unsigned type, std::size_t value,
+                                                 std::size_t length) {
+  bool fits = true;
+  switch (type) {
+    case 0x51: fits = length == 4; break;                                           // maximum length
+    case 0x53: fits = length == 4; break;                                           // asynchronous operations window
+    case 0x54: fits = prefixedFieldsFill(pdu, value, length, 1, 2); break;          // role selection: UID, 2 roles
+    case 0x56: fits = length >= 2 && be16(pdu, value) + 2 <= length; break;         // SOP class extended: UID, info
+    case 0x57: fits = prefixedFieldsFill(pdu, value, length, 3, 0); break;         // common extended: SOP, service, related
+    case 0x58: {                                                                    // user identity: type, response, 2 fields
+      if (length < 2) fits = false;
+      else fits = prefixedFieldsFill(pdu, value + 2, length - 2, 2, 0);
+      break;
+    }
+    default: break;  // implementation class UID and version name (0x52, 0x55) and others: any length
+  }
+  if (fits) return std::nullopt;
+  return where((std::string("user information sub-item 0x") + "0123456789ABCDEF"[type >> 4] + "0123456789ABCDEF"[type & 15] +
+                " of length " + std::to_string(length) + ": its fields do not fill it").c_str(), value - 4);
+}
+
+}  // namespace
+
+std::optional<std::string> associateRequestDefect(std::span<const unsigned char> pdu) {
+  constexpr std::size_t kFixed = 6 + 68;  // the PDU header, then version, reserved, AE titles, reserved
+  if (pdu.size() < kFixed) return "shorter than the fixed fields of an A-ASSOCIATE-RQ (" + std::to_string(pdu.size()) + " bytes)";
+  return tile(pdu, kFixed, pdu.size(), "A-ASSOCIATE-RQ", [&](unsigned type, std::size_t value, std::size_t length)
+                                                             -> std::optional<std::string> {
+    if (type == 0x20) {
+      if (length < 4) return where("presentation context item shorter than its 4 fixed bytes", value - 4);
+      return tile(pdu, value + 4, value + length, "presentation context",
+                  [](unsigned, std::size_t, std::size_t) -> std::optional<std::string> { return std::nullopt; });
+    }
+    if (type == 0x50) {
+      return tile(pdu, value, value + length, "user information", [&](unsigned sub, std::size_t v, std::size_t n) {
+        return userInformationDefect(pdu, sub, v, n);
+      });
+    }
+    return std::nullopt;
+  });
+}
 
 const char* requestArrivalName(RequestArrival arrival) {
   switch (arrival) {
@@ -17,6 +98,7 @@ const char* requestArrivalName(RequestArrival arrival) {
     case RequestArrival::Truncated: return "the peer stopped sending in the middle of its A-ASSOCIATE-RQ";
     case RequestArrival::NotAssociateRq: return "not an A-ASSOCIATE-RQ";
     case RequestArrival::TooLong: return "an A-ASSOCIATE-RQ longer than accepted";
+    case RequestArrival::Malformed: return "a malformed A-ASSOCIATE-RQ";
     case RequestArrival::Stopping: return "the server is stopping";
   }
   return "?";
@@ -38,7 +120,7 @@ RequestArrival waitForFirstBytes(int fd, std::chrono::steady_clock::time_point d
 }
 
 RequestArrival waitForAssociateRequest(int fd, std::chrono::steady_clock::time_point deadline, std::uint32_t maxBytes,
-                                       const std::atomic<bool>& stopping) {
+                                       const std::atomic<bool>& stopping, std::string* defect) {
   std::vector<unsigned char> buf(6);
   std::size_t want = 6;  // the PDU header first (type, reserved, 4-byte big endian length), then all of it
   bool header = false;
@@ -60,7 +142,12 @@ RequestArrival waitForAssociateRequest(int fd, std::chrono::steady_clock::time_p
       header = true;
       continue;
     }
-    if (header && got > 0 && static_cast<std::size_t>(got) == want) return RequestArrival::Complete;
+    if (header && got > 0 && static_cast<std::size_t>(got) == want) {
+      const std::optional<std::string> wrong = associateRequestDefect(buf);
+      if (!wrong) return RequestArrival::Complete;
+      if (defect) *defect = *wrong;
+      return RequestArrival::Malformed;
+    }
     if (peerFinished) return got > 0 ? RequestArrival::Truncated : RequestArrival::Closed;
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) return RequestArrival::TimedOut;

@@ -6,6 +6,9 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
 
 namespace divitor::scp {
 
@@ -16,6 +19,7 @@ enum class RequestArrival {
   Truncated,         // the peer stopped sending (closed or half-closed) with part of a PDU sent
   NotAssociateRq,    // the first PDU is of another type
   TooLong,           // it announces more than maxBytes
+  Malformed,         // a whole A-ASSOCIATE-RQ whose items do not nest (associateRequestDefect)
   Stopping,          // the server is stopping
 };
 
@@ -26,8 +30,19 @@ const char* requestArrivalName(RequestArrival arrival);
 RequestArrival waitForFirstBytes(int fd, std::chrono::steady_clock::time_point deadline, const std::atomic<bool>& stopping);
 
 // Precondition: fd is a connected stream socket. maxBytes bounds the PDU (header included);
-// stopping is looked at every 200 ms at most.
+// stopping is looked at every 200 ms at most. Malformed: defect (when given) says why.
 RequestArrival waitForAssociateRequest(int fd, std::chrono::steady_clock::time_point deadline, std::uint32_t maxBytes,
-                                       const std::atomic<bool>& stopping);
+                                       const std::atomic<bool>& stopping, std::string* defect = nullptr);
+
+// Why a whole A-ASSOCIATE-RQ PDU (header included) cannot be handed to DCMTK, or nothing:
+// its variable items (PS3.8 9.3.2) must tile the PDU exactly, the sub-items of each
+// presentation context (past its 4 fixed bytes) and of the user information item must tile
+// their item exactly, and the user information sub-items whose layout PS3.7 D.3.3 fixes
+// (maximum length, asynchronous operations, role selection, SOP class extended and common
+// extended negotiation, user identity) must fill their own length exactly. DCMTK 3.6.7
+// leaks the lists it built so far when it refuses such a request (found by the session
+// fuzzer), so a peer repeating one would grow the server by every attempt; and its parser
+// is the one part of the request path that reads lengths straight off the wire.
+std::optional<std::string> associateRequestDefect(std::span<const unsigned char> pdu);
 
 }  // namespace divitor::scp

@@ -102,13 +102,17 @@ void StorageServer::startTls() {
   spdlog::info("DICOM TLS on {}:{}{}", scp.bind, scp.tlsPort, scp.tlsCa.empty() ? "" : " (client certificates required)");
 }
 
-void StorageServer::start() {
+void StorageServer::open() {
   service_.install();
   dcmDisableGethostbyaddr.set(OFTrue);
   network_ = openAcceptorNetwork(service_.scp().bind, service_.scp().port,
                                  static_cast<int>(service_.scp().networkTimeout.count()));
   listenFd_ = static_cast<PRIVATE_NETWORKKEY*>(network_->network)->networkSpecific.TCP.listenSocket;
   if (service_.scp().tlsPort != 0) startTls();
+}
+
+void StorageServer::start() {
+  open();
   listener_ = std::thread([this] { listen(); });
   spdlog::info("listening as AE '{}' on {}:{} (max-associations {}, max-connections-per-host {}, artim-timeout {} s, idle-timeout {} s)",
                service_.scp().aet, service_.scp().bind, service_.scp().port, service_.scp().maxAssociations,
@@ -174,8 +178,26 @@ void StorageServer::listen() {
 
 void StorageServer::serve(int fd, const std::string& peer, bool overHostLimit, bool tls) {
   const auto deadline = std::chrono::steady_clock::now() + service_.scp().artimTimeout;
+  std::string defect;
   const RequestArrival arrival = tls ? waitForFirstBytes(fd, deadline, stopping_)
-                                     : waitForAssociateRequest(fd, deadline, kMaxAssociateRequest, stopping_);
+                                     : waitForAssociateRequest(fd, deadline, kMaxAssociateRequest, stopping_, &defect);
+  if (arrival == RequestArrival::Malformed) {
+    // Never handed to DCMTK: an A-ABORT (service provider, invalid PDU parameter value), then the close.
+    spdlog::warn("connection from {} aborted before any association: a malformed A-ASSOCIATE-RQ: {}", peer, defect);
+    // The request is read off first (it is buffered, at most kMaxAssociateRequest), so that
+    // the close after the abort is a FIN, not a reset that could overtake the abort.
+    unsigned char sink[4096];
+    for (std::size_t taken = 0; taken < kMaxAssociateRequest;) {
+      const ssize_t n = ::recv(fd, sink, sizeof sink, MSG_DONTWAIT);
+      if (n <= 0) break;
+      taken += static_cast<std::size_t>(n);
+    }
+    const unsigned char abort[10] = {0x07, 0, 0, 0, 0, 4, 0, 0, 2, 6};
+    (void)!::send(fd, abort, sizeof abort, MSG_NOSIGNAL | MSG_DONTWAIT);
+    closeAfterGrace(fd);
+    ::close(fd);
+    return;
+  }
   if (arrival != RequestArrival::Complete) {
     spdlog::warn("{}connection from {} closed before any association: {}", tls ? "TLS " : "", peer,
                  requestArrivalName(arrival));
@@ -230,12 +252,16 @@ T_ASC_Association* StorageServer::receiveRequest(int fd, const std::string& peer
   }
   if (cond.good()) return assoc;
   spdlog::warn("connection from {} dropped before any association: {}", peer, cond.text());
+  // DCMTK owns fd once it made its transport connection over it (the drop closes it). When
+  // it failed before that (a getpeername, setsockopt or TLS setup that failed, e.g. on a
+  // connection the peer reset after sending its request), fd is still ours to close.
+  const auto* key = assoc != nullptr ? reinterpret_cast<const PRIVATE_ASSOCIATIONKEY*>(assoc->DULassociation) : nullptr;
+  const bool dcmtkOwnsSocket = key != nullptr && key->connection != nullptr;
   if (assoc != nullptr) {
     ASC_dropAssociation(assoc);
     ASC_destroyAssociation(&assoc);
-  } else {
-    ::close(fd);
   }
+  if (!dcmtkOwnsSocket) ::close(fd);
   return nullptr;
 }
 

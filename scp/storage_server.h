@@ -45,6 +45,13 @@ class StorageServer {
 
   // Opens the port and starts the listener thread. Throws Io when the port cannot be opened.
   void start();
+  // start() without the listener thread: the port (and tls-port) opened, the service
+  // installed, nothing accepted. For a harness that hands connections in itself (the fuzzer).
+  void open();
+  // What a plain-port connection's thread runs, on the calling thread: the ARTIM wait, the
+  // association request, the association, the teardown. Takes fd (closed on return).
+  // Precondition: open() or start(). peer names the connection in the log.
+  void serveConnection(int fd, const std::string& peer) { serve(fd, peer, false, false); }
   // Stops accepting; waits for associations in progress up to stopTimeout, then makes
   // them abort at their next command and waits up to graceAfterAbort more. Returns true
   // when every connection finished (false: some are left running; the caller must exit).

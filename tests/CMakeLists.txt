@@ -27,7 +27,7 @@ divitor_test_folder(metrics DEPS divitor_metrics)
 divitor_test_folder(daemon DEPS divitor_daemon)
 # Integration tests start the real binaries; they need them built first.
 divitor_test_folder(cli DEPS divitor_core)
-divitor_test_folder(scp DEPS divitor_core)
+divitor_test_folder(scp DEPS divitor_core divitor_fuzz_harness)
 divitor_test_folder(renderd DEPS divitor_core)
 divitor_test_folder(query DEPS divitor_core)
 # The viewer's browser test runs the renderd fixture's phantom exam through the live endpoint.

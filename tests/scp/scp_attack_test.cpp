@@ -147,6 +147,50 @@ TEST(ScpAttack, SilentConnectionsDoNotDelayAnEchoAndEndAtTheArtimTimeout) {
             std::string::npos) << scp.log();
 }
 
+TEST(ScpAttack, APeerThatStopsSendingInTheMiddleOfItsRequestIsDroppedAtOnce) {
+  // Half an A-ASSOCIATE-RQ, then the peer's FIN: the rest can never come. The ARTIM wait
+  // used to spin on the readable socket until the timeout (a core's worth of CPU for 10 s
+  // per connection); now the connection ends as soon as the FIN is read.
+  ScpUnderTest scp({"stable-seconds=\"60\" artim-timeout=\"10s\"", ""});
+  scp.start();
+  const std::string request = RawPeer::associateRequest("CT01", "DIVITOR");
+  std::vector<std::unique_ptr<RawPeer>> peers;
+  const auto start = Clock::now();
+  for (int i = 0; i < 4; ++i) {
+    peers.push_back(std::make_unique<RawPeer>(scp.port()));
+    ASSERT_TRUE(peers.back()->send(request.substr(0, i == 0 ? 3 : request.size() / 2)));
+    peers.back()->finishSending();
+  }
+  for (auto& peer : peers) EXPECT_TRUE(peer->closedByServerWithin(std::chrono::seconds(3)));
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 3.0);
+  EXPECT_TRUE(eventually([&] { return scp.log().find("the peer stopped sending in the middle of its A-ASSOCIATE-RQ") != std::string::npos; },
+                         std::chrono::seconds(2))) << scp.log();
+  EXPECT_EQ(scp.echoscu().exitCode, 0);
+}
+
+TEST(ScpAttack, AMalformedAssociateRequestIsAbortedAndLoggedWithWhatIsWrong) {
+  // A presentation context whose sub-items run one byte past it: DCMTK 3.6.7 refuses such
+  // a request leaking what it parsed so far (the session fuzzer's finding), so the server
+  // refuses it first, with an A-ABORT, and serves on.
+  ScpUnderTest scp({"stable-seconds=\"60\"", ""});
+  scp.start();
+  std::string request = RawPeer::associateRequest("CT01", "DIVITOR");
+  const std::size_t context = 6 + 68 + 4 + 21;  // after the application context item
+  ASSERT_EQ(static_cast<unsigned char>(request[context]), 0x20);
+  request[context + 3] = static_cast<char>(request[context + 3] + 1);
+  for (int i = 0; i < 3; ++i) {
+    RawPeer peer(scp.port());
+    ASSERT_TRUE(peer.send(request));
+    EXPECT_EQ(peer.receivePduType(), 0x07);  // A-ABORT
+    EXPECT_TRUE(peer.closedByServerWithin(std::chrono::seconds(3)));
+  }
+  EXPECT_TRUE(eventually([&] {
+    return scp.log().find("aborted before any association: a malformed A-ASSOCIATE-RQ: presentation context: an item header cut short") !=
+           std::string::npos;
+  }, std::chrono::seconds(2))) << scp.log();
+  EXPECT_EQ(scp.echoscu().exitCode, 0);
+}
+
 TEST(ScpAttack, OneAddressBeyondItsConnectionLimitIsRefusedAndIdleAssociationsEnd) {
   ScpUnderTest scp({"stable-seconds=\"60\" max-connections-per-host=\"2\" idle-timeout=\"2s\"", ""});
   scp.start();
