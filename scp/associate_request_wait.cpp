@@ -74,20 +74,48 @@ std::optional<std::string> userInformationDefect(std::span<const unsigned char> 
 std::optional<std::string> associateRequestDefect(std::span<const unsigned char> pdu) {
   constexpr std::size_t kFixed = 6 + 68;  // the PDU header, then version, reserved, AE titles, reserved
   if (pdu.size() < kFixed) return "shorter than the fixed fields of an A-ASSOCIATE-RQ (" + std::to_string(pdu.size()) + " bytes)";
-  return tile(pdu, kFixed, pdu.size(), "A-ASSOCIATE-RQ", [&](unsigned type, std::size_t value, std::size_t length)
-                                                             -> std::optional<std::string> {
-    if (type == 0x20) {
-      if (length < 4) return where("presentation context item shorter than its 4 fixed bytes", value - 4);
-      return tile(pdu, value + 4, value + length, "presentation context",
-                  [](unsigned, std::size_t, std::size_t) -> std::optional<std::string> { return std::nullopt; });
-    }
-    if (type == 0x50) {
-      return tile(pdu, value, value + length, "user information", [&](unsigned sub, std::size_t v, std::size_t n) {
-        return userInformationDefect(pdu, sub, v, n);
+  int applicationContexts = 0, userInformation = 0;
+  const auto uidLength = [](const char* what, std::size_t value, std::size_t length) -> std::optional<std::string> {
+    if (length >= 1 && length <= 64) return std::nullopt;
+    return where((std::string(what) + " of " + std::to_string(length) + " characters (1 to 64)").c_str(), value - 4);
+  };
+  std::optional<std::string> wrong =
+      tile(pdu, kFixed, pdu.size(), "A-ASSOCIATE-RQ", [&](unsigned type, std::size_t value, std::size_t length)
+                                                          -> std::optional<std::string> {
+        switch (type) {
+          case 0x10:
+            ++applicationContexts;
+            return uidLength("an application context name", value, length);
+          case 0x20: {
+            if (length < 4) return where("presentation context item shorter than its 4 fixed bytes", value - 4);
+            // One abstract syntax, then one or more transfer syntaxes (PS3.8 9.3.2.2).
+            int seen = 0;
+            std::optional<std::string> inner = tile(pdu, value + 4, value + length, "presentation context",
+                                                    [&](unsigned sub, std::size_t v, std::size_t n) -> std::optional<std::string> {
+              if ((seen == 0 && sub != 0x30) || (seen > 0 && sub != 0x40)) {
+                return where("presentation context: a sub-item other than one abstract syntax then transfer syntaxes", v - 4);
+              }
+              ++seen;
+              return uidLength(sub == 0x30 ? "an abstract syntax" : "a transfer syntax", v, n);
+            });
+            if (!inner && seen < 2) return where("presentation context without a transfer syntax", value - 4);
+            return inner;
+          }
+          case 0x50:
+            ++userInformation;
+            return tile(pdu, value, value + length, "user information", [&](unsigned sub, std::size_t v, std::size_t n) {
+              return userInformationDefect(pdu, sub, v, n);
+            });
+          default:
+            return where("an item of a type an A-ASSOCIATE-RQ does not have", value - 4);
+        }
       });
-    }
-    return std::nullopt;
-  });
+  if (wrong) return wrong;
+  if (applicationContexts > 1 || userInformation > 1) {
+    return std::to_string(applicationContexts) + " application context and " + std::to_string(userInformation) +
+           " user information items (at most one each)";
+  }
+  return std::nullopt;
 }
 
 const char* requestArrivalName(RequestArrival arrival) {

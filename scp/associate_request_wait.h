@@ -35,14 +35,15 @@ RequestArrival waitForAssociateRequest(int fd, std::chrono::steady_clock::time_p
                                        const std::atomic<bool>& stopping, std::string* defect = nullptr);
 
 // Why a whole A-ASSOCIATE-RQ PDU (header included) cannot be handed to DCMTK, or nothing:
-// its variable items (PS3.8 9.3.2) must tile the PDU exactly, the sub-items of each
-// presentation context (past its 4 fixed bytes) and of the user information item must tile
-// their item exactly, and the user information sub-items whose layout PS3.7 D.3.3 fixes
-// (maximum length, asynchronous operations, role selection, SOP class extended and common
-// extended negotiation, user identity) must fill their own length exactly. DCMTK 3.6.7
-// leaks the lists it built so far when it refuses such a request (found by the session
-// fuzzer), so a peer repeating one would grow the server by every attempt; and its parser
-// is the one part of the request path that reads lengths straight off the wire.
+// its variable items (PS3.8 9.3.2) must tile the PDU exactly and be at most one application
+// context, presentation contexts and at most one user information item; each
+// presentation context (past its 4 fixed bytes) one abstract syntax then one or more
+// transfer syntaxes, tiling it exactly, each name 1 to 64 characters; the user information
+// sub-items must tile their item, and those whose layout PS3.7 D.3.3 fixes (maximum length,
+// asynchronous operations, role selection, SOP class extended and common extended
+// negotiation, user identity) fill their own length exactly. DCMTK 3.6.7 refuses such
+// requests too, but leaks the lists it built so far when it does (found by the session
+// fuzzer), so that a peer repeating one would grow the server by every attempt.
 std::optional<std::string> associateRequestDefect(std::span<const unsigned char> pdu);
 
 }  // namespace divitor::scp

@@ -105,10 +105,13 @@ TEST_F(FuzzCorpus, AMalformedAssociateRequestIsAbortedBeforeDcmtkParsesIt) {
   // which DCMTK 3.6.7 refuses leaking 32 bytes per request (LeakSanitizer, in LST_Create
   // under DUL_ReceiveAssociationRQ). It is now refused with an A-ABORT before DCMTK.
   ScpSession session(dir_ / "scp");
-  const divitor::fuzz::SessionResult result =
-      session.run(bytesOf(seed("scp-session", "finding-dcmtk-leak-malformed-presentation-context")));
-  EXPECT_EQ(result.violation, "");
-  EXPECT_EQ(result.answerPduTypes(), (std::vector<int>{0x07}));
+  // The second: a presentation context holding a sub-item of type 0x00 (272 bytes leaked).
+  for (const char* name : {"finding-dcmtk-leak-malformed-presentation-context",
+                           "finding-dcmtk-leak-unknown-presentation-context-sub-item"}) {
+    const divitor::fuzz::SessionResult result = session.run(bytesOf(seed("scp-session", name)));
+    EXPECT_EQ(result.violation, "") << name;
+    EXPECT_EQ(result.answerPduTypes(), (std::vector<int>{0x07})) << name;
+  }
 }
 
 TEST(AssociateRequestDefect, EveryRecordedRequestIsWellFormed) {
@@ -146,6 +149,18 @@ TEST(AssociateRequestDefect, ItemsThatDoNotNestAreNamed) {
   runsPast[context + 2] = '\x7f';  // past the end of the PDU
   ASSERT_TRUE(check(runsPast).has_value());
   EXPECT_NE(check(runsPast)->find("item 0x20 of length"), std::string::npos) << *check(runsPast);
+  // A presentation context starts with its abstract syntax (0x30): here its first sub-item
+  // is made a transfer syntax (0x40).
+  std::string transferFirst = good;
+  ASSERT_EQ(static_cast<unsigned char>(transferFirst[context + 8]), 0x30);
+  transferFirst[context + 8] = '\x40';
+  ASSERT_TRUE(check(transferFirst).has_value());
+  EXPECT_NE(check(transferFirst)->find("other than one abstract syntax then transfer syntaxes"), std::string::npos)
+      << *check(transferFirst);
+  // An item type an A-ASSOCIATE-RQ does not have (0x21 is the A-ASSOCIATE-AC's).
+  std::string acItem = good;
+  acItem[context] = '\x21';
+  ASSERT_TRUE(check(acItem).has_value());
   // The maximum length sub-item (0x51) holds exactly 4 bytes.
   const std::size_t userInfo = good.find(std::string("\x51\x00\x00\x04", 4));
   ASSERT_NE(userInfo, std::string::npos);
