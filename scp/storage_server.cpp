@@ -5,8 +5,12 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
+#include <sys/stat.h>
 #include <sys/socket.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <dcmtk/dcmdata/dcuid.h>
 #include <dcmtk/dcmnet/diutil.h>
@@ -204,26 +208,40 @@ void StorageServer::serve(int fd, const std::string& peer, bool overHostLimit, b
     ::close(fd);
     return;
   }
-  T_ASC_Association* assoc = receiveRequest(fd, peer, tls);
+  // Our own descriptor of the socket, for the teardown grace: DCMTK closes fd itself when
+  // the peer aborts or drops, and the listener may hand the number to a new connection at
+  // once, so a poll or shutdown on fd afterwards could hit another association's socket.
+  const int own = ::fcntl(fd, F_DUPFD_CLOEXEC, 0);
+  if (own < 0) {
+    spdlog::warn("connection from {} closed before any association: cannot duplicate its socket: {}", peer,
+                 std::strerror(errno));
+    ::close(fd);
+    return;
+  }
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closeOwn{own};
+  T_ASC_Association* assoc = receiveRequest(fd, own, peer, tls);
   if (assoc == nullptr) return;
   if (overHostLimit) {
-    reject(assoc, fd, peer,
+    reject(assoc, own, peer,
            "more than " + std::to_string(service_.scp().maxConnectionsPerHost) +
                " connections from this address (max-connections-per-host)");
     return;
   }
   if (stopping_.load()) {
-    reject(assoc, fd, peer, "stopping");
+    reject(assoc, own, peer, "stopping");
     return;
   }
   auto worker = std::make_unique<StorageWorker>();
   worker->setSharedConfig(shared_);
-  worker->setSocket(fd);
+  worker->setSocket(own);
   worker->run(assoc);
   worker.reset();  // here, not on the listener: a drop that waits waits on this thread
 }
 
-T_ASC_Association* StorageServer::receiveRequest(int fd, const std::string& peer, bool tls) {
+T_ASC_Association* StorageServer::receiveRequest(int fd, int own, const std::string& peer, bool tls) {
   T_ASC_Association* assoc = nullptr;
   OFCondition cond = EC_Normal;
   if (tls) {
@@ -252,25 +270,27 @@ T_ASC_Association* StorageServer::receiveRequest(int fd, const std::string& peer
   }
   if (cond.good()) return assoc;
   spdlog::warn("connection from {} dropped before any association: {}", peer, cond.text());
-  // DCMTK owns fd once it made its transport connection over it (the drop closes it). When
-  // it failed before that (a getpeername, setsockopt or TLS setup that failed, e.g. on a
-  // connection the peer reset after sending its request), fd is still ours to close.
-  const auto* key = assoc != nullptr ? reinterpret_cast<const PRIVATE_ASSOCIATIONKEY*>(assoc->DULassociation) : nullptr;
-  const bool dcmtkOwnsSocket = key != nullptr && key->connection != nullptr;
+  // DCMTK closes fd once it made its transport connection over it (here, or in the drop).
+  // When it failed before that (a getpeername, setsockopt or TLS setup that failed, e.g. on
+  // a connection the peer reset after sending its request), fd is still open and ours to
+  // close: it is then still the socket `own` duplicates (no other thread closes fd, so its
+  // number cannot have been reused meanwhile by one that did).
   if (assoc != nullptr) {
     ASC_dropAssociation(assoc);
     ASC_destroyAssociation(&assoc);
   }
-  if (!dcmtkOwnsSocket) ::close(fd);
+  struct stat mine{}, still{};
+  if (::fstat(own, &mine) == 0 && ::fstat(fd, &still) == 0 && mine.st_dev == still.st_dev && mine.st_ino == still.st_ino)
+    ::close(fd);
   return nullptr;
 }
 
-void StorageServer::reject(T_ASC_Association* assoc, int fd, const std::string& peer, const std::string& why) {
+void StorageServer::reject(T_ASC_Association* assoc, int own, const std::string& peer, const std::string& why) {
   spdlog::warn("association from {} refused (transient, local limit exceeded): {}", peer, why);
   T_ASC_RejectParameters rej{ASC_RESULT_REJECTEDTRANSIENT, ASC_SOURCE_SERVICEPROVIDER_PRESENTATION_RELATED,
                              ASC_REASON_SP_PRES_LOCALLIMITEXCEEDED};
   ASC_rejectAssociation(assoc, &rej);
-  closeAfterGrace(fd);
+  closeAfterGrace(own);
   ASC_dropAssociation(assoc);
   ASC_destroyAssociation(&assoc);
 }

@@ -73,9 +73,11 @@ class StorageServer {
   void serve(int fd, const std::string& peer, bool overHostLimit, bool tls);
   // DCMTK reads the A-ASSOCIATE-RQ from fd (it owns fd afterwards): already buffered on the
   // plain port; on the TLS port after the handshake, bounded by fd's receive timeout.
-  T_ASC_Association* receiveRequest(int fd, const std::string& peer, bool tls);
+  // own: the caller's duplicate of fd, to tell whether DCMTK closed fd on a failure.
+  T_ASC_Association* receiveRequest(int fd, int own, const std::string& peer, bool tls);
   void startTls();
-  void reject(T_ASC_Association* assoc, int fd, const std::string& peer, const std::string& why);
+  // own: the caller's duplicate of the association's socket (the teardown grace uses it).
+  void reject(T_ASC_Association* assoc, int own, const std::string& peer, const std::string& why);
   void reapFinished();  // joins finished connection threads (instant: they are done)
   bool waitForConnections(std::chrono::steady_clock::time_point deadline);
 

@@ -4,6 +4,8 @@
 #include <dcmtk/dcmnet/cond.h>
 #include <dcmtk/dcmnet/dimse.h>
 #include <dcmtk/dcmnet/diutil.h>
+#include <dcmtk/dcmnet/dulstruc.h>
+#include <sys/socket.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -86,7 +88,12 @@ void StorageWorker::notifyDIMSEError(const OFCondition& cond) {
 void StorageWorker::notifyAssociationTermination() {
   // DcmSCP calls this just before its drop, which waits up to 180 s for the peer to close:
   // the peer gets a short grace, then our side is shut down and the drop returns at once.
-  if (isConnected()) closeAfterGrace(socket_);
+  if (isConnected()) {
+    // DCMTK's DUL deletes its transport connection when it closes the socket itself.
+    const auto* key = reinterpret_cast<const PRIVATE_ASSOCIATIONKEY*>(assoc_ != nullptr ? assoc_->DULassociation : nullptr);
+    if (key != nullptr && key->connection != nullptr) closeAfterGrace(socket_);
+    else if (socket_ >= 0) ::shutdown(socket_, SHUT_RDWR);  // DCMTK has closed its descriptor: the connection ends now
+  }
   dropPreparedFile();  // aborts and errors end here too
   if (!admitted_) return;
   admitted_ = false;

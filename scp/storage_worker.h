@@ -18,7 +18,9 @@ class StorageWorker : public DcmThreadSCP {
  public:
   StorageWorker() = default;
   OFCondition run(T_ASC_Association* incomingAssoc) override;  // keeps the association for receiving
-  // The association's socket (DCMTK keeps its own private), for the teardown grace.
+  // A descriptor of the association's socket that the caller owns and closes after run():
+  // DCMTK keeps its own private and closes it itself on an abort or a dropped connection.
+  // For the teardown grace.
   void setSocket(int fd) { socket_ = fd; }
 
  protected:
