@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace divitor::scp {
@@ -74,6 +75,18 @@ std::optional<std::string> userInformationDefect(std::span<const unsigned char> 
 std::optional<std::string> associateRequestDefect(std::span<const unsigned char> pdu) {
   constexpr std::size_t kFixed = 6 + 68;  // the PDU header, then version, reserved, AE titles, reserved
   if (pdu.size() < kFixed) return "shorter than the fixed fields of an A-ASSOCIATE-RQ (" + std::to_string(pdu.size()) + " bytes)";
+  // The AE titles: 16 characters of ISO 646 without control characters or backslash, not
+  // all spaces (PS3.8 9.3.2, PS3.5 AE).
+  for (const auto& [offset, name] : {std::pair<std::size_t, const char*>{10, "called"}, {26, "calling"}}) {
+    bool blank = true;
+    for (std::size_t i = offset; i < offset + 16; ++i) {
+      if (pdu[i] < 0x20 || pdu[i] > 0x7E || pdu[i] == '\\')
+        return where((std::string("the ") + name + " AE title holds byte 0x" + "0123456789ABCDEF"[pdu[i] >> 4] +
+                      "0123456789ABCDEF"[pdu[i] & 15]).c_str(), i);
+      if (pdu[i] != ' ') blank = false;
+    }
+    if (blank) return where((std::string("the ") + name + " AE title is all spaces").c_str(), offset);
+  }
   int applicationContexts = 0, userInformation = 0;
   const auto uidLength = [](const char* what, std::size_t value, std::size_t length) -> std::optional<std::string> {
     if (length >= 1 && length <= 64) return std::nullopt;

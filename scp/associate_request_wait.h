@@ -35,7 +35,7 @@ RequestArrival waitForAssociateRequest(int fd, std::chrono::steady_clock::time_p
                                        const std::atomic<bool>& stopping, std::string* defect = nullptr);
 
 // Why a whole A-ASSOCIATE-RQ PDU (header included) cannot be handed to DCMTK, or nothing:
-// its variable items (PS3.8 9.3.2) must tile the PDU exactly and be at most one application
+// both AE titles printable ISO 646 without backslash and not all spaces; its variable items (PS3.8 9.3.2) must tile the PDU exactly and be at most one application
 // context, presentation contexts and at most one user information item; each
 // presentation context (past its 4 fixed bytes) one abstract syntax then one or more
 // transfer syntaxes, tiling it exactly, each name 1 to 64 characters; the user information

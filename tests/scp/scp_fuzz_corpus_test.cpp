@@ -106,8 +106,11 @@ TEST_F(FuzzCorpus, AMalformedAssociateRequestIsAbortedBeforeDcmtkParsesIt) {
   // under DUL_ReceiveAssociationRQ). It is now refused with an A-ABORT before DCMTK.
   ScpSession session(dir_ / "scp");
   // The second: a presentation context holding a sub-item of type 0x00 (272 bytes leaked).
+  // The third: a calling AE title of NULs and control characters, which DCMTK reads as ''
+  // and accepts, then leaks 64 bytes failing to acknowledge (DUL_AcknowledgeAssociationRQ).
   for (const char* name : {"finding-dcmtk-leak-malformed-presentation-context",
-                           "finding-dcmtk-leak-unknown-presentation-context-sub-item"}) {
+                           "finding-dcmtk-leak-unknown-presentation-context-sub-item",
+                           "finding-dcmtk-leak-calling-ae-without-a-title"}) {
     const divitor::fuzz::SessionResult result = session.run(bytesOf(seed("scp-session", name)));
     EXPECT_EQ(result.violation, "") << name;
     EXPECT_EQ(result.answerPduTypes(), (std::vector<int>{0x07})) << name;
@@ -161,6 +164,15 @@ TEST(AssociateRequestDefect, ItemsThatDoNotNestAreNamed) {
   std::string acItem = good;
   acItem[context] = '\x21';
   ASSERT_TRUE(check(acItem).has_value());
+  // AE titles: not all spaces, no control characters (the calling AE at PDU bytes 26-41).
+  std::string blankCalling = good;
+  blankCalling.replace(26, 16, std::string(16, ' '));
+  ASSERT_TRUE(check(blankCalling).has_value());
+  EXPECT_NE(check(blankCalling)->find("the calling AE title is all spaces"), std::string::npos) << *check(blankCalling);
+  std::string nulCalled = good;
+  nulCalled[12] = '\0';
+  ASSERT_TRUE(check(nulCalled).has_value());
+  EXPECT_NE(check(nulCalled)->find("the called AE title holds byte 0x00"), std::string::npos) << *check(nulCalled);
   // The maximum length sub-item (0x51) holds exactly 4 bytes.
   const std::size_t userInfo = good.find(std::string("\x51\x00\x00\x04", 4));
   ASSERT_NE(userInfo, std::string::npos);
