@@ -182,14 +182,13 @@ void StorageServer::listen() {
 
 void StorageServer::serve(int fd, const std::string& peer, bool overHostLimit, bool tls) {
   const auto deadline = std::chrono::steady_clock::now() + service_.scp().artimTimeout;
-  std::string defect;
+  std::string problem;
   const RequestArrival arrival = tls ? waitForFirstBytes(fd, deadline, stopping_)
-                                     : waitForAssociateRequest(fd, deadline, kMaxAssociateRequest, stopping_, &defect);
+                                     : waitForAssociateRequest(fd, deadline, kMaxAssociateRequest, stopping_, problem);
   if (arrival == RequestArrival::Malformed) {
-    // Never handed to DCMTK: an A-ABORT (service provider, invalid PDU parameter value), then the close.
-    spdlog::warn("connection from {} aborted before any association: a malformed A-ASSOCIATE-RQ: {}", peer, defect);
-    // The request is read off first (it is buffered, at most kMaxAssociateRequest), so that
-    // the close after the abort is a FIN, not a reset that could overtake the abort.
+    // Never handed to DCMTK. The request is read off first (it is buffered, at most
+    // kMaxAssociateRequest), so that the close after the A-ABORT (service provider, invalid
+    // PDU parameter value) is a FIN, not a reset that could overtake the abort.
     unsigned char sink[4096];
     for (std::size_t taken = 0; taken < kMaxAssociateRequest;) {
       const ssize_t n = ::recv(fd, sink, sizeof sink, MSG_DONTWAIT);
@@ -198,13 +197,10 @@ void StorageServer::serve(int fd, const std::string& peer, bool overHostLimit, b
     }
     const unsigned char abort[10] = {0x07, 0, 0, 0, 0, 4, 0, 0, 2, 6};
     (void)!::send(fd, abort, sizeof abort, MSG_NOSIGNAL | MSG_DONTWAIT);
-    closeAfterGrace(fd);
-    ::close(fd);
-    return;
   }
   if (arrival != RequestArrival::Complete) {
-    spdlog::warn("{}connection from {} closed before any association: {}", tls ? "TLS " : "", peer,
-                 requestArrivalName(arrival));
+    spdlog::warn("{}connection from {} closed before any association: {}{}{}", tls ? "TLS " : "", peer,
+                 requestArrivalName(arrival), problem.empty() ? "" : ": ", problem);
     ::close(fd);
     return;
   }

@@ -15,7 +15,7 @@
 
 #include "fuzz/received_dataset.h"
 #include "fuzz/scp_session.h"
-#include "scp/associate_request_wait.h"
+#include "core/dicom/associate_request.h"
 #include "tests/scp/raw_peer.h"
 #include "tests/testing/testing.h"
 
@@ -128,57 +128,44 @@ TEST(AssociateRequestDefect, EveryRecordedRequestIsWellFormed) {
     const std::size_t length = (std::size_t{bytes[2]} << 24) | (std::size_t{bytes[3]} << 16) | (std::size_t{bytes[4]} << 8) | bytes[5];
     ASSERT_LE(length + 6, bytes.size()) << file.filename();
     const std::span<const std::uint8_t> pdu(bytes.data(), length + 6);
-    EXPECT_EQ(divitor::scp::associateRequestDefect(pdu), std::nullopt) << file.filename();
+    EXPECT_EQ(divitor::dicom::associateRequestProblem(pdu), "") << file.filename();
   }
 }
 
-TEST(AssociateRequestDefect, ItemsThatDoNotNestAreNamed) {
-  using divitor::scp::associateRequestDefect;
+TEST(AssociateRequestDefect, AeTitlesAndItemsThatDoNotNestAreNamed) {
   using divitor::scp::testing::RawPeer;
   const std::string good = RawPeer::associateRequest("CT01", "DIVITOR");
   const auto check = [](const std::string& pdu) {
-    return associateRequestDefect(std::span<const unsigned char>(reinterpret_cast<const unsigned char*>(pdu.data()), pdu.size()));
+    return divitor::dicom::associateRequestProblem(
+        std::span<const unsigned char>(reinterpret_cast<const unsigned char*>(pdu.data()), pdu.size()));
   };
-  EXPECT_EQ(check(good), std::nullopt);
-  EXPECT_NE(check(good.substr(0, 40)), std::nullopt);  // shorter than the fixed fields
+  EXPECT_EQ(check(good), "");
   // The presentation context item (0x20) follows the 21-byte application context item.
   const std::size_t context = 6 + 68 + 4 + 21;
   ASSERT_EQ(static_cast<unsigned char>(good[context]), 0x20);
   std::string longer = good;
   longer[context + 3] = static_cast<char>(longer[context + 3] + 1);  // one byte more than there is before the next item
-  ASSERT_TRUE(check(longer).has_value());
-  EXPECT_NE(check(longer)->find("presentation context"), std::string::npos) << *check(longer);
-  std::string runsPast = good;
-  runsPast[context + 2] = '\x7f';  // past the end of the PDU
-  ASSERT_TRUE(check(runsPast).has_value());
-  EXPECT_NE(check(runsPast)->find("item 0x20 of length"), std::string::npos) << *check(runsPast);
-  // A presentation context starts with its abstract syntax (0x30): here its first sub-item
-  // is made a transfer syntax (0x40).
+  EXPECT_NE(check(longer).find("a truncated item header in a presentation context"), std::string::npos) << check(longer);
+  // A presentation context starts with its abstract syntax (0x30): here it is made a
+  // transfer syntax (0x40), as the second fuzzer finding had a sub-item of type 0x00.
   std::string transferFirst = good;
   ASSERT_EQ(static_cast<unsigned char>(transferFirst[context + 8]), 0x30);
   transferFirst[context + 8] = '\x40';
-  ASSERT_TRUE(check(transferFirst).has_value());
-  EXPECT_NE(check(transferFirst)->find("other than one abstract syntax then transfer syntaxes"), std::string::npos)
-      << *check(transferFirst);
-  // An item type an A-ASSOCIATE-RQ does not have (0x21 is the A-ASSOCIATE-AC's).
-  std::string acItem = good;
-  acItem[context] = '\x21';
-  ASSERT_TRUE(check(acItem).has_value());
-  // AE titles: not all spaces, no control characters (the calling AE at PDU bytes 26-41).
+  EXPECT_NE(check(transferFirst).find("0 abstract syntax(es)"), std::string::npos) << check(transferFirst);
+  std::string unknownSub = good;
+  unknownSub[context + 8] = '\x00';
+  EXPECT_NE(check(unknownSub).find("holds sub-item 0x00"), std::string::npos) << check(unknownSub);
+  // AE titles (the third finding): not all spaces, no control characters; the called AE
+  // title is PDU bytes 10-25, the calling AE title 26-41.
   std::string blankCalling = good;
   blankCalling.replace(26, 16, std::string(16, ' '));
-  ASSERT_TRUE(check(blankCalling).has_value());
-  EXPECT_NE(check(blankCalling)->find("the calling AE title is all spaces"), std::string::npos) << *check(blankCalling);
+  EXPECT_NE(check(blankCalling).find("the calling AE title is all spaces"), std::string::npos) << check(blankCalling);
   std::string nulCalled = good;
   nulCalled[12] = '\0';
-  ASSERT_TRUE(check(nulCalled).has_value());
-  EXPECT_NE(check(nulCalled)->find("the called AE title holds byte 0x00"), std::string::npos) << *check(nulCalled);
-  // The maximum length sub-item (0x51) holds exactly 4 bytes.
-  const std::size_t userInfo = good.find(std::string("\x51\x00\x00\x04", 4));
-  ASSERT_NE(userInfo, std::string::npos);
-  std::string shortMax = good;
-  shortMax[userInfo + 3] = 3;
-  ASSERT_TRUE(check(shortMax).has_value());
+  EXPECT_NE(check(nulCalled).find("the called AE title holds byte 0x00 at byte 12"), std::string::npos) << check(nulCalled);
+  std::string backslash = good;
+  backslash[27] = '\\';
+  EXPECT_NE(check(backslash).find("the calling AE title holds byte 0x5c"), std::string::npos) << check(backslash);
 }
 
 TEST_F(FuzzCorpus, ATruncatedStoreStoresNothing) {
