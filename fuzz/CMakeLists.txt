@@ -1,6 +1,6 @@
 # The fuzz harnesses are built in every build: the SCP tests replay the corpora through them
 # (tests/scp/scp_fuzz_corpus_test.cpp). The libFuzzer targets need -DDIVITOR_FUZZ=ON and
-# clang, in a build folder of their own (docs/storage-scp.md, "Fuzzing"):
+# clang, in a build folder of their own (docs/storage-scp.md, "libFuzzer over the association"):
 #   CC=clang-14 CXX=clang++-14 cmake -S . -B build/fuzz -DDIVITOR_FUZZ=ON
 #   cmake --build build/fuzz --target scp_session_fuzz received_dataset_fuzz
 add_library(divitor_fuzz_harness STATIC scp_session.cpp received_dataset.cpp)

@@ -122,7 +122,8 @@ TEST(AssociateRequestDefect, EveryRecordedRequestIsWellFormed) {
   // presentation contexts, user information with maximum length, implementation UID and
   // version name) passes the check; a false refusal would lock a real scanner out.
   for (const fs::path& file : corpus("scp-session")) {
-    if (file.filename().string().rfind("finding-", 0) == 0) continue;
+    const std::string name = file.filename().string();
+    if (name.rfind("echoscu", 0) != 0 && name.rfind("storescu", 0) != 0) continue;  // the recorded ones
     const std::vector<std::uint8_t> bytes = bytesOf(file);
     ASSERT_GE(bytes.size(), 6u);
     const std::size_t length = (std::size_t{bytes[2]} << 24) | (std::size_t{bytes[3]} << 16) | (std::size_t{bytes[4]} << 8) | bytes[5];
