@@ -44,6 +44,8 @@ foreach(dir scp renderd web)
     add_subdirectory(${dir})
   endif()
 endforeach()
+# The fuzz harnesses over the SCP (and, with DIVITOR_FUZZ, the libFuzzer targets).
+add_subdirectory(fuzz)
 
 # bench/scale's helper (built only on request: its target is EXCLUDE_FROM_ALL).
 add_subdirectory(bench/scale)

@@ -45,6 +45,13 @@ class StorageServer {
 
   // Opens the port and starts the listener thread. Throws Io when the port cannot be opened.
   void start();
+  // start() without the listener thread: the port (and tls-port) opened, the service
+  // installed, nothing accepted. For a harness that hands connections in itself (the fuzzer).
+  void open();
+  // What a plain-port connection's thread runs, on the calling thread: the ARTIM wait, the
+  // association request, the association, the teardown. Takes fd (closed on return).
+  // Precondition: open() or start(). peer names the connection in the log.
+  void serveConnection(int fd, const std::string& peer) { serve(fd, peer, false, false); }
   // Stops accepting; waits for associations in progress up to stopTimeout, then makes
   // them abort at their next command and waits up to graceAfterAbort more. Returns true
   // when every connection finished (false: some are left running; the caller must exit).
@@ -66,9 +73,11 @@ class StorageServer {
   void serve(int fd, const std::string& peer, bool overHostLimit, bool tls);
   // DCMTK reads the A-ASSOCIATE-RQ from fd (it owns fd afterwards): already buffered on the
   // plain port; on the TLS port after the handshake, bounded by fd's receive timeout.
-  T_ASC_Association* receiveRequest(int fd, const std::string& peer, bool tls);
+  // own: the caller's duplicate of fd, to tell whether DCMTK closed fd on a failure.
+  T_ASC_Association* receiveRequest(int fd, int own, const std::string& peer, bool tls);
   void startTls();
-  void reject(T_ASC_Association* assoc, int fd, const std::string& peer, const std::string& why);
+  // own: the caller's duplicate of the association's socket (the teardown grace uses it).
+  void reject(T_ASC_Association* assoc, int own, const std::string& peer, const std::string& why);
   void reapFinished();  // joins finished connection threads (instant: they are done)
   bool waitForConnections(std::chrono::steady_clock::time_point deadline);
 

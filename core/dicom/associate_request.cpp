@@ -1,6 +1,7 @@
 #include "core/dicom/associate_request.h"
 
 #include <cstdint>
+#include <utility>
 
 namespace divitor::dicom {
 
@@ -123,6 +124,19 @@ std::string associateRequestProblem(std::span<const unsigned char> pdu) {
   if (length != pdu.size() - kPduHeader)
     return "the PDU length says " + std::to_string(length) + " bytes, " + std::to_string(pdu.size() - kPduHeader) +
            " follow the header";
+  // The AE titles (16 bytes each after the protocol version and a reserved field): ISO 646
+  // without control characters or backslash, not all spaces (PS3.8 9.3.2, table 9-11). DCMTK
+  // reads a title holding a NUL as the characters before it (as '' for a leading NUL),
+  // accepts the association and then leaks what it built failing to acknowledge it.
+  for (const auto& [offset, name] : {std::pair<std::size_t, const char*>{10, "called"}, {26, "calling"}}) {
+    bool blank = true;
+    for (std::size_t i = offset; i < offset + 16; ++i) {
+      if (pdu[i] < 0x20 || pdu[i] > 0x7E || pdu[i] == '\\')
+        return std::string("the ") + name + " AE title holds byte " + hex(pdu[i]) + " at byte " + std::to_string(i);
+      if (pdu[i] != ' ') blank = false;
+    }
+    if (blank) return std::string("the ") + name + " AE title is all spaces (at byte " + std::to_string(offset) + ")";
+  }
   int application = 0, contexts = 0, user = 0;
   for (std::size_t at = kPduHeader + kFixedFields; at < pdu.size();) {
     Item item;

@@ -3,8 +3,10 @@
 // before DCMTK parses it: every item and sub-item fits in its parent and the lengths add up
 // exactly, with the lengths the standard gives. DCMTK 3.6.7's parser leaks the lists it has
 // built when it meets a malformed request part-way, and a hostile peer can repeat that at
-// will; a request refused here is never handed to it. Only the framing is checked: the
-// values (UIDs, AE titles, syntaxes) are DCMTK's and the association policy's to judge.
+// will; a request refused here is never handed to it. The framing is checked, and the two
+// AE titles' characters (a title DCMTK reads as '' is accepted and then leaks when the
+// acknowledgement fails, found by fuzz/scp_session_fuzz); the other values (UIDs, syntaxes,
+// which AE) are DCMTK's and the association policy's to judge.
 #include <cstddef>
 #include <span>
 #include <string>
