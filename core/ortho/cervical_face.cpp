@@ -53,6 +53,10 @@ std::optional<std::array<double, 3>> fitHeights(const std::vector<Column>& colum
 
 double CervicalFace::baseShare(int k) const { return std::clamp(crownStep * (gumSlice - k) + 0.5, 0.0, 1.0); }
 
+double CervicalFace::baseShare(int i, int j, int k) const {
+  return std::clamp(crownStep * (gumSliceAt(i, j) - k) + 0.5, 0.0, 1.0);
+}
+
 CervicalFace cervicalFace(const Volume& volume, const ToothLabels& labels, const ToothRegion& r, int crownStep,
                           double iso) {
   CervicalFace f;
@@ -65,6 +69,7 @@ CervicalFace cervicalFace(const Volume& volume, const ToothLabels& labels, const
   // model); a column saturated at either end lies outside that band.
   const int band[3] = {lastCrown - 2 * f.crownStep, lastCrown - f.crownStep, lastCrown};
   const double xc = (r.i0 + r.i1 - 1) / 2.0, yc = (r.j0 + r.j1 - 1) / 2.0;
+  f.centreI = xc, f.centreJ = yc;
   std::vector<Column> columns;
   forRing(volume, labels, r, lastCrown, [&](int i, int j) {
     double shares = 0;
@@ -81,6 +86,7 @@ CervicalFace cervicalFace(const Volume& volume, const ToothLabels& labels, const
   }
   if (fit) {
     f.gumSlice = (*fit)[0];
+    f.slopeI = (*fit)[1], f.slopeJ = (*fit)[2];
   } else if (!columns.empty()) {  // a ring on one side only: the median height
     std::vector<double> h;
     for (const Column& c : columns) h.push_back(c.height);

@@ -10,6 +10,8 @@ namespace divitor::ortho {
 
 namespace {
 
+constexpr int kFollowPasses = 2;  // times a slice is labelled again after cells followed their teeth
+
 // A cell clipped to the image as half-open integer pixel bounds.
 struct PixelBox {
   int i0 = 0, i1 = 0, j0 = 0, j1 = 0;
@@ -29,7 +31,9 @@ PixelBox clipped(const CellRect& r, int columns, int rows) {
 
 struct Track {
   int fdi = 0;
-  double di = 0, dj = 0;  // re-anchoring shift of the predicted cell, pixels
+  // Re-anchoring: how far each edge of the predicted cell has moved (pixels; left, right,
+  // top, bottom as i0, i1, j0, j1).
+  int left = 0, right = 0, top = 0, bottom = 0;
   bool active = true, seen = false, reanchored = false;
   int faceSlice = -1;
   int steady = 0;            // consecutive slices whose area held still
@@ -67,6 +71,7 @@ class SliceLabeller {
     race();
     seedNewPlaster();
     race();
+    returnDetachedPieces();
   }
 
   void endSlice() { std::swap(prev_, cur_); }
@@ -170,6 +175,63 @@ class SliceLabeller {
     }
   }
 
+  // Below a contact two crowns part: a piece of a tooth's pixels cut off from its largest
+  // piece on this slice and touching another tooth is that tooth's flank, kept from the
+  // slice above where the contact joined them; it goes to the tooth it touches most (when
+  // that tooth's cell holds it). Pieces touching no other tooth (a molar's cusps) stay.
+  void returnDetachedPieces() {
+    static constexpr int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
+    for (size_t t = 0; t < tracks_.size(); ++t) {
+      if (!tracks_[t].active) continue;
+      const uint8_t l = static_cast<uint8_t>(t + 1);
+      ++stampValue_;
+      pieces_.clear();
+      forEach(tracks_[t].box, [&](int i, int j, size_t p) {
+        if (cur_[p] != l || stamp_[p] == stampValue_) return;
+        Piece piece;
+        piece.begin = piece_.size();
+        piece_.push_back({i, j});
+        stamp_[p] = stampValue_;
+        for (size_t n = piece.begin; n < piece_.size(); ++n) {
+          const Pixel px = piece_[n];
+          for (int d = 0; d < 4; ++d) {
+            const int ni = px.i + di[d], nj = px.j + dj[d];
+            if (ni < 0 || nj < 0 || ni >= columns_ || nj >= rows_) continue;
+            const size_t q = index(ni, nj);
+            if (cur_[q] == l) {
+              if (stamp_[q] != stampValue_) stamp_[q] = stampValue_, piece_.push_back({ni, nj});
+            } else if (cur_[q] != 0) {
+              ++piece.touches[cur_[q]];
+            }
+          }
+        }
+        piece.end = piece_.size();
+        pieces_.push_back(std::move(piece));
+      });
+      if (pieces_.size() < 2) {
+        piece_.clear();
+        continue;
+      }
+      size_t largest = 0;
+      for (size_t n = 1; n < pieces_.size(); ++n)
+        if (pieces_[n].size() > pieces_[largest].size()) largest = n;
+      for (size_t n = 0; n < pieces_.size(); ++n) {
+        const Piece& piece = pieces_[n];
+        if (n == largest || piece.touches.empty()) continue;
+        uint8_t to = 0;
+        size_t most = 0;
+        for (const auto& [other, count] : piece.touches)
+          if (count > most) most = count, to = other;
+        const PixelBox& box = tracks_[static_cast<size_t>(to - 1)].box;
+        bool inside = true;
+        for (size_t m = piece.begin; m < piece.end && inside; ++m) inside = box.contains(piece_[m].i, piece_[m].j);
+        if (!inside) continue;
+        for (size_t m = piece.begin; m < piece.end; ++m) cur_[index(piece_[m].i, piece_[m].j)] = to;
+      }
+      piece_.clear();
+    }
+  }
+
   void seedPiece(int i0, int j0, size_t startTrack) {
     static constexpr int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
     piece_.clear();
@@ -236,6 +298,12 @@ class SliceLabeller {
   std::priority_queue<Entry> queue_;
   uint32_t pushed_ = 0;
   std::vector<Pixel> piece_;
+  struct Piece {
+    size_t begin = 0, end = 0;         // its pixels in piece_
+    std::map<uint8_t, size_t> touches;  // other teeth's pixels beside it
+    size_t size() const { return end - begin; }
+  };
+  std::vector<Piece> pieces_;
 };
 
 struct SliceStats {
@@ -245,6 +313,7 @@ struct SliceStats {
   int overLeft = 0, overRight = 0, overTop = 0, overBottom = 0;
   size_t outline = 0;  // its pixels next to a pixel of no tooth or another
   size_t onBase = 0;   // ... of which next to unclaimed plaster inside its cell
+  int i0 = 0, i1 = 0, j0 = 0, j1 = 0;  // bounds of its pixels (half-open)
   bool leaves() const { return overLeft + overRight + overTop + overBottom > 0; }
 };
 
@@ -252,6 +321,7 @@ SliceStats toothStats(const SliceLabeller& s, const Track& t, uint8_t l, int col
   SliceStats st;
   const auto& cur = s.current();
   const PixelBox& b = t.box;
+  st.i0 = b.i1, st.i1 = b.i0, st.j0 = b.j1, st.j1 = b.j0;
   auto run = [&](int i, int j, int di, int dj) {
     int n = 0;
     for (i += di, j += dj; n < t.growthLimit && i >= 0 && j >= 0 && i < columns && j < rows; i += di, j += dj, ++n) {
@@ -263,6 +333,7 @@ SliceStats toothStats(const SliceLabeller& s, const Track& t, uint8_t l, int col
   s.forEach(b, [&](int i, int j, size_t p) {
     if (cur[p] != l) return;
     ++st.area;
+    st.i0 = std::min(st.i0, i), st.i1 = std::max(st.i1, i + 1), st.j0 = std::min(st.j0, j), st.j1 = std::max(st.j1, j + 1);
     bool edge = false, base = false;
     auto look = [&](int ni, int nj) {
       if (ni < 0 || nj < 0 || ni >= columns || nj >= rows) return;
@@ -280,6 +351,24 @@ SliceStats toothStats(const SliceLabeller& s, const Track& t, uint8_t l, int col
     if (j == b.j1 - 1) st.overBottom = std::max(st.overBottom, run(i, j, 0, 1));
   });
   return st;
+}
+
+// The cell follows the tooth's plaster out over an edge: that edge moves out by the
+// overflow; the opposite edge follows by as much, but never into the tooth's pixels. A
+// leaning crown (free pixels behind it) moves its cell along; a crown widening beyond
+// its cell on one side (a lingual foot at the gum) keeps its other side and the cell grows.
+void followOverflow(Track& t, const SliceStats& st) {
+  const int gapLeft = st.i0 - t.box.i0, gapRight = t.box.i1 - st.i1, gapTop = st.j0 - t.box.j0, gapBottom = t.box.j1 - st.j1;
+  t.right += st.overRight, t.left += std::min(st.overRight, std::max(0, gapLeft));
+  t.left -= st.overLeft, t.right -= std::min(st.overLeft, std::max(0, gapRight));
+  t.bottom += st.overBottom, t.top += std::min(st.overBottom, std::max(0, gapTop));
+  t.top -= st.overTop, t.bottom -= std::min(st.overTop, std::max(0, gapBottom));
+  t.reanchored = true;
+}
+
+PixelBox trackBox(const CellRect& cell, const Track& t, int columns, int rows) {
+  return clipped({cell.column + t.left, cell.row + t.top, cell.width + t.right - t.left, cell.height + t.bottom - t.top},
+                 columns, rows);
 }
 
 struct CellFill {
@@ -373,14 +462,31 @@ ToothLabels labelTeeth(const Volume& volume, int plasterHu, const CastLevels& le
     const bool key = keySlices.count(k) > 0;
     for (size_t t = 0; t < tracks.size(); ++t) {
       Track& tr = tracks[t];
-      if (key) tr.di = tr.dj = 0;
-      tr.box = clipped((*cells[t])[static_cast<size_t>(k)].shifted(tr.di, tr.dj), out.columns, out.rows);
+      if (key) tr.left = tr.right = tr.top = tr.bottom = 0;
+      tr.box = trackBox((*cells[t])[static_cast<size_t>(k)], tr, out.columns, out.rows);
       // Below its widest level a crown no longer widens: a pixel a slice (a sloping face's
       // first plaster beside it is not crown).
       tr.growthLimit = tr.settled ? 1 : growthLimit;
       tr.area.push_back(0);
     }
     labeller.label(k);
+    // A crown whose plaster runs on over its cell's edge is followed on this slice already
+    // (its cell moved or grown, the slice labelled again), not a slice late: a crown
+    // widening towards the gum outside its cell keeps its foot.
+    for (int pass = 0; pass < kFollowPasses; ++pass) {
+      bool moved = false;
+      for (size_t t = 0; t < tracks.size(); ++t) {
+        Track& tr = tracks[t];
+        if (!tr.active || !tr.seen) continue;
+        const SliceStats st = toothStats(labeller, tr, static_cast<uint8_t>(t + 1), out.columns, out.rows);
+        if (!st.leaves()) continue;
+        followOverflow(tr, st);
+        tr.box = trackBox((*cells[t])[static_cast<size_t>(k)], tr, out.columns, out.rows);
+        moved = true;
+      }
+      if (!moved) break;
+      labeller.label(k);
+    }
     auto& cur = labeller.current();
     bool anyGrowing = false;
     for (const Track& tr : tracks) anyGrowing = anyGrowing || (tr.active && tr.seen);
@@ -424,10 +530,7 @@ ToothLabels labelTeeth(const Volume& volume, int plasterHu, const CastLevels& le
       tr.peak = std::max(tr.peak, st.area);
       const bool fell = static_cast<double>(st.area) < (1 - options.steadyChange) * static_cast<double>(tr.peak);
       tr.settled = tr.settled || tr.steady >= 2 || fell;
-      if (st.leaves()) {  // the cell moves on by the plaster's overflow, for the next slice
-        tr.di += st.overRight - st.overLeft, tr.dj += st.overBottom - st.overTop;
-        tr.reanchored = true;
-      }
+      if (st.leaves()) followOverflow(tr, st);  // still beyond its cell: followed on the next slice
     }
     std::copy(cur.begin(), cur.end(), stored(k));
     labeller.endSlice();

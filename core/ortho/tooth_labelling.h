@@ -10,8 +10,10 @@
 //  - plaster that no tooth reaches and that touches neither a tooth nor the cells' edge (a
 //    new cusp or tip) goes to the cell whose centre is nearest its centroid;
 //  - re-anchoring: when a tooth's plaster runs on over an edge of its cell into unclaimed
-//    plaster, the cell moves by that overflow (at most the tooth's growth limit) for the
-//    next slice, following a leaning tooth; a key image resets it;
+//    plaster, that edge moves out by the overflow (at most the tooth's growth limit) and the
+//    opposite edge follows by as much but never into the tooth's pixels, and the slice is
+//    labelled again: the cell follows a leaning tooth, and grows with a crown that widens
+//    beyond it towards the gum (a lower incisor's lingual foot); a key image resets it;
 //  - the base face (gingival level): below the crown's widest level,
 //    the slice where its area jumps or a share of its outline touches plaster it may not
 //    claim; or where the plaster fills the tooth's cell, or plaster no tooth could claim

@@ -1,6 +1,7 @@
 #include "core/ortho/tooth_segmentation.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -23,7 +24,7 @@ namespace divitor::ortho {
 namespace {
 
 constexpr int16_t kAirHu = -1024;
-constexpr double kCervicalBand = 1.0;  // mm above the gingival face where a crown may not widen downwards
+constexpr double kCervicalBand = 1.0;  // mm above the gingival face: see toothVolume
 constexpr double kGumPlaneExtent = 5.0;   // mm the teeth must spread across the arch to fit its gum plane
 const double kMaxTilt = 20 * std::acos(-1.0) / 180;  // a cast tilted more on the table is not a gum plane
 
@@ -98,6 +99,16 @@ Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth
     const double hu = std::min<double>(volume.at(i, j, k), ramp);
     return clampedHu(hu);
   };
+  // Pixel (i, j) of slice k is, or is next to, another tooth's pixel.
+  const auto besideNeighbour = [&](int i, int j, int k) {
+    for (const auto& [di, dj] : {std::array{0, 0}, std::array{1, 0}, std::array{-1, 0}, std::array{0, 1}, std::array{0, -1}}) {
+      const int ni = i + di, nj = j + dj;
+      if (ni < 0 || nj < 0 || ni >= labels.columns || nj >= labels.rows) continue;
+      const uint8_t n = labels.at(ni, nj, k);
+      if (n != 0 && n != l) return true;
+    }
+    return false;
+  };
   const int lastCrown = crownStep > 0 ? r.firstSlice : r.lastSlice, face = lastCrown - crownStep;
   const int cervicalSlices = static_cast<int>(std::ceil(kCervicalBand / volume.spacing.z));
   const int tip = crownStep > 0 ? r.lastSlice : r.firstSlice, beyondTip = tip + crownStep;
@@ -112,11 +123,15 @@ Volume toothVolume(const Volume& volume, const ToothLabels& labels, size_t tooth
       if (beyondTip >= 0 && beyondTip < volume.size[2])
         v.hu[v.index(i - i0, j - j0, beyondTip - k0)] =
             std::min<int16_t>(grey(i, j, beyondTip, tip), static_cast<int16_t>(plasterHu - 1));
-      // Next to the gum a crown does not widen downwards (it narrows to the cervix); what
-      // does is the base fused to it on a slice the face passes through (a tilted cast).
+      // Next to the gum a crown voxel does not widen downwards where the base's face passes
+      // through it (its plane under that pixel, cervical_face.h: the base fused to the crown
+      // where the face slopes, a tilted cast), nor beside another tooth (where two crowns
+      // touch down to the gum, their split wavers by a pixel from slice to slice). A free
+      // flank above the face keeps whatever shape it has down to the gum: a lower incisor's
+      // lingual foot, widest at the gum line, is crown.
       for (int n = cervicalSlices - 1; n >= 0; --n) {
         const int k = lastCrown + n * crownStep, upper = k + crownStep;
-        if (upper < r.firstSlice || upper > r.lastSlice) continue;
+        if (upper < r.firstSlice || upper > r.lastSlice || (cut.baseShare(i, j, k) <= 0 && !besideNeighbour(i, j, k))) continue;
         int16_t& here = v.hu[v.index(i - i0, j - j0, k - k0)];
         here = std::min(here, v.hu[v.index(i - i0, j - j0, upper - k0)]);
       }
