@@ -16,6 +16,7 @@ constexpr size_t kMinSharedFaces = 6;
 constexpr double kNeckSearch = 0.6;  // mm either way along the normal
 constexpr double kNeckStep = 0.02;   // mm
 constexpr double kNeckRadius = 2.5;  // mm of the plane sampled around the shared faces' centroid
+constexpr double kNeckTurnStep = 2 * 3.14159265358979323846 / 180;  // rad, at most, between the orientations tried
 
 // Trilinear grey value at grid position p (mm); the caller keeps p inside the volume.
 double greyAt(const Volume& volume, Vec3 p) {
@@ -60,19 +61,28 @@ double crossSection(const Volume& volume, const ToothLabels& labels, uint8_t a, 
   return sum;
 }
 
+struct Neck {
+  double offset = 0, area = std::numeric_limits<double>::infinity();
+};
+
 // Where two convex crowns touch their union is narrowest: the offset along `normal`,
 // within kNeckSearch of `point`, of the least cross-section (ties: the nearest to point).
-double neckOffset(const Volume& volume, const ToothLabels& labels, uint8_t a, uint8_t b, Vec3 point, Vec3 normal,
-                  const CrownGrey& grey) {
+Neck neckOffset(const Volume& volume, const ToothLabels& labels, uint8_t a, uint8_t b, Vec3 point, Vec3 normal,
+                const CrownGrey& grey) {
   const int steps = static_cast<int>(std::lround(kNeckSearch / kNeckStep));
-  double best = 0, least = std::numeric_limits<double>::infinity();
+  Neck best;
   for (int n = 0; n <= 2 * steps; ++n) {
     const int signedStep = (n % 2 ? 1 : -1) * ((n + 1) / 2);  // 0, +1, -1, +2, -2, ...
     const double t = signedStep * kNeckStep;
     const double area = crossSection(volume, labels, a, b, point + normal * t, normal, grey);
-    if (area < least) best = t, least = area;
+    if (area < best.area) best = {t, area};
   }
   return best;
+}
+
+// v turned by `angle` about the unit axis (Rodrigues).
+Vec3 turned(Vec3 v, Vec3 axis, double angle) {
+  return v * std::cos(angle) + cross(axis, v) * std::sin(angle) + axis * (dot(axis, v) * (1 - std::cos(angle)));
 }
 
 }  // namespace
@@ -129,13 +139,30 @@ std::vector<std::vector<ToothSeparation>> toothSeparations(const ToothLabels& la
     double far = 0;
     for (const Vec3& f : faces) far = std::max(far, norm(f - plane->centroid));
     ToothSeparation s;
-    s.point = plane->centroid + intoA * neckOffset(volume, labels, a, b, plane->centroid, intoA, grey);
+    // The contact of two crowns of different shapes (a premolar against a molar) need not
+    // face along the line between them; the label boundary's plane says which way it
+    // turns, but only to within its staircase. The plane takes the orientation between the
+    // two (turned about the crown axis) where the union's section is least (the neck), ties
+    // to the least turn.
+    const Vec3 axis = normalized(crownAxis);
+    Vec3 staircase = plane->normal - axis * dot(plane->normal, axis);
+    if (dot(staircase, intoA) < 0) staircase = -staircase;
+    const double turn = norm(staircase) > 0 ? std::atan2(dot(cross(intoA, normalized(staircase)), axis), dot(intoA, normalized(staircase))) : 0;
+    const int turns = static_cast<int>(std::ceil(std::fabs(turn) / kNeckTurnStep));
+    Neck best = neckOffset(volume, labels, a, b, plane->centroid, intoA, grey);
+    Vec3 normal = intoA;
+    for (int n = 1; n <= turns; ++n) {
+      const Vec3 turnedNormal = normalized(turned(intoA, axis, turn * n / turns));
+      const Neck neck = neckOffset(volume, labels, a, b, plane->centroid, turnedNormal, grey);
+      if (neck.area < best.area) best = neck, normal = turnedNormal;
+    }
+    s.point = plane->centroid + normal * best.offset;
     s.reach = far + 2 * voxel;
     s.neighbour = tb;
-    s.normal = intoA;
+    s.normal = normal;
     out[ta].push_back(s);
     s.neighbour = ta;
-    s.normal = -intoA;
+    s.normal = -normal;
     out[tb].push_back(s);
   }
   return out;
