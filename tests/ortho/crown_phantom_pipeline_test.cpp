@@ -5,15 +5,15 @@
 //  - a grid built from the ground truth (each crown's section on one key slice) finds every
 //    tooth once;
 //  - the proposed grid finds every tooth once, where its crown is;
-//  - DISABLED_: the segmented widths within the goals fail today on real crowns
-//    (a canine takes its neighbour's plaster, the lower incisors lose their lingual foot);
-//    the figures are printed when run by hand (--gtest_also_run_disabled_tests).
+//  - with that grid every segmented width is within the goal (0.3 mm), but for two lower
+//    incisors whose gum line stands below their neighbours' (named below with the cause).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <numbers>
+#include <string>
 
 #include "core/mesh/plane_cut.h"
 #include "core/ortho/measurements.h"
@@ -172,16 +172,35 @@ TEST(CrownPhantomTeeth, GroundTruthGridFindsEveryToothOnce) {
   }
 }
 
-// Issue 17's goals on real crowns, for the segmentation and measurements (in the cusp
-// frame, as the truth). Today (0.4 mm voxels, ridge 5 mm, base 12 mm), with the ground-truth
-// grid: 24 of 28 mesiodistal widths within 0.3 mm (worst 26: +0.49), but the lower
-// incisors' and canines' vestibulolingual widths come out 1.0-1.9 mm short (their lingual
-// foot at the gum line is not claimed), 11 and 21 0.35-0.46 mm short.
-TEST(CrownPhantomTeeth, DISABLED_SegmentedWidthsWithinGoals) {
+// A width the segmentation does not bring within the goal yet, and how far it may be off.
+struct KnownShortfall {
+  int fdi;
+  const char* width;
+  double floor;  // mm: today's error and a little, a guard against regressions
+};
+
+// The goals on real crowns, for the segmentation and measurements (in the cusp frame, as
+// the truth), 0.4 mm voxels, ridge 5 mm, base 12 mm, the ground-truth grid. Each crown
+// whole at the gum line: the lower incisors and canines, widest there (their lingual foot),
+// were 1.0-1.9 mm short in vestibulolingual width before the labelling followed a crown out
+// of its cell and the cervical band let a free flank widen down to the gum; 26 was 0.49 mm
+// long (a separating plane square to the line between the crowns, 21 deg off the contact).
+// Not met: 42 and 32, whose gum stands 1.5-2 mm below 41's and 31's, where the ridge rises
+// between the teeth: the base face is found where that ridge first touches the crown (its
+// cell holds 15 % unclaimed plaster, or 20 % of its outline touches it), 1-2 slices above
+// the gum beside it, and the crown's widest section, at the gum line, is cut off.
+TEST(CrownPhantomTeeth, SegmentedWidthsWithinGoals) {
   DIVITOR_REQUIRE_REAL_CROWNS(dir);
+  const KnownShortfall known[] = {{42, "vestibulolingual", 0.9}, {32, "vestibulolingual", 0.6}};
+  auto bound = [&](int fdi, const char* width) {
+    for (const KnownShortfall& k : known)
+      if (k.fdi == fdi && std::string(k.width) == width) return k.floor;
+    return 0.3;
+  };
   for (const ScannedArch& a : scanned(dir)) {
     const PlacedCrownCast& pc = a.cast;
     const TeethResult r = segmentWithTruthGrid(a);
+    ASSERT_EQ(r.teeth.size(), pc.cast.teeth.size()) << phantom::jawName(pc.cast.jaw);
     for (const ToothMesh& tooth : r.teeth)  // the tooth is where its crown is
       EXPECT_LT(norm(meshCentroid(tooth.mesh) - pc.toPatient.apply(pc.cast.tooth(tooth.fdi)->centre)), 1.5) << tooth.fdi;
     const ArchMeasurements m = measureArch(r.teeth, archOf(pc.cast.jaw));
@@ -190,8 +209,8 @@ TEST(CrownPhantomTeeth, DISABLED_SegmentedWidthsWithinGoals) {
       const double md = value(m, "mesiodistal-width", t.fdi) - t.mesiodistal;
       const double vl = value(m, "vestibulolingual-width", t.fdi) - t.vestibulolingual;
       std::printf("           %d  %6.2f %+6.2f  %6.2f %+6.2f\n", t.fdi, t.mesiodistal, md, t.vestibulolingual, vl);
-      EXPECT_LE(std::fabs(md), 0.3) << t.fdi;
-      EXPECT_LE(std::fabs(vl), 0.3) << t.fdi;
+      EXPECT_LE(std::fabs(md), bound(t.fdi, "mesiodistal")) << t.fdi;
+      EXPECT_LE(std::fabs(vl), bound(t.fdi, "vestibulolingual")) << t.fdi;
     }
   }
 }
