@@ -34,6 +34,7 @@ struct Track {
   // Re-anchoring: how far each edge of the predicted cell has moved (pixels; left, right,
   // top, bottom as i0, i1, j0, j1).
   int left = 0, right = 0, top = 0, bottom = 0;
+  int maxGrowth = 0;  // pixels a cell may grow by, each way (beyond that it moves)
   bool active = true, seen = false, reanchored = false;
   int faceSlice = -1;
   int steady = 0;            // consecutive slices whose area held still
@@ -48,7 +49,8 @@ class SliceLabeller {
  public:
   SliceLabeller(const Volume& volume, int plasterHu, std::vector<Track>& tracks)
       : volume_(volume), plasterHu_(plasterHu), tracks_(tracks), columns_(volume.size[0]), rows_(volume.size[1]),
-        cur_(volume.sliceVoxels(), 0), prev_(volume.sliceVoxels(), 0), dist_(volume.sliceVoxels(), 0),
+        cur_(volume.sliceVoxels(), 0), prev_(volume.sliceVoxels(), 0), main_(volume.sliceVoxels(), 0),
+        prevMain_(volume.sliceVoxels(), 0), dist_(volume.sliceVoxels(), 0),
         metal_(volume.sliceVoxels(), 0), stamp_(volume.sliceVoxels(), 0) {}
 
   void setMetal(int metalHu) { metalHu_ = metalHu; }
@@ -74,7 +76,16 @@ class SliceLabeller {
     returnDetachedPieces();
   }
 
-  void endSlice() { std::swap(prev_, cur_); }
+  void endSlice() {
+    std::swap(prev_, cur_);
+    std::swap(prevMain_, main_);
+  }
+  // Pixel (i, j) lies in the cell of an active tooth other than `self`.
+  bool inOtherCell(int i, int j, const Track& self) const {
+    for (const Track& t : tracks_)
+      if (&t != &self && t.active && t.box.contains(i, j)) return true;
+    return false;
+  }
   const std::vector<uint8_t>& current() const { return cur_; }
   std::vector<uint8_t>& current() { return cur_; }
   bool plaster(size_t p) const { return hu_[p] >= plasterHu_ && !metal_[p]; }
@@ -176,10 +187,12 @@ class SliceLabeller {
   }
 
   // Below a contact two crowns part: a piece of a tooth's pixels cut off from its largest
-  // piece on this slice and touching another tooth is that tooth's flank, kept from the
-  // slice above where the contact joined them; it goes to the tooth it touches most (when
-  // that tooth's cell holds it). Pieces touching no other tooth (a molar's cusps) stay.
+  // piece on this slice, that was part of its largest piece on the slice above and touches
+  // another tooth, is that tooth's flank, kept from where the contact joined them; it goes
+  // to the tooth it touches most (when that tooth's cell holds it). A piece that stood apart
+  // already (a molar's cusp) stays, touching a neighbour or not.
   void returnDetachedPieces() {
+    std::fill(main_.begin(), main_.end(), uint8_t{0});
     static constexpr int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
     for (size_t t = 0; t < tracks_.size(); ++t) {
       if (!tracks_[t].active) continue;
@@ -204,20 +217,19 @@ class SliceLabeller {
               ++piece.touches[cur_[q]];
             }
           }
+          piece.wasMain = piece.wasMain || prevMain_[index(px.i, px.j)] == l;
         }
         piece.end = piece_.size();
         pieces_.push_back(std::move(piece));
       });
-      if (pieces_.size() < 2) {
-        piece_.clear();
-        continue;
-      }
+      if (pieces_.empty()) continue;
       size_t largest = 0;
       for (size_t n = 1; n < pieces_.size(); ++n)
         if (pieces_[n].size() > pieces_[largest].size()) largest = n;
+      for (size_t m = pieces_[largest].begin; m < pieces_[largest].end; ++m) main_[index(piece_[m].i, piece_[m].j)] = l;
       for (size_t n = 0; n < pieces_.size(); ++n) {
         const Piece& piece = pieces_[n];
-        if (n == largest || piece.touches.empty()) continue;
+        if (n == largest || piece.touches.empty() || !piece.wasMain) continue;
         uint8_t to = 0;
         size_t most = 0;
         for (const auto& [other, count] : piece.touches)
@@ -282,6 +294,7 @@ class SliceLabeller {
   const int16_t* hu_ = nullptr;
   int metalHu_ = 2500;
   std::vector<uint8_t> cur_, prev_;
+  std::vector<uint8_t> main_, prevMain_;  // each tooth's largest piece (its label) on this slice, the slice above
   std::vector<uint16_t> dist_;
   std::vector<uint8_t> metal_;
   std::vector<uint32_t> stamp_;
@@ -301,6 +314,7 @@ class SliceLabeller {
   struct Piece {
     size_t begin = 0, end = 0;         // its pixels in piece_
     std::map<uint8_t, size_t> touches;  // other teeth's pixels beside it
+    bool wasMain = false;               // a pixel of it was in the tooth's largest piece on the slice above
     size_t size() const { return end - begin; }
   };
   std::vector<Piece> pieces_;
@@ -326,7 +340,8 @@ SliceStats toothStats(const SliceLabeller& s, const Track& t, uint8_t l, int col
     int n = 0;
     for (i += di, j += dj; n < t.growthLimit && i >= 0 && j >= 0 && i < columns && j < rows; i += di, j += dj, ++n) {
       const size_t q = s.index(i, j);
-      if (cur[q] != 0 || !s.plaster(q)) break;
+      // Plaster in a neighbour's cell is the neighbour's to claim: the cell does not follow into it.
+      if (cur[q] != 0 || !s.plaster(q) || s.inOtherCell(i, j, t)) break;
     }
     return n;
   };
@@ -356,13 +371,24 @@ SliceStats toothStats(const SliceLabeller& s, const Track& t, uint8_t l, int col
 // The cell follows the tooth's plaster out over an edge: that edge moves out by the
 // overflow; the opposite edge follows by as much, but never into the tooth's pixels. A
 // leaning crown (free pixels behind it) moves its cell along; a crown widening beyond
-// its cell on one side (a lingual foot at the gum) keeps its other side and the cell grows.
+// its cell on one side (a lingual foot at the gum) keeps its other side and the cell grows,
+// by at most the growth limit (a crown's flank runs out that far beyond a section drawn at
+// mid height; more is another crown's plaster the grid does not hold, which the tooth
+// would take whole: beyond it the cell moves instead).
 void followOverflow(Track& t, const SliceStats& st) {
   const int gapLeft = st.i0 - t.box.i0, gapRight = t.box.i1 - st.i1, gapTop = st.j0 - t.box.j0, gapBottom = t.box.j1 - st.j1;
   t.right += st.overRight, t.left += std::min(st.overRight, std::max(0, gapLeft));
   t.left -= st.overLeft, t.right -= std::min(st.overLeft, std::max(0, gapRight));
   t.bottom += st.overBottom, t.top += std::min(st.overBottom, std::max(0, gapTop));
   t.top -= st.overTop, t.bottom -= std::min(st.overTop, std::max(0, gapBottom));
+  const auto limit = [&](int& lo, int& hi, bool outHigh) {
+    const int excess = (hi - lo) - t.maxGrowth;
+    if (excess <= 0) return;
+    if (outHigh) lo += excess;
+    else hi -= excess;
+  };
+  limit(t.left, t.right, st.overRight > 0);
+  limit(t.top, t.bottom, st.overBottom > 0);
   t.reanchored = true;
 }
 
@@ -439,15 +465,16 @@ ToothLabels labelTeeth(const Volume& volume, int plasterHu, const CastLevels& le
 
   std::vector<Track> tracks;
   std::vector<const std::vector<CellRect>*> cells;
-  for (const auto& [fdi, c] : grid) {
-    tracks.push_back({});
-    tracks.back().fdi = fdi;
-    cells.push_back(&c);
-  }
-  SliceLabeller labeller(volume, plasterHu, tracks);
   const double pixel = std::min(volume.spacing.x, volume.spacing.y);
   const double growthMm = std::max(options.growthLimitMm, options.growthPerMm * volume.spacing.z);
   const int growthLimit = std::clamp(static_cast<int>(std::lround(growthMm / pixel)), 1, 60000);
+  for (const auto& [fdi, c] : grid) {
+    tracks.push_back({});
+    tracks.back().fdi = fdi;
+    tracks.back().maxGrowth = static_cast<int>(std::lround(options.growthLimitMm / pixel));
+    cells.push_back(&c);
+  }
+  SliceLabeller labeller(volume, plasterHu, tracks);
   labeller.setMetal(static_cast<int>(std::lround(options.metalHu)));
   std::vector<int> order;  // slices in processing order: tips first, on into the base while a face is unfound
   for (int k = levels.crownEnd;; k -= levels.crownStep) {

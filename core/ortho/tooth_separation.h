@@ -1,8 +1,9 @@
 #pragma once
 // Where a labelled tooth meets a neighbour, the plane between them at sub-voxel precision.
 // The label boundary lies wherever the two floods met (tooth_labelling.h), up to a voxel or
-// more off the contact and in voxel steps. The plane is square to the line between the two
-// crowns and lies where their union is narrowest: for convex crowns, at the contact. The
+// more off the contact and in voxel steps. The plane contains the crown axis, faces between
+// the line between the two crowns and the label boundary's plane, and lies where their
+// union is narrowest (orientation and place): for convex crowns, at the contact. The
 // tooth's volume for its own mesh (tooth_segmentation.cpp) is then cut by these planes
 // through a grey-value ramp, which the iso-contours interpolate exactly.
 #include <cstddef>

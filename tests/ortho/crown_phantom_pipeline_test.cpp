@@ -5,8 +5,8 @@
 //  - a grid built from the ground truth (each crown's section on one key slice) finds every
 //    tooth once;
 //  - the proposed grid finds every tooth once, where its crown is;
-//  - with that grid every segmented width is within the goal (0.3 mm), but for two lower
-//    incisors whose gum line stands below their neighbours' (named below with the cause).
+//  - with that grid every segmented width is within the goal (0.3 mm), but for one lower
+//    incisor whose gum line stands below its neighbour's (named below with the cause).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -185,13 +185,14 @@ struct KnownShortfall {
 // were 1.0-1.9 mm short in vestibulolingual width before the labelling followed a crown out
 // of its cell and the cervical band let a free flank widen down to the gum; 26 was 0.49 mm
 // long (a separating plane square to the line between the crowns, 21 deg off the contact).
-// Not met: 42 and 32, whose gum stands 1.5-2 mm below 41's and 31's, where the ridge rises
-// between the teeth: the base face is found where that ridge first touches the crown (its
-// cell holds 15 % unclaimed plaster, or 20 % of its outline touches it), 1-2 slices above
-// the gum beside it, and the crown's widest section, at the gum line, is cut off.
+// Not met: 32 (-0.46 mm), whose gum stands 1.2 mm below 31's, where the ridge rises between
+// the teeth: the base face is found where that ridge first touches the crown (20 % of its
+// outline touches plaster it may not claim), 2 slices above the gum beside it, and the
+// crown's widest section, at the gum line, is cut off (42, 1.8 mm below 41, loses one slice:
+// -0.16 mm).
 TEST(CrownPhantomTeeth, SegmentedWidthsWithinGoals) {
   DIVITOR_REQUIRE_REAL_CROWNS(dir);
-  const KnownShortfall known[] = {{42, "vestibulolingual", 0.9}, {32, "vestibulolingual", 0.6}};
+  const KnownShortfall known[] = {{32, "vestibulolingual", 0.6}};
   auto bound = [&](int fdi, const char* width) {
     for (const KnownShortfall& k : known)
       if (k.fdi == fdi && std::string(k.width) == width) return k.floor;
