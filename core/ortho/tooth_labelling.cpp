@@ -372,9 +372,9 @@ SliceStats toothStats(const SliceLabeller& s, const Track& t, uint8_t l, int col
 // overflow; the opposite edge follows by as much, but never into the tooth's pixels. A
 // leaning crown (free pixels behind it) moves its cell along; a crown widening beyond
 // its cell on one side (a lingual foot at the gum) keeps its other side and the cell grows,
-// by at most the growth limit (a crown's flank runs out that far beyond a section drawn at
-// mid height; more is another crown's plaster the grid does not hold, which the tooth
-// would take whole: beyond it the cell moves instead).
+// by at most the growth limit each way (a crown's flank runs out that far beyond a section
+// drawn at mid height; more is another crown's plaster the grid does not hold, which the
+// tooth would take whole).
 void followOverflow(Track& t, const SliceStats& st) {
   const int gapLeft = st.i0 - t.box.i0, gapRight = t.box.i1 - st.i1, gapTop = st.j0 - t.box.j0, gapBottom = t.box.j1 - st.j1;
   t.right += st.overRight, t.left += std::min(st.overRight, std::max(0, gapLeft));
@@ -384,8 +384,8 @@ void followOverflow(Track& t, const SliceStats& st) {
   const auto limit = [&](int& lo, int& hi, bool outHigh) {
     const int excess = (hi - lo) - t.maxGrowth;
     if (excess <= 0) return;
-    if (outHigh) lo += excess;
-    else hi -= excess;
+    if (outHigh) hi -= excess;
+    else lo += excess;
   };
   limit(t.left, t.right, st.overRight > 0);
   limit(t.top, t.bottom, st.overBottom > 0);
