@@ -10,6 +10,8 @@ namespace divitor::ortho {
 
 namespace {
 
+constexpr int kFollowPasses = 2;  // times a slice is labelled again after cells followed their teeth
+
 // A cell clipped to the image as half-open integer pixel bounds.
 struct PixelBox {
   int i0 = 0, i1 = 0, j0 = 0, j1 = 0;
@@ -29,7 +31,10 @@ PixelBox clipped(const CellRect& r, int columns, int rows) {
 
 struct Track {
   int fdi = 0;
-  double di = 0, dj = 0;  // re-anchoring shift of the predicted cell, pixels
+  // Re-anchoring: how far each edge of the predicted cell has moved (pixels; left, right,
+  // top, bottom as i0, i1, j0, j1).
+  int left = 0, right = 0, top = 0, bottom = 0;
+  int maxGrowth = 0;  // pixels a cell may grow by, each way (beyond that it moves)
   bool active = true, seen = false, reanchored = false;
   int faceSlice = -1;
   int steady = 0;            // consecutive slices whose area held still
@@ -44,7 +49,8 @@ class SliceLabeller {
  public:
   SliceLabeller(const Volume& volume, int plasterHu, std::vector<Track>& tracks)
       : volume_(volume), plasterHu_(plasterHu), tracks_(tracks), columns_(volume.size[0]), rows_(volume.size[1]),
-        cur_(volume.sliceVoxels(), 0), prev_(volume.sliceVoxels(), 0), dist_(volume.sliceVoxels(), 0),
+        cur_(volume.sliceVoxels(), 0), prev_(volume.sliceVoxels(), 0), main_(volume.sliceVoxels(), 0),
+        prevMain_(volume.sliceVoxels(), 0), dist_(volume.sliceVoxels(), 0),
         metal_(volume.sliceVoxels(), 0), stamp_(volume.sliceVoxels(), 0) {}
 
   void setMetal(int metalHu) { metalHu_ = metalHu; }
@@ -67,9 +73,19 @@ class SliceLabeller {
     race();
     seedNewPlaster();
     race();
+    returnDetachedPieces();
   }
 
-  void endSlice() { std::swap(prev_, cur_); }
+  void endSlice() {
+    std::swap(prev_, cur_);
+    std::swap(prevMain_, main_);
+  }
+  // Pixel (i, j) lies in the cell of an active tooth other than `self`.
+  bool inOtherCell(int i, int j, const Track& self) const {
+    for (const Track& t : tracks_)
+      if (&t != &self && t.active && t.box.contains(i, j)) return true;
+    return false;
+  }
   const std::vector<uint8_t>& current() const { return cur_; }
   std::vector<uint8_t>& current() { return cur_; }
   bool plaster(size_t p) const { return hu_[p] >= plasterHu_ && !metal_[p]; }
@@ -170,6 +186,64 @@ class SliceLabeller {
     }
   }
 
+  // Below a contact two crowns part: a piece of a tooth's pixels cut off from its largest
+  // piece on this slice, that was part of its largest piece on the slice above and touches
+  // another tooth, is that tooth's flank, kept from where the contact joined them; it goes
+  // to the tooth it touches most (when that tooth's cell holds it). A piece that stood apart
+  // already (a molar's cusp) stays, touching a neighbour or not.
+  void returnDetachedPieces() {
+    std::fill(main_.begin(), main_.end(), uint8_t{0});
+    static constexpr int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
+    for (size_t t = 0; t < tracks_.size(); ++t) {
+      if (!tracks_[t].active) continue;
+      const uint8_t l = static_cast<uint8_t>(t + 1);
+      ++stampValue_;
+      pieces_.clear();
+      forEach(tracks_[t].box, [&](int i, int j, size_t p) {
+        if (cur_[p] != l || stamp_[p] == stampValue_) return;
+        Piece piece;
+        piece.begin = piece_.size();
+        piece_.push_back({i, j});
+        stamp_[p] = stampValue_;
+        for (size_t n = piece.begin; n < piece_.size(); ++n) {
+          const Pixel px = piece_[n];
+          for (int d = 0; d < 4; ++d) {
+            const int ni = px.i + di[d], nj = px.j + dj[d];
+            if (ni < 0 || nj < 0 || ni >= columns_ || nj >= rows_) continue;
+            const size_t q = index(ni, nj);
+            if (cur_[q] == l) {
+              if (stamp_[q] != stampValue_) stamp_[q] = stampValue_, piece_.push_back({ni, nj});
+            } else if (cur_[q] != 0) {
+              ++piece.touches[cur_[q]];
+            }
+          }
+          piece.wasMain = piece.wasMain || prevMain_[index(px.i, px.j)] == l;
+        }
+        piece.end = piece_.size();
+        pieces_.push_back(std::move(piece));
+      });
+      if (pieces_.empty()) continue;
+      size_t largest = 0;
+      for (size_t n = 1; n < pieces_.size(); ++n)
+        if (pieces_[n].size() > pieces_[largest].size()) largest = n;
+      for (size_t m = pieces_[largest].begin; m < pieces_[largest].end; ++m) main_[index(piece_[m].i, piece_[m].j)] = l;
+      for (size_t n = 0; n < pieces_.size(); ++n) {
+        const Piece& piece = pieces_[n];
+        if (n == largest || piece.touches.empty() || !piece.wasMain) continue;
+        uint8_t to = 0;
+        size_t most = 0;
+        for (const auto& [other, count] : piece.touches)
+          if (count > most) most = count, to = other;
+        const PixelBox& box = tracks_[static_cast<size_t>(to - 1)].box;
+        bool inside = true;
+        for (size_t m = piece.begin; m < piece.end && inside; ++m) inside = box.contains(piece_[m].i, piece_[m].j);
+        if (!inside) continue;
+        for (size_t m = piece.begin; m < piece.end; ++m) cur_[index(piece_[m].i, piece_[m].j)] = to;
+      }
+      piece_.clear();
+    }
+  }
+
   void seedPiece(int i0, int j0, size_t startTrack) {
     static constexpr int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
     piece_.clear();
@@ -220,6 +294,7 @@ class SliceLabeller {
   const int16_t* hu_ = nullptr;
   int metalHu_ = 2500;
   std::vector<uint8_t> cur_, prev_;
+  std::vector<uint8_t> main_, prevMain_;  // each tooth's largest piece (its label) on this slice, the slice above
   std::vector<uint16_t> dist_;
   std::vector<uint8_t> metal_;
   std::vector<uint32_t> stamp_;
@@ -236,6 +311,13 @@ class SliceLabeller {
   std::priority_queue<Entry> queue_;
   uint32_t pushed_ = 0;
   std::vector<Pixel> piece_;
+  struct Piece {
+    size_t begin = 0, end = 0;         // its pixels in piece_
+    std::map<uint8_t, size_t> touches;  // other teeth's pixels beside it
+    bool wasMain = false;               // a pixel of it was in the tooth's largest piece on the slice above
+    size_t size() const { return end - begin; }
+  };
+  std::vector<Piece> pieces_;
 };
 
 struct SliceStats {
@@ -245,6 +327,7 @@ struct SliceStats {
   int overLeft = 0, overRight = 0, overTop = 0, overBottom = 0;
   size_t outline = 0;  // its pixels next to a pixel of no tooth or another
   size_t onBase = 0;   // ... of which next to unclaimed plaster inside its cell
+  int i0 = 0, i1 = 0, j0 = 0, j1 = 0;  // bounds of its pixels (half-open)
   bool leaves() const { return overLeft + overRight + overTop + overBottom > 0; }
 };
 
@@ -252,17 +335,20 @@ SliceStats toothStats(const SliceLabeller& s, const Track& t, uint8_t l, int col
   SliceStats st;
   const auto& cur = s.current();
   const PixelBox& b = t.box;
+  st.i0 = b.i1, st.i1 = b.i0, st.j0 = b.j1, st.j1 = b.j0;
   auto run = [&](int i, int j, int di, int dj) {
     int n = 0;
     for (i += di, j += dj; n < t.growthLimit && i >= 0 && j >= 0 && i < columns && j < rows; i += di, j += dj, ++n) {
       const size_t q = s.index(i, j);
-      if (cur[q] != 0 || !s.plaster(q)) break;
+      // Plaster in a neighbour's cell is the neighbour's to claim: the cell does not follow into it.
+      if (cur[q] != 0 || !s.plaster(q) || s.inOtherCell(i, j, t)) break;
     }
     return n;
   };
   s.forEach(b, [&](int i, int j, size_t p) {
     if (cur[p] != l) return;
     ++st.area;
+    st.i0 = std::min(st.i0, i), st.i1 = std::max(st.i1, i + 1), st.j0 = std::min(st.j0, j), st.j1 = std::max(st.j1, j + 1);
     bool edge = false, base = false;
     auto look = [&](int ni, int nj) {
       if (ni < 0 || nj < 0 || ni >= columns || nj >= rows) return;
@@ -280,6 +366,35 @@ SliceStats toothStats(const SliceLabeller& s, const Track& t, uint8_t l, int col
     if (j == b.j1 - 1) st.overBottom = std::max(st.overBottom, run(i, j, 0, 1));
   });
   return st;
+}
+
+// The cell follows the tooth's plaster out over an edge: that edge moves out by the
+// overflow; the opposite edge follows by as much, but never into the tooth's pixels. A
+// leaning crown (free pixels behind it) moves its cell along; a crown widening beyond
+// its cell on one side (a lingual foot at the gum) keeps its other side and the cell grows,
+// by at most the growth limit each way (a crown's flank runs out that far beyond a section
+// drawn at mid height; more is another crown's plaster the grid does not hold, which the
+// tooth would take whole).
+void followOverflow(Track& t, const SliceStats& st) {
+  const int gapLeft = st.i0 - t.box.i0, gapRight = t.box.i1 - st.i1, gapTop = st.j0 - t.box.j0, gapBottom = t.box.j1 - st.j1;
+  t.right += st.overRight, t.left += std::min(st.overRight, std::max(0, gapLeft));
+  t.left -= st.overLeft, t.right -= std::min(st.overLeft, std::max(0, gapRight));
+  t.bottom += st.overBottom, t.top += std::min(st.overBottom, std::max(0, gapTop));
+  t.top -= st.overTop, t.bottom -= std::min(st.overTop, std::max(0, gapBottom));
+  const auto limit = [&](int& lo, int& hi, bool outHigh) {
+    const int excess = (hi - lo) - t.maxGrowth;
+    if (excess <= 0) return;
+    if (outHigh) hi -= excess;
+    else lo += excess;
+  };
+  limit(t.left, t.right, st.overRight > 0);
+  limit(t.top, t.bottom, st.overBottom > 0);
+  t.reanchored = true;
+}
+
+PixelBox trackBox(const CellRect& cell, const Track& t, int columns, int rows) {
+  return clipped({cell.column + t.left, cell.row + t.top, cell.width + t.right - t.left, cell.height + t.bottom - t.top},
+                 columns, rows);
 }
 
 struct CellFill {
@@ -350,15 +465,16 @@ ToothLabels labelTeeth(const Volume& volume, int plasterHu, const CastLevels& le
 
   std::vector<Track> tracks;
   std::vector<const std::vector<CellRect>*> cells;
-  for (const auto& [fdi, c] : grid) {
-    tracks.push_back({});
-    tracks.back().fdi = fdi;
-    cells.push_back(&c);
-  }
-  SliceLabeller labeller(volume, plasterHu, tracks);
   const double pixel = std::min(volume.spacing.x, volume.spacing.y);
   const double growthMm = std::max(options.growthLimitMm, options.growthPerMm * volume.spacing.z);
   const int growthLimit = std::clamp(static_cast<int>(std::lround(growthMm / pixel)), 1, 60000);
+  for (const auto& [fdi, c] : grid) {
+    tracks.push_back({});
+    tracks.back().fdi = fdi;
+    tracks.back().maxGrowth = static_cast<int>(std::lround(options.growthLimitMm / pixel));
+    cells.push_back(&c);
+  }
+  SliceLabeller labeller(volume, plasterHu, tracks);
   labeller.setMetal(static_cast<int>(std::lround(options.metalHu)));
   std::vector<int> order;  // slices in processing order: tips first, on into the base while a face is unfound
   for (int k = levels.crownEnd;; k -= levels.crownStep) {
@@ -373,14 +489,31 @@ ToothLabels labelTeeth(const Volume& volume, int plasterHu, const CastLevels& le
     const bool key = keySlices.count(k) > 0;
     for (size_t t = 0; t < tracks.size(); ++t) {
       Track& tr = tracks[t];
-      if (key) tr.di = tr.dj = 0;
-      tr.box = clipped((*cells[t])[static_cast<size_t>(k)].shifted(tr.di, tr.dj), out.columns, out.rows);
+      if (key) tr.left = tr.right = tr.top = tr.bottom = 0;
+      tr.box = trackBox((*cells[t])[static_cast<size_t>(k)], tr, out.columns, out.rows);
       // Below its widest level a crown no longer widens: a pixel a slice (a sloping face's
       // first plaster beside it is not crown).
       tr.growthLimit = tr.settled ? 1 : growthLimit;
       tr.area.push_back(0);
     }
     labeller.label(k);
+    // A crown whose plaster runs on over its cell's edge is followed on this slice already
+    // (its cell moved or grown, the slice labelled again), not a slice late: a crown
+    // widening towards the gum outside its cell keeps its foot.
+    for (int pass = 0; pass < kFollowPasses; ++pass) {
+      bool moved = false;
+      for (size_t t = 0; t < tracks.size(); ++t) {
+        Track& tr = tracks[t];
+        if (!tr.active || !tr.seen) continue;
+        const SliceStats st = toothStats(labeller, tr, static_cast<uint8_t>(t + 1), out.columns, out.rows);
+        if (!st.leaves()) continue;
+        followOverflow(tr, st);
+        tr.box = trackBox((*cells[t])[static_cast<size_t>(k)], tr, out.columns, out.rows);
+        moved = true;
+      }
+      if (!moved) break;
+      labeller.label(k);
+    }
     auto& cur = labeller.current();
     bool anyGrowing = false;
     for (const Track& tr : tracks) anyGrowing = anyGrowing || (tr.active && tr.seen);
@@ -424,10 +557,7 @@ ToothLabels labelTeeth(const Volume& volume, int plasterHu, const CastLevels& le
       tr.peak = std::max(tr.peak, st.area);
       const bool fell = static_cast<double>(st.area) < (1 - options.steadyChange) * static_cast<double>(tr.peak);
       tr.settled = tr.settled || tr.steady >= 2 || fell;
-      if (st.leaves()) {  // the cell moves on by the plaster's overflow, for the next slice
-        tr.di += st.overRight - st.overLeft, tr.dj += st.overBottom - st.overTop;
-        tr.reanchored = true;
-      }
+      if (st.leaves()) followOverflow(tr, st);  // still beyond its cell: followed on the next slice
     }
     std::copy(cur.begin(), cur.end(), stored(k));
     labeller.endSlice();
