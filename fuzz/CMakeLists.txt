@@ -23,7 +23,7 @@ endif()
 set(DIVITOR_FUZZ_INSTRUMENT -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
     -fno-omit-frame-pointer)
 foreach(lib divitor_fuzz_harness divitor_scp_server divitor_ingest divitor_archive divitor_dicom divitor_image
-            divitor_geometry divitor_config divitor_batch divitor_error divitor_metrics divitor_logging divitor_daemon)
+            divitor_geometry divitor_config divitor_batch divitor_vocabulary divitor_error divitor_metrics divitor_logging divitor_daemon)
   target_compile_options(${lib} PRIVATE ${DIVITOR_FUZZ_INSTRUMENT})
 endforeach()
 foreach(target scp_session_fuzz received_dataset_fuzz)

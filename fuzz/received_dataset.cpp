@@ -19,6 +19,7 @@
 #include "core/ingest/durable_store.h"
 #include "core/ingest/received_instance.h"
 #include "scp/storage_server.h"
+#include "fuzz/fuzz_archive.h"
 
 namespace divitor::fuzz {
 
@@ -84,15 +85,7 @@ struct ReceivedDataset::Impl {
     a.minFree = 0;
     return a;
   }
-  void removeStored() {
-    for (;;) {
-      const std::vector<archive::InstanceRecord> rows = index.listInstances(0, 1000);
-      if (rows.empty()) break;
-      for (const auto& row : rows) index.removeInstance(row.sopInstanceUid);
-    }
-    fs::remove_all(archive.dicomDir());
-    fs::create_directories(archive.dicomDir());
-  }
+  void removeStored() { removeStoredInstances(index, archive); }
 
   const ingest::DatasetLimits limits = shippedLimits();
   config::ArchiveConfig archive;

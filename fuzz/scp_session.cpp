@@ -25,6 +25,7 @@
 #include "scp/scp_metrics.h"
 #include "scp/storage_server.h"
 #include "scp/storage_service.h"
+#include "fuzz/fuzz_archive.h"
 
 namespace divitor::fuzz {
 
@@ -220,14 +221,7 @@ struct ScpSession::Impl {
 
   // Leaves the archive as it was before the session.
   void removeStored() {
-    if (emptyFolder(archive.dicomDir())) return;
-    for (;;) {
-      const std::vector<archive::InstanceRecord> rows = index.listInstances(0, 1000);
-      if (rows.empty()) break;
-      for (const auto& row : rows) index.removeInstance(row.sopInstanceUid);
-    }
-    fs::remove_all(archive.dicomDir());
-    fs::create_directories(archive.dicomDir());
+    if (!emptyFolder(archive.dicomDir())) removeStoredInstances(index, archive);
   }
 
   config::ArchiveConfig archive;
