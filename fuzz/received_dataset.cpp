@@ -73,17 +73,10 @@ std::string ReceivedDataset::receivedFile(const std::string& transferSyntax, std
 
 struct ReceivedDataset::Impl {
   explicit Impl(const fs::path& root)
-      : archive(archiveConfig(root)), index(archive.indexPath()), store(archive, index, config::DuplicatePolicy::Reject) {
+      : archive(fuzzArchive(root)), index(archive.indexPath()), store(archive, index, config::DuplicatePolicy::Reject) {
     store.setDatasetLimits(limits);
     store.recover();
     for (const std::string& ts : scp::acceptedTransferSyntaxes()) syntaxes.push_back(ts);
-  }
-  static config::ArchiveConfig archiveConfig(const fs::path& root) {
-    fs::create_directories(root);
-    config::ArchiveConfig a;
-    a.root = fs::absolute(root);
-    a.minFree = 0;
-    return a;
   }
   void removeStored() { removeStoredInstances(index, archive); }
 

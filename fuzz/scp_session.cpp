@@ -184,7 +184,7 @@ class Peer {
 
 struct ScpSession::Impl {
   Impl(const fs::path& root, const SessionOptions& options)
-      : archive(archiveConfig(root)),
+      : archive(fuzzArchive(root)),
         index(archive.indexPath()),
         store(archive, index, config::DuplicatePolicy::Reject),
         metrics(registry),
@@ -196,13 +196,6 @@ struct ScpSession::Impl {
     server.open();
   }
 
-  static config::ArchiveConfig archiveConfig(const fs::path& root) {
-    fs::create_directories(root);
-    config::ArchiveConfig a;
-    a.root = fs::absolute(root);
-    a.minFree = 0;
-    return a;
-  }
   static config::ScpConfig scpConfig(const SessionOptions& options) {
     config::ScpConfig s;
     s.aet = "DIVITOR";
